@@ -1,0 +1,251 @@
+"""
+One USV's layer-2 guidance: the weighted potential field of Eqs. (9), (10) and its command.
+
+Methods, selected by name:
+
+* ``unweighted``: the traditional field, every term at weight 1 (one repulsive term at the
+  obstacle's actual position);
+* ``aw``: adaptive weighting, (1 - w_s) on the inter-USV and waypoint terms and a single
+  repulsive term at the obstacle's actual position with weight w_s (Section 3.2.1);
+* ``eaw``: extended AW, (1 - w_s) on the same terms and the diminishing series of Z + 1 terms
+  (actual position and Z predicted points, weights summing to w_s) of Section 3.2.2; until the
+  track holds four detections it acts as ``aw``.
+
+Several obstacles: each detected obstacle k repels with its own w_s,k = exp(-K_w d_k / t_r);
+the (1 - w_s) of the cooperative terms uses the largest w_s,k (the nearest obstacle).
+
+Leader and followers (Section 3.3): the leader feels only its next waypoint (Eq. (6)), the
+moving obstacles and the land; the followers feel the leader and every other follower (Eq. (5))
+and match their velocity to the team's (the Laplacian damping of Eq. (13), gain k_v), and the
+moving obstacles and the land.
+
+Force to command (Section 3.2.3): the target heading is the direction of F and |F| drives the
+acceleration. With heading error e = ssa(atan2(F) - theta):
+
+    yaw_rate = sat(k_heading e, omega_max),
+    a = sat(k_accel |F| cos e, a_max),   speed = sat(v + a dt, [0, v_cap]),
+
+so a field that points backwards (cos e < 0) slows the USV down, and the command respects the
+limits a_max = 20 / t_r and omega_max = 10 / t_r (Section 4.1). The leader's cap is
+leader_speed_ratio * v_max, so the followers can close up; the followers' cap is v_max.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Dict, Mapping, Optional, Sequence, Tuple
+
+import numpy as np
+from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState, WaypointPath
+from usv_msgs_py.geometry import wrap_to_pi
+
+from usv_guidance import potentials
+from usv_guidance.land import LandField
+from usv_guidance.params import GuidanceParams, METHODS
+from usv_guidance.path_geometry import cross_track_error
+from usv_guidance.prediction import ObstacleTrack
+from usv_guidance.waypoints import WaypointTracker
+from usv_guidance.weights import adaptive_weight, series_weights
+
+_NS = 1e-9
+
+
+@dataclass(frozen=True)
+class ObstacleTerm:
+    """
+    The repulsive points of one obstacle as this step used them.
+
+    :ivar obstacle_id: k.
+    :ivar distance_m: d_k from the USV [m].
+    :ivar w_s: the obstacle's adaptive weight (Eq. (2)).
+    :ivar points: (Z + 1, 2) for EAW with a prediction, else (1, 2) [m].
+    :ivar weights: weight of each point (sums to w_s for AW and EAW; 1 unweighted).
+    """
+
+    obstacle_id: int
+    distance_m: float
+    w_s: float
+    points: np.ndarray
+    weights: np.ndarray
+
+
+@dataclass(frozen=True)
+class GuidanceOutput:
+    """
+    Everything one guidance step computed: the command and its diagnostics.
+
+    Forces are accelerations [m/s^2] in the map frame, already weighted as in Eq. (10).
+    """
+
+    command: Command
+    w_s: float
+    force_inter: Tuple[float, float]
+    force_waypoint: Tuple[float, float]
+    force_moving: Tuple[float, float]
+    force_static: Tuple[float, float]
+    force_consensus: Tuple[float, float]
+    force_total: Tuple[float, float]
+    obstacles: Tuple[ObstacleTerm, ...]
+    cross_track_m: float
+    waypoint_index: int
+
+
+def _vec(v: np.ndarray) -> Tuple[float, float]:
+    return (float(v[0]), float(v[1]))
+
+
+class UsvGuidance:
+    """
+    The stateful guidance of one USV: its obstacle tracks and (leader) its waypoint index.
+
+    The batch runner and ``guidance_node`` both drive this class, one instance per USV.
+    """
+
+    def __init__(self, usv_id: int, leader_id: int, limits: UsvLimits, method: str,
+                 params: GuidanceParams, path: WaypointPath, dt_s: float,
+                 land: Optional[LandField] = None) -> None:
+        """
+        Set up the guidance of USV ``usv_id``.
+
+        :param dt_s: the control period [s] over which the acceleration is applied.
+        :raises ValueError: unknown method or non-positive dt.
+        """
+        if method not in METHODS:
+            raise ValueError(f'method must be one of {", ".join(METHODS)}, got {method!r}')
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise ValueError(f'dt_s must be > 0, got {dt_s}')
+        self.usv_id = int(usv_id)
+        self.leader_id = int(leader_id)
+        self.limits = limits
+        self.method = method
+        self.params = params
+        self.dt_s = float(dt_s)
+        self.land = land
+        self._tracks: Dict[int, ObstacleTrack] = {}
+        self.set_path(path)
+
+    @property
+    def is_leader(self) -> bool:
+        """True for the team's leader R_h."""
+        return self.usv_id == self.leader_id
+
+    def set_path(self, path: WaypointPath) -> None:
+        """Adopt a (new) planned path; the leader starts again at its first segment."""
+        self.path = path
+        self._polyline = np.asarray(path.points, dtype=float)
+        self.waypoints = WaypointTracker(path, self.params.acceptance_radius_m)
+
+    def _update_tracks(self, detections: Sequence[ObstacleObservation],
+                       now_s: float) -> Dict[int, ObstacleObservation]:
+        latest: Dict[int, ObstacleObservation] = {}
+        for det in detections:
+            if not det.is_finite():
+                continue
+            prev = latest.get(det.obstacle_id)
+            if prev is None or det.stamp_ns > prev.stamp_ns:
+                latest[det.obstacle_id] = det
+        for oid, det in latest.items():
+            track = self._tracks.get(oid)
+            if track is None:
+                track = self._tracks[oid] = ObstacleTrack(oid, self.params.track_window)
+            track.add(det.stamp_ns * _NS, det.x, det.y)
+        timeout = self.params.track_timeout_s
+        for oid in [k for k, tr in self._tracks.items() if now_s - tr.last_time_s > timeout]:
+            del self._tracks[oid]
+        return latest
+
+    def _obstacle_terms(self, r: np.ndarray,
+                        latest: Mapping[int, ObstacleObservation]) -> Tuple[ObstacleTerm, ...]:
+        p = self.params
+        terms = []
+        for oid in sorted(latest):
+            det = latest[oid]
+            m = np.array([det.x, det.y])
+            d_k = float(math.hypot(r[0] - m[0], r[1] - m[1]))
+            if d_k > p.fov_radius_m:
+                continue
+            w_k = adaptive_weight(d_k, self.limits.t_r_s, p.k_w)
+            points, weights = m[None, :], np.array([w_k])
+            if self.method == 'unweighted':
+                weights = np.ones(1)
+            elif self.method == 'eaw':
+                predicted = self._tracks[oid].predict(p.delta_s_m, p.z_points)
+                if predicted is not None:
+                    points = np.vstack([m[None, :], predicted])
+                    weights = series_weights(w_k, p.z_points)
+            terms.append(ObstacleTerm(oid, d_k, w_k, points, weights))
+        return tuple(terms)
+
+    def step(self, team: Mapping[int, UsvState],
+             detections: Sequence[ObstacleObservation]) -> GuidanceOutput:
+        """
+        Compute this USV's command for the tick of its own state in ``team``.
+
+        :param team: the latest state of every team member, by id (this USV's included).
+        :param detections: the moving obstacles this USV detects in its FOV this tick.
+        :raises KeyError: this USV's own state is missing from ``team``.
+        """
+        p = self.params
+        me = team[self.usv_id]
+        r = np.array([me.x, me.y], dtype=float)
+        now_s = me.stamp_ns * _NS
+        latest = self._update_tracks(detections, now_s)
+        terms = self._obstacle_terms(r, latest)
+        w_s = max((t.w_s for t in terms), default=0.0)
+        outer = 1.0 if self.method == 'unweighted' else 1.0 - w_s
+
+        zero = np.zeros(2)
+        grad_inter, grad_wp, consensus = zero, zero, zero
+        if self.is_leader:
+            self.waypoints.update(me.x, me.y)
+            target = np.asarray(self.waypoints.target, dtype=float)
+            _, grad_wp = potentials.waypoint_attraction(r, target, p.eta_2)
+        else:
+            # Sorted by id: a batch run and a ROS run sum the terms in the same order, so
+            # they agree to the last bit.
+            peers = [team[k] for k in sorted(team) if k != self.usv_id and team[k].is_finite()]
+            if peers:
+                others = np.array([[s.x, s.y] for s in peers])
+                _, grad_inter = potentials.inter_usv(r, others, p.eta_11, p.eta_12, p.d_ij_m)
+                v_me = me.speed * np.array([math.cos(me.yaw), math.sin(me.yaw)])
+                v_peers = np.array([[s.speed * math.cos(s.yaw), s.speed * math.sin(s.yaw)]
+                                    for s in peers])
+                consensus = -p.k_v * (v_me[None, :] - v_peers).sum(axis=0)
+        grad_moving = zero
+        for term in terms:
+            _, g = potentials.moving_repulsion(r, term.points, term.weights, p.eta_3,
+                                               p.repel_radius_m)
+            grad_moving = grad_moving + g
+        grad_static = zero
+        if self.land is not None:
+            o = self.land.nearest_land(me.x, me.y)
+            if o is not None:
+                _, grad_static = potentials.static_repulsion(r, np.array([o]), p.eta_4,
+                                                             p.d_io_m)
+        f_inter, f_wp, f_cons = -outer * grad_inter, -outer * grad_wp, outer * consensus
+        f_moving, f_static = -grad_moving, -grad_static
+        total = f_inter + f_wp + f_cons + f_moving + f_static
+        command = self._command(me, total)
+        xte = float(cross_track_error(r[None, :], self._polyline)[0])
+        return GuidanceOutput(
+            command=command, w_s=float(w_s), force_inter=_vec(f_inter),
+            force_waypoint=_vec(f_wp), force_moving=_vec(f_moving),
+            force_static=_vec(f_static), force_consensus=_vec(f_cons),
+            force_total=_vec(total), obstacles=terms, cross_track_m=xte,
+            waypoint_index=self.waypoints.index)
+
+    def _command(self, me: UsvState, force: np.ndarray) -> Command:
+        p, lim = self.params, self.limits
+        cap = lim.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
+        speed_now = min(max(me.speed, 0.0), cap) if math.isfinite(me.speed) else 0.0
+        magnitude = float(math.hypot(force[0], force[1]))
+        if not math.isfinite(magnitude) or not math.isfinite(me.yaw):
+            # Defensive: a field that overflowed gives a gentle stop, never a NaN command.
+            return Command(speed=max(speed_now - lim.a_max * self.dt_s, 0.0), yaw_rate=0.0,
+                           stamp_ns=me.stamp_ns)
+        if magnitude < 1e-12:
+            return Command(speed=speed_now, yaw_rate=0.0, stamp_ns=me.stamp_ns)
+        error = wrap_to_pi(math.atan2(force[1], force[0]) - me.yaw)
+        yaw_rate = min(max(p.k_heading * error, -lim.w_max), lim.w_max)
+        accel = min(max(p.k_accel * magnitude * math.cos(error), -lim.a_max), lim.a_max)
+        speed = min(max(speed_now + accel * self.dt_s, 0.0), cap)
+        return Command(speed=speed, yaw_rate=yaw_rate, stamp_ns=me.stamp_ns)

@@ -1,0 +1,39 @@
+"""
+Static obstacles of Eq. (8) from the harbor map: the nearest land point to a USV.
+
+The map's land cells are the static obstacles o_l. We take, as the one o_l acting on a USV, the
+centre of the land cell nearest to it (an exact Euclidean distance transform with indices, so
+the look-up is O(1) per step); the paper sums over every detected static obstacle, which on a
+raster would make the force grow with the map's resolution. Unknown cells count as land. Off
+the map there is no land term.
+"""
+
+from typing import Optional, Tuple
+
+import numpy as np
+from scipy import ndimage
+
+from usv_planner.map_io import HarborMap
+
+
+class LandField:
+    """Nearest-land look-up over a harbor map."""
+
+    def __init__(self, harbor: HarborMap) -> None:
+        """Precompute the nearest land cell of every cell (one distance transform)."""
+        self._map = harbor
+        water = harbor.water
+        self._has_land = not bool(water.all())
+        if self._has_land:
+            _, (rows, cols) = ndimage.distance_transform_edt(water, return_indices=True)
+            self._rows = rows.astype(np.int32)
+            self._cols = cols.astype(np.int32)
+
+    def nearest_land(self, x: float, y: float) -> Optional[Tuple[float, float]]:
+        """Return the centre (x, y) [m] of the land cell nearest to (x, y), or None."""
+        if not self._has_land:
+            return None
+        cell = self._map.world_to_cell(x, y)
+        if cell is None:
+            return None
+        return self._map.cell_to_world(int(self._rows[cell]), int(self._cols[cell]))

@@ -1,0 +1,123 @@
+"""
+Run metrics, one module for the batch runner and the bag analyzer alike.
+
+Per USV i over the samples t_0 .. t_T of a run:
+
+* cross-track error e_i(t): distance to the planned path polyline [m]; max and mean;
+* maneuvering effort, the paper's "largest change of orientation": max_t |ssa(theta_i(t) -
+  chi(t))|, chi the course of the path segment nearest to the USV, i.e. the largest swing of
+  heading away from the path (a bend of the path itself costs no effort); also the total
+  absolute heading change sum_t |ssa(theta_i(t+1) - theta_i(t))|;
+* minimum distance to every moving obstacle [m] and a collision flag (d_m < 10 m, Section 4.1);
+* distance travelled [m].
+
+Team values (the row fields): ``max_*`` and ``min_*`` are the extreme over the USVs; the mean
+cross-track error and the total heading change are means over the USVs; the minimum inter-USV
+distance is over all pairs; time to goal is the leader's (NaN when it never arrived).
+"""
+
+import math
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from usv_guidance.path_geometry import project_to_polyline
+
+ROW_FIELDS = (
+    'max_cross_track_m', 'mean_cross_track_m', 'max_heading_change_rad',
+    'total_heading_change_rad', 'min_obstacle_distance_m', 'collided',
+    'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'distance_travelled_m',
+)
+
+
+
+def _wrap_array(a: np.ndarray) -> np.ndarray:
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
+                path: np.ndarray) -> Dict[str, float]:
+    """
+    Return the metrics of one USV.
+
+    :param positions: (T, 2) [m]. :param yaws: (T,) [rad].
+    :param obstacles: (T, m, 2) [m], NaN where an obstacle is absent; m may be 0.
+    :param path: (M, 2) planned path [m].
+    """
+    xte, course = project_to_polyline(positions, path)
+    swing = np.abs(_wrap_array(yaws - course))
+    turns = np.abs(_wrap_array(np.diff(yaws))) if len(yaws) > 1 else np.zeros(0)
+    steps = np.hypot(*np.diff(positions, axis=0).T) if len(positions) > 1 else np.zeros(0)
+    if obstacles.size:
+        d = np.hypot(obstacles[..., 0] - positions[:, None, 0],
+                     obstacles[..., 1] - positions[:, None, 1])
+        d_min = float(np.nanmin(d)) if np.isfinite(d).any() else math.inf
+    else:
+        d_min = math.inf
+    return {
+        'max_cross_track_m': float(xte.max()),
+        'mean_cross_track_m': float(xte.mean()),
+        'max_heading_change_rad': float(swing.max()),
+        'total_heading_change_rad': float(turns.sum()),
+        'min_obstacle_distance_m': d_min,
+        'distance_travelled_m': float(steps.sum()),
+    }
+
+
+def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
+                obstacles: np.ndarray, path: np.ndarray, goal_time_s: Optional[float],
+                collision_distance_m: float = 10.0) -> Dict[str, object]:
+    """
+    Return the team metrics of a run (the fields of :data:`ROW_FIELDS`) and ``per_usv``.
+
+    :param times_s: (T,) sample times [s], increasing.
+    :param positions: (T, n, 2) [m]. :param yaws: (T, n) [rad].
+    :param obstacles: (T, m, 2) [m] ground truth of the moving obstacles (m may be 0).
+    :param path: (M, 2) the planned path [m].
+    :param goal_time_s: the time the leader reached the goal, or None.
+    """
+    positions = np.asarray(positions, dtype=float)
+    yaws = np.asarray(yaws, dtype=float)
+    obstacles = np.asarray(obstacles, dtype=float).reshape(len(times_s), -1, 2)
+    path = np.asarray(path, dtype=float)
+    n = positions.shape[1]
+    per: List[Dict[str, float]] = [
+        usv_metrics(positions[:, i], yaws[:, i], obstacles, path) for i in range(n)]
+    if n > 1:
+        iu, ju = np.triu_indices(n, 1)
+        gaps = np.hypot(positions[:, iu, 0] - positions[:, ju, 0],
+                        positions[:, iu, 1] - positions[:, ju, 1])
+        min_gap = float(gaps.min())
+    else:
+        min_gap = math.inf
+    d_obs = min(u['min_obstacle_distance_m'] for u in per)
+    t0 = float(times_s[0])
+    return {
+        'max_cross_track_m': max(u['max_cross_track_m'] for u in per),
+        'mean_cross_track_m': float(np.mean([u['mean_cross_track_m'] for u in per])),
+        'max_heading_change_rad': max(u['max_heading_change_rad'] for u in per),
+        'total_heading_change_rad': float(np.mean([u['total_heading_change_rad']
+                                                   for u in per])),
+        'min_obstacle_distance_m': d_obs,
+        'collided': bool(d_obs < collision_distance_m),
+        'min_inter_usv_distance_m': min_gap,
+        'time_to_goal_s': (float(goal_time_s) - t0) if goal_time_s is not None else math.nan,
+        'reached_goal': goal_time_s is not None,
+        'distance_travelled_m': float(np.mean([u['distance_travelled_m'] for u in per])),
+        'per_usv': per,
+    }
+
+
+def effort_reduction_percent(effort: float, baseline: float) -> float:
+    """Return the paper's effort reduction 100 (baseline - effort) / baseline [%]."""
+    if not (math.isfinite(baseline) and baseline > 0.0):
+        return math.nan
+    return 100.0 * (baseline - effort) / baseline
+
+
+def summarize(values: Sequence[float]) -> Dict[str, float]:
+    """Return mean, min and max of the finite values (NaN when there are none)."""
+    arr = np.asarray([v for v in values if v is not None and math.isfinite(v)], dtype=float)
+    if arr.size == 0:
+        return {'mean': math.nan, 'min': math.nan, 'max': math.nan}
+    return {'mean': float(arr.mean()), 'min': float(arr.min()), 'max': float(arr.max())}

@@ -1,0 +1,97 @@
+"""
+Tunables of layer 2, one frozen dataclass per group, with units in the names.
+
+Where the paper gives a value it is the default (K_w = 0.2, d_repel = 0.8 d, collision at
+10 m). The paper leaves the scaling constants eta, the FOV radius d, Z, the path distance
+Delta s, d_ij, d_io and the controller gains unnamed; the defaults below were tuned once, for
+all shipped scenarios together (see docs/RESULTS.md), and are not tuned per scenario or trial.
+"""
+
+from dataclasses import dataclass, fields
+import math
+
+METHODS = ('unweighted', 'aw', 'eaw')
+
+
+@dataclass(frozen=True)
+class GuidanceParams:
+    """
+    Parameters of the weighted potential field, Eqs. (2)-(10), and of the force-to-command map.
+
+    :ivar k_w: K_w of Eq. (2) [1/s] (w_s = exp(-K_w d_m / t_r)); paper 0.2.
+    :ivar fov_radius_m: d, radius of the circular field of view [m].
+    :ivar repel_ratio: d_repel / d; paper 0.8.
+    :ivar z_points: Z, number of predicted points on the obstacle's path (>= 2).
+    :ivar delta_s_m: Delta s, path distance of the prediction [m].
+    :ivar eta_11: eta_11 of Eq. (5), logarithmic inter-USV term.
+    :ivar eta_12: eta_12 of Eq. (5), quadratic inter-USV term [1/s^2].
+    :ivar eta_2: eta_2 of Eq. (6), waypoint attraction [1/s^2].
+    :ivar eta_3: eta_3 of Eq. (7), moving-obstacle repulsion [1/s^2].
+    :ivar eta_4: eta_4 of Eq. (8), static-obstacle repulsion [m^3/s^2].
+    :ivar d_ij_m: d_ij, inter-USV equilibrium distance of Eq. (5) [m].
+    :ivar d_io_m: d_io, influence distance of land in Eq. (8) [m].
+    :ivar k_v: velocity-consensus gain of the followers, the Laplacian damping of Eq. (13)
+        [1/s].
+    :ivar k_heading: heading gain [1/s]: commanded yaw rate = k_heading * heading error.
+    :ivar k_accel: force-to-acceleration gain [1/s^0]: a = k_accel |F| cos(heading error).
+    :ivar leader_speed_ratio: the leader cruises at most at this fraction of its v_max, so the
+        followers (of the same v_max) can close up to the formation.
+    :ivar acceptance_radius_m: the leader's next waypoint advances inside this radius [m].
+    :ivar track_window: detections of one obstacle used for the cubic fit (>= 4).
+    :ivar track_timeout_s: a track not refreshed for this long is dropped [s].
+    :ivar collision_distance_m: d_m below which a run counts a collision [m]; paper 10 m.
+    """
+
+    k_w: float = 0.2
+    fov_radius_m: float = 200.0
+    repel_ratio: float = 0.8
+    z_points: int = 5
+    delta_s_m: float = 120.0
+    eta_11: float = 2.0
+    eta_12: float = 0.002
+    eta_2: float = 0.05
+    eta_3: float = 0.05
+    eta_4: float = 2000.0
+    d_ij_m: float = 50.0
+    d_io_m: float = 60.0
+    k_v: float = 0.3
+    k_heading: float = 1.0
+    k_accel: float = 1.0
+    leader_speed_ratio: float = 0.8
+    acceptance_radius_m: float = 40.0
+    track_window: int = 20
+    track_timeout_s: float = 2.0
+    collision_distance_m: float = 10.0
+
+    def __post_init__(self) -> None:
+        """Refuse values out of range, naming the field."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f'{f.name} must be a number, got {value!r}')
+            if not math.isfinite(value):
+                raise ValueError(f'{f.name} must be finite, got {value}')
+        positive = ('k_w', 'fov_radius_m', 'delta_s_m', 'd_ij_m', 'd_io_m', 'k_heading',
+                    'k_accel', 'acceptance_radius_m', 'track_timeout_s')
+        for name in positive:
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
+        for name in ('eta_11', 'eta_12', 'eta_2', 'eta_3', 'eta_4', 'k_v',
+                     'collision_distance_m'):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
+        if not 0.0 < self.repel_ratio < 1.0:
+            raise ValueError(f'repel_ratio must be in (0, 1) (d_repel < d), got '
+                             f'{self.repel_ratio}')
+        if int(self.z_points) != self.z_points or self.z_points < 2:
+            raise ValueError(f'z_points must be an integer >= 2, got {self.z_points}')
+        if int(self.track_window) != self.track_window or self.track_window < 4:
+            raise ValueError(f'track_window must be an integer >= 4, got {self.track_window}')
+        if not 0.0 < self.leader_speed_ratio <= 1.0:
+            raise ValueError(f'leader_speed_ratio must be in (0, 1], got '
+                             f'{self.leader_speed_ratio}')
+
+    @property
+    def repel_radius_m(self) -> float:
+        """d_repel = repel_ratio * d [m]."""
+        return self.repel_ratio * self.fov_radius_m

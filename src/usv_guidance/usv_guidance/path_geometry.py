@@ -1,0 +1,34 @@
+"""Distances and directions with respect to a planned path polyline (cross-track error)."""
+
+from typing import Tuple
+
+import numpy as np
+
+
+def project_to_polyline(points: np.ndarray,
+                        polyline: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Project points onto a polyline.
+
+    :param points: (N, 2) [m].
+    :param polyline: (M, 2) [m], M >= 2.
+    :returns: (distance (N,) [m] to the nearest point of the polyline, course (N,) [rad] of the
+        segment holding that nearest point).
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=float))
+    a = polyline[:-1]
+    seg = polyline[1:] - a
+    length2 = np.einsum('ij,ij->i', seg, seg)
+    length2 = np.where(length2 > 0.0, length2, 1.0)
+    rel = pts[:, None, :] - a[None, :, :]
+    t = np.clip(np.einsum('nmj,mj->nm', rel, seg) / length2, 0.0, 1.0)
+    nearest = a[None, :, :] + t[:, :, None] * seg[None, :, :]
+    d = np.hypot(pts[:, None, 0] - nearest[..., 0], pts[:, None, 1] - nearest[..., 1])
+    best = np.argmin(d, axis=1)
+    course = np.arctan2(seg[:, 1], seg[:, 0])[best]
+    return d[np.arange(len(pts)), best], course
+
+
+def cross_track_error(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Return the distance [m] of each point (N, 2) to the polyline (M, 2)."""
+    return project_to_polyline(points, polyline)[0]

@@ -1,0 +1,183 @@
+"""
+Conversions between the domain dataclasses and common_interfaces messages.
+
+Every conversion is exact (float64 to float64, integer nanoseconds to ``sec``/``nanosec``)
+except yaw, which travels as a quaternion and comes back within a few ulp; the simulator feeds
+its in-process observers :func:`usv_msgs_py.geometry.wire_yaw` so both paths see the same value.
+
+Detections travel as ``sensor_msgs/PointCloud2`` (the choice among common_interfaces types):
+the header stamp marks the tick even when the cloud is empty, which lockstep needs (an empty
+``MarkerArray`` would carry no stamp), Foxglove draws it as points, and each point carries the
+obstacle id and its own stamp in the fields ``id`` (uint32), ``sec`` (int32) and ``nanosec``
+(uint32) beside ``x``, ``y``, ``z`` (float64, exact).
+"""
+
+import math
+import struct
+from typing import List, Optional, Sequence
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import PointCloud2, PointField
+from std_msgs.msg import Header
+
+from usv_msgs_py.domain import Command, ObstacleObservation, UsvState, WaypointPath
+from usv_msgs_py.geometry import quaternion_to_yaw, yaw_to_quaternion
+from usv_msgs_py.names import base_link_frame, FRAME_MAP
+
+_NS = 1_000_000_000
+
+DETECTION_FIELDS = (
+    PointField(name='x', offset=0, datatype=PointField.FLOAT64, count=1),
+    PointField(name='y', offset=8, datatype=PointField.FLOAT64, count=1),
+    PointField(name='z', offset=16, datatype=PointField.FLOAT64, count=1),
+    PointField(name='id', offset=24, datatype=PointField.UINT32, count=1),
+    PointField(name='sec', offset=28, datatype=PointField.INT32, count=1),
+    PointField(name='nanosec', offset=32, datatype=PointField.UINT32, count=1),
+)
+_DETECTION_STRUCT = struct.Struct('<dddIiI')
+
+
+def ns_to_time(stamp_ns: int) -> Time:
+    """Return ``builtin_interfaces/Time`` of a non-negative stamp [ns], exactly."""
+    stamp_ns = int(stamp_ns)
+    if stamp_ns < 0:
+        raise ValueError(f'negative stamp {stamp_ns} ns')
+    return Time(sec=stamp_ns // _NS, nanosec=stamp_ns % _NS)
+
+
+def time_to_ns(stamp: Time) -> int:
+    """Return the stamp [ns] of a ``builtin_interfaces/Time``."""
+    return int(stamp.sec) * _NS + int(stamp.nanosec)
+
+
+def header(stamp_ns: int, frame_id: str = FRAME_MAP) -> Header:
+    """Return a header stamped ``stamp_ns`` [ns] in ``frame_id``."""
+    return Header(stamp=ns_to_time(stamp_ns), frame_id=frame_id)
+
+
+def state_to_odometry(state: UsvState, usv_id: int) -> Odometry:
+    """Return ``nav_msgs/Odometry`` of a USV state: pose in ``map``, twist in the body frame."""
+    msg = Odometry()
+    msg.header = header(state.stamp_ns)
+    msg.child_frame_id = base_link_frame(usv_id)
+    msg.pose.pose.position.x = float(state.x)
+    msg.pose.pose.position.y = float(state.y)
+    qx, qy, qz, qw = yaw_to_quaternion(state.yaw)
+    msg.pose.pose.orientation.x = qx
+    msg.pose.pose.orientation.y = qy
+    msg.pose.pose.orientation.z = qz
+    msg.pose.pose.orientation.w = qw
+    msg.twist.twist.linear.x = float(state.speed)
+    msg.twist.twist.angular.z = float(state.yaw_rate)
+    return msg
+
+
+def odometry_to_state(msg: Odometry) -> UsvState:
+    """Return the USV state of a ``nav_msgs/Odometry`` (planar part only)."""
+    q = msg.pose.pose.orientation
+    return UsvState(
+        x=msg.pose.pose.position.x, y=msg.pose.pose.position.y,
+        yaw=quaternion_to_yaw(q.x, q.y, q.z, q.w),
+        speed=msg.twist.twist.linear.x, yaw_rate=msg.twist.twist.angular.z,
+        stamp_ns=time_to_ns(msg.header.stamp))
+
+
+def state_to_pose_stamped(state: UsvState) -> PoseStamped:
+    """Return a ``geometry_msgs/PoseStamped`` in ``map`` (what Foxglove's 3D panel draws)."""
+    odom = state_to_odometry(state, 0)
+    return PoseStamped(header=odom.header, pose=odom.pose.pose)
+
+
+def command_to_twist(command: Command, usv_id: int) -> TwistStamped:
+    """Return ``geometry_msgs/TwistStamped`` of a command, in the USV's body frame."""
+    msg = TwistStamped()
+    msg.header = header(command.stamp_ns, base_link_frame(usv_id))
+    msg.twist.linear.x = float(command.speed)
+    msg.twist.angular.z = float(command.yaw_rate)
+    return msg
+
+
+def twist_to_command(msg: TwistStamped) -> Command:
+    """Return the command of a ``geometry_msgs/TwistStamped`` (surge and yaw rate)."""
+    return Command(speed=msg.twist.linear.x, yaw_rate=msg.twist.angular.z,
+                   stamp_ns=time_to_ns(msg.header.stamp))
+
+
+def waypoints_to_path(path: WaypointPath, frame_id: str = FRAME_MAP) -> Path:
+    """Return ``nav_msgs/Path`` of waypoints; each pose faces the next waypoint."""
+    msg = Path()
+    msg.header = header(path.stamp_ns, frame_id)
+    pts = path.points
+    for i, (x, y) in enumerate(pts):
+        (ax, ay), (bx, by) = (pts[i], pts[i + 1]) if i + 1 < len(pts) else (pts[i - 1], pts[i])
+        yaw = math.atan2(by - ay, bx - ax)
+        pose = PoseStamped()
+        pose.header = msg.header
+        pose.pose.position.x = float(x)
+        pose.pose.position.y = float(y)
+        qx, qy, qz, qw = yaw_to_quaternion(yaw)
+        pose.pose.orientation.z = qz
+        pose.pose.orientation.w = qw
+        msg.poses.append(pose)
+    return msg
+
+
+def path_to_waypoints(msg: Path) -> WaypointPath:
+    """
+    Return the waypoints of a ``nav_msgs/Path``.
+
+    :raises ValueError: fewer than two poses, or a pose that is not finite.
+    """
+    return WaypointPath.from_points(
+        [(p.pose.position.x, p.pose.position.y) for p in msg.poses],
+        time_to_ns(msg.header.stamp))
+
+
+def detections_to_cloud(detections: Sequence[ObstacleObservation], stamp_ns: int,
+                        frame_id: str = FRAME_MAP) -> PointCloud2:
+    """Return the ``sensor_msgs/PointCloud2`` of one tick's detections (possibly none)."""
+    data = bytearray()
+    for d in detections:
+        t = ns_to_time(d.stamp_ns)
+        data += _DETECTION_STRUCT.pack(float(d.x), float(d.y), 0.0, int(d.obstacle_id),
+                                       t.sec, t.nanosec)
+    msg = PointCloud2()
+    msg.header = header(stamp_ns, frame_id)
+    msg.height = 1
+    msg.width = len(detections)
+    msg.fields = list(DETECTION_FIELDS)
+    msg.is_bigendian = False
+    msg.point_step = _DETECTION_STRUCT.size
+    msg.row_step = msg.point_step * msg.width
+    msg.data = bytes(data)
+    msg.is_dense = True
+    return msg
+
+
+def cloud_to_detections(msg: PointCloud2) -> List[ObstacleObservation]:
+    """
+    Return the detections of a ``sensor_msgs/PointCloud2`` written by :func:`detections_to_cloud`.
+
+    :raises ValueError: the cloud's layout is not the detection layout.
+    """
+    layout = [(f.name, f.offset, f.datatype) for f in msg.fields]
+    expected = [(f.name, f.offset, f.datatype) for f in DETECTION_FIELDS]
+    if layout != expected or msg.point_step != _DETECTION_STRUCT.size or msg.is_bigendian:
+        raise ValueError('point cloud is not in the detection layout (x, y, z, id, sec, nanosec)')
+    data = bytes(msg.data)
+    count = msg.width * msg.height
+    if len(data) < count * msg.point_step:
+        raise ValueError(f'point cloud holds {len(data)} bytes for {count} points')
+    out = []
+    for i in range(count):
+        x, y, _, oid, sec, nsec = _DETECTION_STRUCT.unpack_from(data, i * msg.point_step)
+        out.append(ObstacleObservation(obstacle_id=oid, x=x, y=y, stamp_ns=sec * _NS + nsec))
+    return out
+
+
+def stamp_of(msg) -> Optional[int]:
+    """Return a message's header stamp [ns], or None when it has no header."""
+    h = getattr(msg, 'header', None)
+    return None if h is None else time_to_ns(h.stamp)

@@ -1,0 +1,7 @@
+image: la_harbor.png
+mode: trinary
+resolution: 3.6
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196

@@ -1,0 +1,324 @@
+"""
+Safety-distance constrained A* (Section 3.1 of the paper; Singh et al., 2018).
+
+The USV is a circle of radius d_s (72 m in the paper, after IMO inland-waterway guidance): a
+cell is traversable when it is water and its clearance, the Euclidean distance from its centre
+to the centre of the nearest land cell (scipy's exact distance transform, in metres), is at
+least d_s. Cells outside the image are not land: the map's edge is open water or the end of the
+chart, and a plan never leaves the grid anyway. Unknown cells count as land (conservative).
+
+The search graph: 8-connected cells, a straight move costs ``res`` and a diagonal one
+``res * sqrt(2)`` metres, and a diagonal move is allowed only when both cells it passes between
+are traversable (no corner cutting). The octile heuristic is consistent on that graph, so the
+A* cost is the optimal cost (checked in the tests against scipy's Dijkstra).
+
+Waypoints: the cell path is reduced greedily to the fewest points such that each straight
+segment crosses only traversable cells (an exact supercover of the segment), then optionally
+subdivided so that no segment is longer than a maximum spacing (for LOS guidance). The first
+waypoint is the start, the last the goal, both exactly as given.
+"""
+
+from dataclasses import dataclass
+import heapq
+import math
+import time
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+from scipy import ndimage
+
+from usv_planner.map_io import HarborMap
+
+SQRT2 = math.sqrt(2.0)
+Point = Tuple[float, float]
+
+
+class PlanningError(ValueError):
+    """A plan that cannot be made; ``reason`` is a short machine-readable tag."""
+
+    def __init__(self, message: str, reason: str) -> None:
+        """Keep the reason tag beside the message."""
+        super().__init__(message)
+        self.reason = reason
+
+
+class EndpointError(PlanningError):
+    """Start or goal is off the map, on land, or inside the safety distance."""
+
+
+class NoPathError(PlanningError):
+    """Start and goal are both valid but no traversable path joins them."""
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """
+    Tunables of layer 1.
+
+    :ivar safety_distance_m: radius d_s of the safety circle [m] (paper: 72 m).
+    :ivar max_spacing_m: longest waypoint segment [m]; 0 keeps the simplified path as it is.
+    """
+
+    safety_distance_m: float = 72.0
+    max_spacing_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Refuse out-of-range values."""
+        if not (math.isfinite(self.safety_distance_m) and self.safety_distance_m >= 0.0):
+            raise ValueError(f'safety_distance_m must be >= 0, got {self.safety_distance_m}')
+        if not (math.isfinite(self.max_spacing_m) and self.max_spacing_m >= 0.0):
+            raise ValueError(f'max_spacing_m must be >= 0, got {self.max_spacing_m}')
+
+
+@dataclass(frozen=True)
+class Plan:
+    """
+    Result of :func:`plan_path`.
+
+    :ivar waypoints: ((x, y), ...) [m], map frame; first is the start, last the goal.
+    :ivar cells: the optimal cell path ((row, col), ...).
+    :ivar grid_cost_m: cost of the optimal 8-connected cell path [m].
+    :ivar path_length_m: length of the waypoint polyline [m].
+    :ivar expanded: number of nodes A* expanded.
+    :ivar search_time_s: time of the search alone [s].
+    :ivar plan_time_s: total time, clearance transform included [s].
+    """
+
+    waypoints: Tuple[Point, ...]
+    cells: Tuple[Tuple[int, int], ...]
+    grid_cost_m: float
+    path_length_m: float
+    expanded: int
+    search_time_s: float
+    plan_time_s: float
+
+
+def clearance_m(harbor: HarborMap) -> np.ndarray:
+    """Return the distance [m] from each cell centre to the nearest land (non-water) cell."""
+    water = harbor.water
+    if water.all():
+        return np.full(water.shape, np.inf)
+    return ndimage.distance_transform_edt(water) * harbor.resolution
+
+
+def traversable_mask(harbor: HarborMap, safety_distance_m: float,
+                     clearance: Optional[np.ndarray] = None) -> np.ndarray:
+    """Return the cells A* may use: water with clearance >= d_s (row 0 = image bottom)."""
+    if clearance is None:
+        clearance = clearance_m(harbor)
+    return harbor.water & (clearance >= safety_distance_m)
+
+
+def _check_endpoint(harbor: HarborMap, mask: np.ndarray, clearance: np.ndarray, name: str,
+                    point: Point, d_s: float) -> Tuple[int, int]:
+    x, y = point
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise EndpointError(f'{name} ({x}, {y}) is not a finite point', 'not_finite')
+    cell = harbor.world_to_cell(x, y)
+    if cell is None:
+        rows, cols = harbor.shape
+        raise EndpointError(
+            f'{name} ({x:.1f}, {y:.1f}) m is off the map ({cols} x {rows} cells of '
+            f'{harbor.resolution} m from origin {harbor.origin[:2]})', 'off_map')
+    if not harbor.water[cell]:
+        raise EndpointError(f'{name} ({x:.1f}, {y:.1f}) m is on land (cell {cell})', 'on_land')
+    if not mask[cell]:
+        raise EndpointError(
+            f'{name} ({x:.1f}, {y:.1f}) m is inside the safety distance: clearance '
+            f'{clearance[cell]:.1f} m < d_s = {d_s:.1f} m', 'inside_safety_distance')
+    return cell
+
+
+def astar_cells(mask: np.ndarray, start: Tuple[int, int],
+                goal: Tuple[int, int]) -> Tuple[List[Tuple[int, int]], float, int]:
+    """
+    Run A* on the 8-connected grid of ``mask`` (True = traversable), costs in cells.
+
+    :returns: (cell path start..goal, cost in cells (straight 1, diagonal sqrt 2), expanded).
+        An empty path and cost inf when the goal is unreachable.
+    """
+    rows, cols = mask.shape
+    width = cols + 2
+    padded = np.zeros((rows + 2, width), dtype=np.uint8)
+    padded[1:-1, 1:-1] = mask
+    trav = padded.tobytes()
+    n = (rows + 2) * width
+    s = (start[0] + 1) * width + start[1] + 1
+    t = (goal[0] + 1) * width + goal[1] + 1
+    gr, gc = divmod(t, width)
+    k = SQRT2 - 1.0
+    closed = bytearray(n)
+    g = {s: 0.0}
+    parent = {s: -1}
+    dr, dc = abs(s // width - gr), abs(s % width - gc)
+    heap = [((dr + dc + (k - 1.0) * min(dr, dc)) if dr != dc else dr * SQRT2, 0.0, s)]
+    push, pop = heapq.heappush, heapq.heappop
+    up, down = width, -width
+    expanded = 0
+    found = False
+    while heap:
+        _, neg_g, u = pop(heap)
+        if closed[u]:
+            continue
+        closed[u] = 1
+        expanded += 1
+        if u == t:
+            found = True
+            break
+        gu = -neg_g
+        tn, ts, te, tw = trav[u + up], trav[u + down], trav[u + 1], trav[u - 1]
+        moves = []
+        if tn:
+            moves.append((u + up, 1.0))
+            if te:
+                moves.append((u + up + 1, SQRT2))
+            if tw:
+                moves.append((u + up - 1, SQRT2))
+        if ts:
+            moves.append((u + down, 1.0))
+            if te:
+                moves.append((u + down + 1, SQRT2))
+            if tw:
+                moves.append((u + down - 1, SQRT2))
+        if te:
+            moves.append((u + 1, 1.0))
+        if tw:
+            moves.append((u - 1, 1.0))
+        for v, step in moves:
+            if closed[v] or not trav[v]:
+                continue
+            ng = gu + step
+            if ng < g.get(v, math.inf):
+                g[v] = ng
+                parent[v] = u
+                vr, vc = divmod(v, width)
+                dr = vr - gr if vr > gr else gr - vr
+                dc = vc - gc if vc > gc else gc - vc
+                h = dr + dc + (k - 1.0) * (dr if dr < dc else dc)
+                # Ties on f go to the deeper node (larger g): fewer expansions, same cost.
+                push(heap, (ng + h, -ng, v))
+    if not found:
+        return [], math.inf, expanded
+    path = []
+    u = t
+    while u != -1:
+        r, c = divmod(u, width)
+        path.append((r - 1, c - 1))
+        u = parent[u]
+    path.reverse()
+    return path, g[t], expanded
+
+
+def segment_cells(harbor: HarborMap, a: Point, b: Point) -> np.ndarray:
+    """
+    Return every cell (row, col) whose square the segment a-b passes through (its supercover).
+
+    Exact: the segment is cut at each crossing of a grid line, and the cell of each piece's
+    midpoint is taken, so no cell the segment touches in more than a point is missed.
+    """
+    ax, ay = harbor.world_to_grid(*a)
+    bx, by = harbor.world_to_grid(*b)
+    ts = [np.array([0.0, 1.0])]
+    for p, q in ((ax, bx), (ay, by)):
+        if q != p:
+            lo, hi = sorted((p, q))
+            lines = np.arange(math.floor(lo) + 1, math.ceil(hi))
+            ts.append((lines - p) / (q - p))
+    t = np.unique(np.concatenate(ts))
+    mid = 0.5 * (t[:-1] + t[1:])
+    cols = np.floor(ax + mid * (bx - ax)).astype(np.int64)
+    rows = np.floor(ay + mid * (by - ay)).astype(np.int64)
+    return np.stack([rows, cols], axis=1)
+
+
+def segment_clear(harbor: HarborMap, mask: np.ndarray, a: Point, b: Point) -> bool:
+    """Return True when every cell the segment a-b crosses is on the map and traversable."""
+    cells = segment_cells(harbor, a, b)
+    rows, cols = mask.shape
+    r, c = cells[:, 0], cells[:, 1]
+    if r.min() < 0 or c.min() < 0 or r.max() >= rows or c.max() >= cols:
+        return False
+    return bool(mask[r, c].all())
+
+
+def simplify(harbor: HarborMap, mask: np.ndarray, points: Sequence[Point]) -> List[Point]:
+    """
+    Reduce a polyline to waypoints whose segments stay on traversable cells.
+
+    Greedy line of sight: from each kept point, the farthest later point still in sight is
+    found by galloping then bisection (each accepted segment is checked, so the result is
+    always valid even though sight along a path is not monotone).
+    """
+    out = [points[0]]
+    i, last = 0, len(points) - 1
+    while i < last:
+        step, good = 1, i + 1
+        while good + step <= last and segment_clear(harbor, mask, points[i], points[good + step]):
+            good += step
+            step *= 2
+        lo, hi = good, min(good + step, last + 1)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if segment_clear(harbor, mask, points[i], points[mid]):
+                lo = mid
+            else:
+                hi = mid
+        out.append(points[lo])
+        i = lo
+    return out
+
+
+def resample(points: Sequence[Point], max_spacing_m: float) -> List[Point]:
+    """Split every segment longer than ``max_spacing_m`` into equal parts (0: no change)."""
+    if max_spacing_m <= 0.0:
+        return list(points)
+    out = [points[0]]
+    for (ax, ay), (bx, by) in zip(points[:-1], points[1:]):
+        parts = max(1, math.ceil(math.hypot(bx - ax, by - ay) / max_spacing_m - 1e-9))
+        for j in range(1, parts + 1):
+            f = j / parts
+            out.append((ax + f * (bx - ax), ay + f * (by - ay)) if j < parts else (bx, by))
+    return out
+
+
+def polyline_length(points: Sequence[Point]) -> float:
+    """Return the length [m] of a polyline."""
+    return float(sum(math.hypot(bx - ax, by - ay)
+                     for (ax, ay), (bx, by) in zip(points[:-1], points[1:])))
+
+
+def plan_path(harbor: HarborMap, start: Point, goal: Point,
+              config: PlannerConfig = PlannerConfig(),
+              clearance: Optional[np.ndarray] = None) -> Plan:
+    """
+    Plan waypoints from ``start`` to ``goal`` (map frame, metres).
+
+    :param clearance: a precomputed :func:`clearance_m` of ``harbor`` (saves the transform).
+    :raises EndpointError: start or goal off the map, not finite, on land or inside d_s.
+    :raises NoPathError: no traversable path joins them.
+    """
+    t0 = time.perf_counter()
+    if clearance is None:
+        clearance = clearance_m(harbor)
+    d_s = config.safety_distance_m
+    mask = traversable_mask(harbor, d_s, clearance)
+    start = (float(start[0]), float(start[1]))
+    goal = (float(goal[0]), float(goal[1]))
+    s_cell = _check_endpoint(harbor, mask, clearance, 'start', start, d_s)
+    g_cell = _check_endpoint(harbor, mask, clearance, 'goal', goal, d_s)
+    t1 = time.perf_counter()
+    cells, cost_cells, expanded = astar_cells(mask, s_cell, g_cell)
+    t2 = time.perf_counter()
+    if not cells:
+        raise NoPathError(
+            f'no path from start ({start[0]:.1f}, {start[1]:.1f}) m to goal ({goal[0]:.1f}, '
+            f'{goal[1]:.1f}) m keeps the safety distance d_s = {d_s:.1f} m '
+            f'({expanded} cells searched)', 'no_path')
+    centres = [harbor.cell_to_world(r, c) for r, c in cells[1:-1]]
+    polyline = [start] + centres + [goal]
+    waypoints = resample(simplify(harbor, mask, polyline), config.max_spacing_m)
+    t3 = time.perf_counter()
+    return Plan(waypoints=tuple(waypoints), cells=tuple(cells),
+                grid_cost_m=cost_cells * harbor.resolution,
+                path_length_m=polyline_length(waypoints), expanded=expanded,
+                search_time_s=t2 - t1, plan_time_s=t3 - t0)

@@ -1,0 +1,1 @@
+"""The multi-USV simulator of Section 4 of the paper, its scenarios and its tools."""

@@ -1,0 +1,172 @@
+"""
+In-process run of one scenario, method and trial: the same core objects as the ROS graph.
+
+Per tick k: the world's observation at t_k goes to one :class:`UsvGuidance` per USV, their
+commands step the world to t_(k+1). ``sim_node`` and ``guidance_node`` do exactly this over
+DDS, so the trace of a batch run and that of a recorded bag agree tick by tick.
+"""
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+from usv_guidance.guidance import GuidanceOutput, UsvGuidance
+from usv_guidance.land import LandField
+from usv_guidance.metrics import run_metrics
+from usv_msgs_py.domain import WaypointPath
+from usv_planner.map_io import HarborMap, load_map
+from usv_planner.planner import plan_path, PlannerConfig
+
+from usv_sim.scenario import load_path_file, Scenario
+from usv_sim.world import Observation, World
+
+
+@lru_cache(maxsize=8)
+def cached_map(map_yaml: str) -> Tuple[HarborMap, LandField]:
+    """Load a map and its land field once per process."""
+    harbor = load_map(map_yaml)
+    return harbor, LandField(harbor)
+
+
+@lru_cache(maxsize=32)
+def _cached_path(map_yaml: str, start: Tuple[float, float], goal: Tuple[float, float],
+                 safety_distance_m: float, max_spacing_m: float,
+                 path_file: Optional[str]) -> WaypointPath:
+    if path_file is not None:
+        return WaypointPath.from_points(load_path_file(path_file))
+    harbor, _ = cached_map(map_yaml)
+    plan = plan_path(harbor, start, goal, PlannerConfig(safety_distance_m, max_spacing_m))
+    return WaypointPath.from_points(plan.waypoints)
+
+
+def scenario_path(scenario: Scenario) -> WaypointPath:
+    """Return the scenario's planned path (layer 1), planned once per process."""
+    return _cached_path(scenario.map_yaml, scenario.start, scenario.goal,
+                        scenario.safety_distance_m, scenario.max_spacing_m, scenario.path_file)
+
+
+def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
+                  land: Optional[LandField]) -> Dict[int, UsvGuidance]:
+    """Return one guidance object per USV of the scenario."""
+    return {u.usv_id: UsvGuidance(u.usv_id, scenario.leader_id, u.limits, method,
+                                  scenario.guidance, path, scenario.dt_s, land)
+            for u in scenario.usvs}
+
+
+@dataclass
+class RunTrace:
+    """
+    Time series of a run, one sample per tick (the last sample, the final state, carries no
+    guidance output: its diagnostics are NaN).
+
+    Arrays: ``times_s`` (T,), ``positions`` (T, n, 2), ``yaws``/``speeds`` (T, n),
+    ``obstacles`` (T, m, 2), and per USV ``w_s``, ``cross_track_m``, ``force_inter``,
+    ``force_moving`` (|F| [m/s^2]), ``cmd_speed``, ``cmd_yaw_rate`` (T, n).
+    """
+
+    usv_ids: Tuple[int, ...]
+    obstacle_ids: Tuple[int, ...]
+    path: np.ndarray
+    times_s: List[float] = field(default_factory=list)
+    positions: List[np.ndarray] = field(default_factory=list)
+    yaws: List[np.ndarray] = field(default_factory=list)
+    speeds: List[np.ndarray] = field(default_factory=list)
+    obstacles: List[np.ndarray] = field(default_factory=list)
+    diag: Dict[str, List[np.ndarray]] = field(default_factory=dict)
+    predictions: List[Tuple[float, int, np.ndarray, np.ndarray]] = field(default_factory=list)
+    goal_time_s: Optional[float] = None
+
+    DIAG = ('w_s', 'cross_track_m', 'force_inter', 'force_moving', 'cmd_speed',
+            'cmd_yaw_rate')
+
+    def add(self, obs: Observation, outputs: Optional[Dict[int, GuidanceOutput]]) -> None:
+        """Append the sample of one tick."""
+        self.times_s.append(obs.stamp_ns * 1e-9)
+        self.positions.append(np.array([[obs.team[i].x, obs.team[i].y] for i in self.usv_ids]))
+        self.yaws.append(np.array([obs.team[i].yaw for i in self.usv_ids]))
+        self.speeds.append(np.array([obs.team[i].speed for i in self.usv_ids]))
+        self.obstacles.append(np.array([[s.x, s.y] for _, s in obs.obstacles]).reshape(-1, 2))
+        for name in self.DIAG:
+            self.diag.setdefault(name, [])
+            if outputs is None:
+                self.diag[name].append(np.full(len(self.usv_ids), np.nan))
+                continue
+            values = []
+            for i in self.usv_ids:
+                out = outputs[i]
+                if name == 'w_s':
+                    values.append(out.w_s)
+                elif name == 'cross_track_m':
+                    values.append(out.cross_track_m)
+                elif name == 'force_inter':
+                    values.append(float(np.hypot(*out.force_inter)))
+                elif name == 'force_moving':
+                    values.append(float(np.hypot(*out.force_moving)))
+                elif name == 'cmd_speed':
+                    values.append(out.command.speed)
+                else:
+                    values.append(out.command.yaw_rate)
+            self.diag[name].append(np.array(values))
+
+    def arrays(self) -> Dict[str, np.ndarray]:
+        """Return every series as a numpy array."""
+        out = {'times_s': np.array(self.times_s), 'positions': np.array(self.positions),
+               'yaws': np.array(self.yaws), 'speeds': np.array(self.speeds),
+               'obstacles': np.array(self.obstacles)}
+        out.update({k: np.array(v) for k, v in self.diag.items()})
+        return out
+
+    def metrics(self, collision_distance_m: float) -> Dict[str, object]:
+        """Return the metrics of the shared metrics module."""
+        a = self.arrays()
+        return run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
+                           self.goal_time_s, collision_distance_m)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """A finished run: its trace and its metrics."""
+
+    scenario: str
+    method: str
+    trial: int
+    seed: int
+    trace: RunTrace
+    metrics: Dict[str, object]
+
+
+def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = None,
+        keep_predictions: bool = False,
+        on_tick: Optional[Callable[[World], None]] = None) -> RunResult:
+    """
+    Run one scenario with one method and trial in-process, until the leader reaches the goal
+    or the duration is over.
+
+    :param seed: the batch seed S (trial t draws from S + t); defaults to the scenario's.
+    :param keep_predictions: keep each tick's EAW points of the leader (for figures).
+    """
+    path = scenario_path(scenario)
+    _, land = cached_map(scenario.map_yaml)
+    world = World(scenario, path, trial, seed)
+    guidance = make_guidance(scenario, method, path, land)
+    trace = RunTrace(scenario.usv_ids, tuple(o.obstacle_id for o in world.obstacles),
+                     np.asarray(path.points, dtype=float))
+    while True:
+        obs = world.observe()
+        if world.done:
+            trace.add(obs, None)
+            break
+        outputs = {i: g.step(obs.team, obs.detections[i]) for i, g in guidance.items()}
+        trace.add(obs, outputs)
+        if keep_predictions:
+            for i, out in outputs.items():
+                for term in out.obstacles:
+                    trace.predictions.append((obs.stamp_ns * 1e-9, i, term.points,
+                                              term.weights))
+        world.step({i: o.command for i, o in outputs.items()})
+        if on_tick is not None:
+            on_tick(world)
+    trace.goal_time_s = world.goal_time_s
+    metrics = trace.metrics(scenario.guidance.collision_distance_m)
+    return RunResult(scenario.name, method, trial, world.seed, trace, metrics)

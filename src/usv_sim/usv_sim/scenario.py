@@ -1,0 +1,380 @@
+"""
+Scenarios as YAML files, validated on load.
+
+A scenario names the map, the start and goal the planner joins (or a path file), the team,
+the moving obstacles, every guidance parameter that differs from the defaults, the time step,
+the duration and the seed. Unknown keys, wrong types and out-of-range values are refused with
+:class:`ScenarioError`, whose message names the file and the key (``team.t_r_s``).
+
+Schema (defaults in brackets)::
+
+    name: str                      description: str ['']
+    map: str      nav2 map YAML; relative to the scenario's folder, else a shipped map name
+    start: [x, y]  goal: [x, y]    map frame [m]; the leader starts at ``start``
+    path_file: str [none]          JSON or YAML with ``waypoints: [[x, y], ...]`` (usv-plan
+                                   --json output) used instead of planning
+    planner: {safety_distance_m [72], max_spacing_m [100]}
+    method: unweighted | aw | eaw [eaw]     the method a single run (the demo) uses
+    dt_s [0.1]  duration_s [600]  seed [0]
+    team:
+      n: int >= 1   leader: id [1]   t_r_s > 0   v_max_mps > 0   (defaults for every USV)
+      d_ij_m: > 0 [guidance.d_ij_m]  equilibrium distance, also the formation spacing
+      formation: wedge | line | column [wedge]   followers placed around the leader's start
+      usvs: [{id, t_r_s, v_max_mps, offset_m: [along, across]}]   per-USV overrides
+    obstacles:
+      - id, start [x, y], goal [x, y], speed_mps [8], max_turn_rate_radps [1.4],
+        behavior: erratic | straight [erratic], turn_rad [0.8], hold_s [8],
+        trigger_range_m [guidance.fov_radius_m],
+        region: {center: [x, y], semi_axes_m: [a, b], angle_rad [0]}  lambda, for trials >= 1
+    guidance: {any field of usv_guidance.params.GuidanceParams}
+    sensing: {noise_std_m [0], drop_probability [0]}
+
+Ids are 1..n. USV ids are positive integers; ``offset_m`` is relative to the leader's start in
+the frame of the path's first segment (along = forward, across = to port).
+"""
+
+from dataclasses import dataclass, fields, replace
+import json
+import math
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple
+
+import yaml
+from usv_guidance.params import GuidanceParams, METHODS
+from usv_msgs_py.domain import UsvLimits
+
+from usv_sim.obstacle import BEHAVIORS, ObstacleConfig
+from usv_sim.sensing import SensingConfig
+
+SCENARIO_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'scenarios')
+FORMATIONS = ('wedge', 'line', 'column')
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Region:
+    """The region lambda: an ellipse of centre (x, y) [m], semi-axes (a, b) [m], angle [rad]."""
+
+    center: Tuple[float, float]
+    semi_axes_m: Tuple[float, float]
+    angle_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class UsvSpec:
+    """One USV of the team: id, limits and start offset (along, across) [m] from the leader."""
+
+    usv_id: int
+    limits: UsvLimits
+    offset_m: Tuple[float, float]
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """One moving obstacle: its nominal configuration and its region lambda (or None)."""
+
+    config: ObstacleConfig
+    region: Optional[Region]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario (see the module docstring for the meaning of each field)."""
+
+    name: str
+    description: str
+    map_yaml: str
+    start: Tuple[float, float]
+    goal: Tuple[float, float]
+    path_file: Optional[str]
+    safety_distance_m: float
+    max_spacing_m: float
+    method: str
+    dt_s: float
+    duration_s: float
+    seed: int
+    leader_id: int
+    usvs: Tuple[UsvSpec, ...]
+    obstacles: Tuple[ObstacleSpec, ...]
+    guidance: GuidanceParams
+    sensing: SensingConfig
+    source: str = ''
+
+    @property
+    def usv_ids(self) -> Tuple[int, ...]:
+        """The team's ids, in order."""
+        return tuple(u.usv_id for u in self.usvs)
+
+    def limits(self, usv_id: int) -> UsvLimits:
+        """The limits of USV ``usv_id``."""
+        return next(u.limits for u in self.usvs if u.usv_id == usv_id)
+
+
+class _Reader:
+    """Typed access to one mapping of the YAML document, with errors that name the key."""
+
+    def __init__(self, path: str, doc: Any, prefix: str, allowed: Sequence[str]) -> None:
+        self.path, self.prefix = path, prefix
+        if not isinstance(doc, dict):
+            raise self.error('', f'expected a mapping, got {type(doc).__name__}')
+        unknown = sorted(set(map(str, doc)) - set(allowed))
+        if unknown:
+            raise self.error(unknown[0], f'unknown key (allowed: {", ".join(allowed)})')
+        self.doc = doc
+
+    def key(self, name: str) -> str:
+        return f'{self.prefix}.{name}' if self.prefix and name else (self.prefix or name)
+
+    def error(self, name: str, what: str) -> ScenarioError:
+        return ScenarioError(f'{self.path}: key {self.key(name)!r}: {what}')
+
+    def has(self, name: str) -> bool:
+        return name in self.doc
+
+    def raw(self, name: str, default: Any = None, required: bool = False) -> Any:
+        if name not in self.doc:
+            if required:
+                raise self.error(name, 'missing')
+            return default
+        return self.doc[name]
+
+    def number(self, name: str, default: Optional[float] = None, lo: float = -math.inf,
+               hi: float = math.inf, lo_open: bool = False, required: bool = False) -> float:
+        value = self.raw(name, default, required or default is None)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(name, f'expected a number, got {value!r}')
+        value = float(value)
+        if not math.isfinite(value):
+            raise self.error(name, f'must be finite, got {value}')
+        if value < lo or value > hi or (lo_open and value == lo):
+            op = '>' if lo_open else '>='
+            raise self.error(name, f'must be {op} {lo}' + (f' and <= {hi}' if hi < math.inf
+                                                            else '') + f', got {value}')
+        return value
+
+    def integer(self, name: str, default: Optional[int] = None, lo: int = -2 ** 31,
+                required: bool = False) -> int:
+        value = self.raw(name, default, required or default is None)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(name, f'expected an integer, got {value!r}')
+        if value < lo:
+            raise self.error(name, f'must be >= {lo}, got {value}')
+        return int(value)
+
+    def string(self, name: str, default: Optional[str] = None,
+               choices: Optional[Sequence[str]] = None, required: bool = False) -> str:
+        value = self.raw(name, default, required or default is None)
+        if not isinstance(value, str):
+            raise self.error(name, f'expected a string, got {value!r}')
+        if choices is not None and value not in choices:
+            raise self.error(name, f'expected one of {", ".join(choices)}, got {value!r}')
+        return value
+
+    def point(self, name: str, default: Any = None, required: bool = False) -> Tuple[float,
+                                                                                        float]:
+        value = self.raw(name, default, required or default is None)
+        if (not isinstance(value, (list, tuple)) or len(value) != 2
+                or any(isinstance(v, bool) or not isinstance(v, (int, float))
+                       or not math.isfinite(float(v)) for v in value)):
+            raise self.error(name, f'expected [x, y] of two finite numbers, got {value!r}')
+        return (float(value[0]), float(value[1]))
+
+    def sub(self, name: str, allowed: Sequence[str]) -> '_Reader':
+        return _Reader(self.path, self.raw(name, {}), self.key(name), allowed)
+
+
+_TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
+        'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing')
+_TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs')
+_USV = ('id', 't_r_s', 'v_max_mps', 'offset_m')
+_OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',
+             'turn_rad', 'hold_s', 'trigger_range_m', 'region')
+_REGION = ('center', 'semi_axes_m', 'angle_rad')
+
+
+def resolve_scenario(name_or_path: str) -> str:
+    """Return the file of a shipped scenario name (``s1_n3``) or of a path as given."""
+    if os.path.isfile(name_or_path):
+        return name_or_path
+    shipped = os.path.join(SCENARIO_DIR, f'{name_or_path}.yaml')
+    if os.path.isfile(shipped):
+        return shipped
+    names = ', '.join(shipped_scenarios())
+    raise ScenarioError(f'{name_or_path}: no such scenario file or shipped scenario '
+                        f'(shipped: {names})')
+
+
+def shipped_scenarios() -> List[str]:
+    """Return the names of the shipped scenarios."""
+    return sorted(f[:-5] for f in os.listdir(SCENARIO_DIR) if f.endswith('.yaml'))
+
+
+def _resolve_map(path: str, value: str) -> str:
+    from usv_planner.maps import MAP_DIR
+
+    here = os.path.join(os.path.dirname(os.path.abspath(path)), value)
+    for candidate in (value if os.path.isabs(value) else here, os.path.join(MAP_DIR, value)):
+        if os.path.isfile(candidate):
+            return candidate
+    raise ScenarioError(f'{path}: key \'map\': no such map file {value!r} (looked beside the '
+                        f'scenario and in {MAP_DIR})')
+
+
+def _formation(kind: str, n_followers: int, spacing: float) -> List[Tuple[float, float]]:
+    """Return (along, across) offsets of the followers from the leader [m]."""
+    out = []
+    for k in range(1, n_followers + 1):
+        if kind == 'column':
+            out.append((-spacing * k, 0.0))
+        elif kind == 'line':
+            rank, side = (k + 1) // 2, 1.0 if k % 2 else -1.0
+            out.append((0.0, side * spacing * rank))
+        else:
+            rank, side = (k + 1) // 2, 1.0 if k % 2 else -1.0
+            # Equilateral wedge: rank k sits k d_ij behind at +-30 degrees off the axis.
+            out.append((-spacing * rank * math.cos(math.radians(30.0)),
+                        side * spacing * rank * 0.5))
+    return out
+
+
+def _guidance(path: str, reader: _Reader) -> GuidanceParams:
+    names = [f.name for f in fields(GuidanceParams)]
+    g = reader.sub('guidance', names)
+    values: Dict[str, Any] = {}
+    for f in fields(GuidanceParams):
+        if g.has(f.name):
+            if f.type in ('int', int):
+                values[f.name] = g.integer(f.name)
+            else:
+                values[f.name] = g.number(f.name)
+    try:
+        return GuidanceParams(**values)
+    except ValueError as exc:
+        field = str(exc).split(' ', 1)[0]
+        raise ScenarioError(f'{path}: key \'guidance.{field}\': {exc}') from None
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    """
+    Load and validate a scenario by shipped name or file path.
+
+    :raises ScenarioError: the file is missing or unreadable, or a key is unknown, missing,
+        of the wrong type or out of range.
+    """
+    path = resolve_scenario(name_or_path)
+    try:
+        with open(path, 'r', encoding='utf-8') as f:
+            doc = yaml.safe_load(f)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
+            from None
+    top = _Reader(path, doc, '', _TOP)
+    guidance = _guidance(path, top)
+    planner = top.sub('planner', ('safety_distance_m', 'max_spacing_m'))
+    team = top.sub('team', _TEAM)
+    n = team.integer('n', required=True, lo=1)
+    leader = team.integer('leader', 1)
+    t_r = team.number('t_r_s', required=True, lo=0.0, lo_open=True)
+    v_max = team.number('v_max_mps', required=True, lo=0.0, lo_open=True)
+    d_ij = team.number('d_ij_m', guidance.d_ij_m, lo=0.0, lo_open=True)
+    guidance = replace(guidance, d_ij_m=d_ij)
+    formation = team.string('formation', 'wedge', FORMATIONS)
+    ids = list(range(1, n + 1))
+    if leader not in ids:
+        raise team.error('leader', f'{leader} is not a team id (ids are 1..{n})')
+    followers = [i for i in ids if i != leader]
+    offsets = dict(zip(followers, _formation(formation, len(followers), d_ij)))
+    offsets[leader] = (0.0, 0.0)
+    limits = {i: (t_r, v_max) for i in ids}
+    overrides = team.raw('usvs', [])
+    if not isinstance(overrides, list):
+        raise team.error('usvs', f'expected a list, got {type(overrides).__name__}')
+    for j, item in enumerate(overrides):
+        u = _Reader(path, item, f'team.usvs[{j}]', _USV)
+        uid = u.integer('id', required=True)
+        if uid not in ids:
+            raise u.error('id', f'{uid} is not a team id (ids are 1..{n})')
+        limits[uid] = (u.number('t_r_s', limits[uid][0], lo=0.0, lo_open=True),
+                       u.number('v_max_mps', limits[uid][1], lo=0.0, lo_open=True))
+        if u.has('offset_m'):
+            offsets[uid] = u.point('offset_m')
+    usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i]) for i in ids)
+
+    obstacles = []
+    items = top.raw('obstacles', [])
+    if not isinstance(items, list):
+        raise top.error('obstacles', f'expected a list, got {type(items).__name__}')
+    for j, item in enumerate(items):
+        o = _Reader(path, item, f'obstacles[{j}]', _OBSTACLE)
+        region = None
+        if o.has('region'):
+            r = o.sub('region', _REGION)
+            axes = r.point('semi_axes_m', required=True)
+            if min(axes) < 0.0:
+                raise r.error('semi_axes_m', f'must be >= 0, got {list(axes)}')
+            region = Region(r.point('center', required=True), axes, r.number('angle_rad', 0.0))
+        config = ObstacleConfig(
+            obstacle_id=o.integer('id', j + 1, lo=0), start=o.point('start', required=True),
+            goal=o.point('goal', required=True),
+            speed_mps=o.number('speed_mps', 8.0, lo=0.0, lo_open=True),
+            max_turn_rate_radps=o.number('max_turn_rate_radps', 1.4, lo=0.0, lo_open=True),
+            behavior=o.string('behavior', 'erratic', BEHAVIORS),
+            turn_rad=o.number('turn_rad', 0.8, lo=-math.pi, hi=math.pi),
+            hold_s=o.number('hold_s', 8.0, lo=0.0),
+            trigger_range_m=o.number('trigger_range_m', guidance.fov_radius_m, lo=0.0))
+        obstacles.append(ObstacleSpec(config, region))
+    oids = [o.config.obstacle_id for o in obstacles]
+    if len(set(oids)) != len(oids):
+        raise top.error('obstacles', f'obstacle ids must be unique, got {oids}')
+    sensing = top.sub('sensing', ('noise_std_m', 'drop_probability'))
+    path_file = top.raw('path_file')
+    if path_file is not None:
+        path_file = top.string('path_file')
+        if not os.path.isabs(path_file):
+            path_file = os.path.join(os.path.dirname(os.path.abspath(path)), path_file)
+        if not os.path.isfile(path_file):
+            raise top.error('path_file', f'no such file {path_file}')
+    return Scenario(
+        name=top.string('name', os.path.splitext(os.path.basename(path))[0]),
+        description=top.string('description', ''),
+        map_yaml=_resolve_map(path, top.string('map', required=True)),
+        start=top.point('start', required=True), goal=top.point('goal', required=True),
+        path_file=path_file,
+        safety_distance_m=planner.number('safety_distance_m', 72.0, lo=0.0),
+        max_spacing_m=planner.number('max_spacing_m', 100.0, lo=0.0),
+        method=top.string('method', 'eaw', METHODS),
+        dt_s=top.number('dt_s', 0.1, lo=0.0, hi=10.0, lo_open=True),
+        duration_s=top.number('duration_s', 600.0, lo=0.0, lo_open=True),
+        seed=top.integer('seed', 0, lo=0), leader_id=leader, usvs=usvs,
+        obstacles=tuple(obstacles), guidance=guidance,
+        sensing=SensingConfig(
+            noise_std_m=sensing.number('noise_std_m', 0.0, lo=0.0),
+            drop_probability=sensing.number('drop_probability', 0.0, lo=0.0, hi=0.999)),
+        source=os.path.abspath(path))
+
+
+def load_path_file(path: str) -> List[Tuple[float, float]]:
+    """
+    Read waypoints from a JSON or YAML file holding ``waypoints: [[x, y], ...]``.
+
+    :raises ScenarioError: unreadable file or a malformed waypoint list.
+    """
+    try:
+        with open(path, 'r', encoding='utf-8') as f:
+            text = f.read()
+        doc = json.loads(text) if path.endswith('.json') else yaml.safe_load(text)
+    except (OSError, ValueError, yaml.YAMLError) as exc:
+        raise ScenarioError(f'{path}: not a readable path file ({exc.__class__.__name__})') \
+            from None
+    pts = doc.get('waypoints') if isinstance(doc, dict) else None
+    if not isinstance(pts, list) or len(pts) < 2:
+        raise ScenarioError(f'{path}: key \'waypoints\': expected a list of >= 2 [x, y]')
+    r = _Reader(path, {'waypoints': pts}, '', ('waypoints',))
+    out = []
+    for i, p in enumerate(pts):
+        r.doc = {f'waypoints[{i}]': p}
+        out.append(r.point(f'waypoints[{i}]', required=True))
+    return out
