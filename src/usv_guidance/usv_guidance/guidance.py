@@ -19,13 +19,18 @@ moving obstacles and the land; the followers feel the leader and every other fol
 and match their velocity to the team's (the Laplacian damping of Eq. (13), gain k_v), and the
 moving obstacles and the land.
 
-Force to command (Section 3.2.3): the target heading is the direction of F and |F| drives the
-acceleration. With heading error e = ssa(atan2(F) - theta):
+Force to command (Section 3.2.3): "the target orientation of R_i in the next time step is set
+consistent with the direction of F_i and the magnitude ||F_i|| is utilized as the control u_i".
+Read literally (heading := direction of F) the heading chatters whenever F is small and turns
+the vessel around whenever F points backwards, so we read F as the acceleration it is: over the
+horizon T_f (``force_horizon_s``) it turns the velocity v_i into v_i + T_f F_i, whose direction
+is the target orientation; and its component along the heading is the acceleration u_i:
 
-    yaw_rate = sat(k_heading e, omega_max),
-    a = sat(k_accel |F| cos e, a_max),   speed = sat(v + a dt, [0, v_cap]),
+    e = ssa(atan2(v_i + T_f F_i) - theta),  yaw_rate = sat(k_heading e, omega_max),
+    a = sat(F_i . (cos theta, sin theta), a_max),  speed = sat(v + a dt, [0, v_cap]).
 
-so a field that points backwards (cos e < 0) slows the USV down, and the command respects the
+A large F steers toward its own direction, a small one trims speed and heading gently, and a
+field that points backwards slows the USV down (the team can stop). The command respects the
 limits a_max = 20 / t_r and omega_max = 10 / t_r (Section 4.1). The leader's cap is
 leader_speed_ratio * v_max, so the followers can close up; the followers' cap is v_max.
 """
@@ -209,7 +214,7 @@ class UsvGuidance:
                 v_me = me.speed * np.array([math.cos(me.yaw), math.sin(me.yaw)])
                 v_peers = np.array([[s.speed * math.cos(s.yaw), s.speed * math.sin(s.yaw)]
                                     for s in peers])
-                consensus = -p.k_v * (v_me[None, :] - v_peers).sum(axis=0)
+                consensus = -p.k_v * (v_me[None, :] - v_peers).mean(axis=0)
         grad_moving = zero
         for term in terms:
             _, g = potentials.moving_repulsion(r, term.points, term.weights, p.eta_3,
@@ -242,10 +247,12 @@ class UsvGuidance:
             # Defensive: a field that overflowed gives a gentle stop, never a NaN command.
             return Command(speed=max(speed_now - lim.a_max * self.dt_s, 0.0), yaw_rate=0.0,
                            stamp_ns=me.stamp_ns)
-        if magnitude < 1e-12:
-            return Command(speed=speed_now, yaw_rate=0.0, stamp_ns=me.stamp_ns)
-        error = wrap_to_pi(math.atan2(force[1], force[0]) - me.yaw)
+        heading = (math.cos(me.yaw), math.sin(me.yaw))
+        vx = speed_now * heading[0] + p.force_horizon_s * force[0]
+        vy = speed_now * heading[1] + p.force_horizon_s * force[1]
+        error = wrap_to_pi(math.atan2(vy, vx) - me.yaw) if math.hypot(vx, vy) > 1e-9 else 0.0
         yaw_rate = min(max(p.k_heading * error, -lim.w_max), lim.w_max)
-        accel = min(max(p.k_accel * magnitude * math.cos(error), -lim.a_max), lim.a_max)
+        along = force[0] * heading[0] + force[1] * heading[1]
+        accel = min(max(along, -lim.a_max), lim.a_max)
         speed = min(max(speed_now + accel * self.dt_s, 0.0), cap)
         return Command(speed=speed, yaw_rate=yaw_rate, stamp_ns=me.stamp_ns)

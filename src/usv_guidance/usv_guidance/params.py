@@ -30,10 +30,11 @@ class GuidanceParams:
     :ivar eta_4: eta_4 of Eq. (8), static-obstacle repulsion [m^3/s^2].
     :ivar d_ij_m: d_ij, inter-USV equilibrium distance of Eq. (5) [m].
     :ivar d_io_m: d_io, influence distance of land in Eq. (8) [m].
-    :ivar k_v: velocity-consensus gain of the followers, the Laplacian damping of Eq. (13)
-        [1/s].
+    :ivar k_v: velocity-consensus gain of the followers, the Laplacian damping of Eq. (13),
+        on the mean velocity difference to the team mates [1/s].
     :ivar k_heading: heading gain [1/s]: commanded yaw rate = k_heading * heading error.
-    :ivar k_accel: force-to-acceleration gain [1/s^0]: a = k_accel |F| cos(heading error).
+    :ivar force_horizon_s: T_f, the horizon over which F changes the velocity; the target
+        orientation is that of v + T_f F [s].
     :ivar leader_speed_ratio: the leader cruises at most at this fraction of its v_max, so the
         followers (of the same v_max) can close up to the formation.
     :ivar acceptance_radius_m: the leader's next waypoint advances inside this radius [m].
@@ -56,7 +57,7 @@ class GuidanceParams:
     d_io_m: float = 60.0
     k_v: float = 0.3
     k_heading: float = 1.0
-    k_accel: float = 1.0
+    force_horizon_s: float = 2.0
     leader_speed_ratio: float = 0.8
     acceptance_radius_m: float = 40.0
     track_window: int = 20
@@ -72,7 +73,7 @@ class GuidanceParams:
             if not math.isfinite(value):
                 raise ValueError(f'{f.name} must be finite, got {value}')
         positive = ('k_w', 'fov_radius_m', 'delta_s_m', 'd_ij_m', 'd_io_m', 'k_heading',
-                    'k_accel', 'acceptance_radius_m', 'track_timeout_s')
+                    'force_horizon_s', 'acceptance_radius_m', 'track_timeout_s')
         for name in positive:
             if getattr(self, name) <= 0.0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
