@@ -40,9 +40,6 @@ import math
 from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
-from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState, WaypointPath
-from usv_msgs_py.geometry import wrap_to_pi
-
 from usv_guidance import potentials
 from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
@@ -50,6 +47,8 @@ from usv_guidance.path_geometry import cross_track_error
 from usv_guidance.prediction import ObstacleTrack
 from usv_guidance.waypoints import WaypointTracker
 from usv_guidance.weights import adaptive_weight, series_weights
+from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState, WaypointPath
+from usv_msgs_py.geometry import wrap_to_pi
 
 _NS = 1e-9
 
@@ -130,7 +129,7 @@ class UsvGuidance:
 
     @property
     def is_leader(self) -> bool:
-        """True for the team's leader R_h."""
+        """Return True for the team's leader R_h."""
         return self.usv_id == self.leader_id
 
     def set_path(self, path: WaypointPath) -> None:

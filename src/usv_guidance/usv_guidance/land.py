@@ -12,7 +12,6 @@ from typing import Optional, Tuple
 
 import numpy as np
 from scipy import ndimage
-
 from usv_planner.map_io import HarborMap
 
 

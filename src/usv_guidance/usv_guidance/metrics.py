@@ -20,7 +20,6 @@ import math
 from typing import Dict, List, Optional, Sequence
 
 import numpy as np
-
 from usv_guidance.path_geometry import project_to_polyline
 
 ROW_FIELDS = (
@@ -28,7 +27,6 @@ ROW_FIELDS = (
     'total_heading_change_rad', 'min_obstacle_distance_m', 'collided',
     'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'distance_travelled_m',
 )
-
 
 
 def _wrap_array(a: np.ndarray) -> np.ndarray:

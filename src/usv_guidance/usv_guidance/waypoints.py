@@ -25,12 +25,12 @@ class WaypointTracker:
 
     @property
     def target(self) -> Tuple[float, float]:
-        """The next waypoint w_p (x, y) [m]."""
+        """Return the next waypoint w_p (x, y) [m]."""
         return self.points[self.index]
 
     @property
     def last(self) -> int:
-        """Index of the goal."""
+        """Return the index of the goal."""
         return len(self.points) - 1
 
     def _passed(self, x: float, y: float) -> bool:
@@ -50,6 +50,6 @@ class WaypointTracker:
         return self.index
 
     def reached_goal(self, x: float, y: float) -> bool:
-        """True when (x, y) is inside the acceptance radius of the goal."""
+        """Return True when (x, y) is inside the acceptance radius of the goal."""
         gx, gy = self.points[-1]
         return math.hypot(x - gx, y - gy) <= self.radius

@@ -213,8 +213,10 @@ def segment_cells(harbor: HarborMap, a: Point, b: Point) -> np.ndarray:
     """
     Return every cell (row, col) whose square the segment a-b passes through (its supercover).
 
-    Exact: the segment is cut at each crossing of a grid line, and the cell of each piece's
-    midpoint is taken, so no cell the segment touches in more than a point is missed.
+    Exact and conservative: the segment is cut at each crossing of a grid line and the cell of
+    each piece's midpoint is taken; at each crossing point every cell touching that point is
+    added too, so a segment through a grid corner counts all four cells there (it may not cut
+    a land corner, just as A* may not move diagonally past land).
     """
     ax, ay = harbor.world_to_grid(*a)
     bx, by = harbor.world_to_grid(*b)
@@ -226,9 +228,16 @@ def segment_cells(harbor: HarborMap, a: Point, b: Point) -> np.ndarray:
             ts.append((lines - p) / (q - p))
     t = np.unique(np.concatenate(ts))
     mid = 0.5 * (t[:-1] + t[1:])
-    cols = np.floor(ax + mid * (bx - ax)).astype(np.int64)
-    rows = np.floor(ay + mid * (by - ay)).astype(np.int64)
-    return np.stack([rows, cols], axis=1)
+    cols = [np.floor(ax + mid * (bx - ax))]
+    rows = [np.floor(ay + mid * (by - ay))]
+    px, py = ax + t * (bx - ax), ay + t * (by - ay)
+    eps = 1e-9
+    for ex in (-eps, eps):
+        for ey in (-eps, eps):
+            cols.append(np.floor(px + ex))
+            rows.append(np.floor(py + ey))
+    cells = np.stack([np.concatenate(rows), np.concatenate(cols)], axis=1).astype(np.int64)
+    return np.unique(cells, axis=0)
 
 
 def segment_clear(harbor: HarborMap, mask: np.ndarray, a: Point, b: Point) -> bool:

@@ -17,7 +17,6 @@ from usv_guidance.metrics import run_metrics
 from usv_msgs_py.domain import WaypointPath
 from usv_planner.map_io import HarborMap, load_map
 from usv_planner.planner import plan_path, PlannerConfig
-
 from usv_sim.scenario import load_path_file, Scenario
 from usv_sim.world import Observation, World
 
@@ -57,8 +56,9 @@ def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
 @dataclass
 class RunTrace:
     """
-    Time series of a run, one sample per tick (the last sample, the final state, carries no
-    guidance output: its diagnostics are NaN).
+    Time series of a run, one sample per tick.
+
+    The last sample, the final state, carries no guidance output: its diagnostics are NaN.
 
     Arrays: ``times_s`` (T,), ``positions`` (T, n, 2), ``yaws``/``speeds`` (T, n),
     ``obstacles`` (T, m, 2), and per USV ``w_s``, ``cross_track_m``, ``force_inter``,
@@ -140,8 +140,9 @@ def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = N
         keep_predictions: bool = False,
         on_tick: Optional[Callable[[World], None]] = None) -> RunResult:
     """
-    Run one scenario with one method and trial in-process, until the leader reaches the goal
-    or the duration is over.
+    Run one scenario with one method and trial in-process.
+
+    The run ends when the leader reaches the goal or the duration is over.
 
     :param seed: the batch seed S (trial t draws from S + t); defaults to the scenario's.
     :param keep_predictions: keep each tick's EAW points of the leader (for figures).

@@ -39,12 +39,11 @@ import math
 import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-import yaml
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py.domain import UsvLimits
-
 from usv_sim.obstacle import BEHAVIORS, ObstacleConfig
 from usv_sim.sensing import SensingConfig
+import yaml
 
 SCENARIO_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'scenarios')
 FORMATIONS = ('wedge', 'line', 'column')
@@ -105,11 +104,11 @@ class Scenario:
 
     @property
     def usv_ids(self) -> Tuple[int, ...]:
-        """The team's ids, in order."""
+        """Return the team's ids, in order."""
         return tuple(u.usv_id for u in self.usvs)
 
     def limits(self, usv_id: int) -> UsvLimits:
-        """The limits of USV ``usv_id``."""
+        """Return the limits of USV ``usv_id``."""
         return next(u.limits for u in self.usvs if u.usv_id == usv_id)
 
 
@@ -151,8 +150,8 @@ class _Reader:
             raise self.error(name, f'must be finite, got {value}')
         if value < lo or value > hi or (lo_open and value == lo):
             op = '>' if lo_open else '>='
-            raise self.error(name, f'must be {op} {lo}' + (f' and <= {hi}' if hi < math.inf
-                                                            else '') + f', got {value}')
+            upper = f' and <= {hi}' if hi < math.inf else ''
+            raise self.error(name, f'must be {op} {lo}{upper}, got {value}')
         return value
 
     def integer(self, name: str, default: Optional[int] = None, lo: int = -2 ** 31,
@@ -173,8 +172,8 @@ class _Reader:
             raise self.error(name, f'expected one of {", ".join(choices)}, got {value!r}')
         return value
 
-    def point(self, name: str, default: Any = None, required: bool = False) -> Tuple[float,
-                                                                                        float]:
+    def point(self, name: str, default: Any = None,
+              required: bool = False) -> Tuple[float, float]:
         value = self.raw(name, default, required or default is None)
         if (not isinstance(value, (list, tuple)) or len(value) != 2
                 or any(isinstance(v, bool) or not isinstance(v, (int, float))
@@ -219,7 +218,7 @@ def _resolve_map(path: str, value: str) -> str:
     for candidate in (value if os.path.isabs(value) else here, os.path.join(MAP_DIR, value)):
         if os.path.isfile(candidate):
             return candidate
-    raise ScenarioError(f'{path}: key \'map\': no such map file {value!r} (looked beside the '
+    raise ScenarioError(f"{path}: key 'map': no such map file {value!r} (looked beside the "
                         f'scenario and in {MAP_DIR})')
 
 
@@ -254,7 +253,7 @@ def _guidance(path: str, reader: _Reader) -> GuidanceParams:
         return GuidanceParams(**values)
     except ValueError as exc:
         field = str(exc).split(' ', 1)[0]
-        raise ScenarioError(f'{path}: key \'guidance.{field}\': {exc}') from None
+        raise ScenarioError(f"{path}: key 'guidance.{field}': {exc}") from None
 
 
 def load_scenario(name_or_path: str) -> Scenario:
@@ -371,7 +370,7 @@ def load_path_file(path: str) -> List[Tuple[float, float]]:
             from None
     pts = doc.get('waypoints') if isinstance(doc, dict) else None
     if not isinstance(pts, list) or len(pts) < 2:
-        raise ScenarioError(f'{path}: key \'waypoints\': expected a list of >= 2 [x, y]')
+        raise ScenarioError(f"{path}: key 'waypoints': expected a list of >= 2 [x, y]")
     r = _Reader(path, {'waypoints': pts}, '', ('waypoints',))
     out = []
     for i, p in enumerate(pts):

@@ -17,6 +17,8 @@ from usv_msgs_py.domain import ObstacleObservation, UsvState
 @dataclass(frozen=True)
 class SensingConfig:
     """
+    Options of the simulated detector.
+
     :ivar noise_std_m: standard deviation of the position noise per axis [m] (0: exact).
     :ivar drop_probability: chance a detection is lost, in [0, 1).
     """

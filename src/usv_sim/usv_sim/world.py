@@ -15,7 +15,6 @@ import numpy as np
 from usv_guidance.waypoints import WaypointTracker
 from usv_msgs_py.domain import Command, ObstacleObservation, UsvState, WaypointPath
 from usv_msgs_py.geometry import wire_yaw
-
 from usv_sim import dynamics
 from usv_sim.obstacle import MovingObstacle, ObstacleConfig
 from usv_sim.scenario import Region, Scenario
@@ -54,8 +53,10 @@ def sample_region(region: Region, rng: np.random.Generator) -> Tuple[float, floa
 
 def obstacle_configs(scenario: Scenario, trial: int, seed: int) -> List[ObstacleConfig]:
     """
-    Return the obstacles of a trial: trial 0 is nominal; trials >= 1 draw each start from its
-    region lambda with ``numpy.random.default_rng(seed + trial)`` and run straight to G.
+    Return the obstacles of a trial.
+
+    Trial 0 is nominal; trials >= 1 draw each start from its region lambda with
+    ``numpy.random.default_rng(seed + trial)`` and run straight to G.
     """
     if trial == 0:
         return [o.config for o in scenario.obstacles]
@@ -107,27 +108,27 @@ class World:
 
     @property
     def stamp_ns(self) -> int:
-        """Simulation time of the current tick [ns]."""
+        """Return the simulation time of the current tick [ns]."""
         return self.tick * self.dt_ns
 
     @property
     def time_s(self) -> float:
-        """Simulation time of the current tick [s]."""
+        """Return the simulation time of the current tick [s]."""
         return self.stamp_ns * 1e-9
 
     @property
     def goal_reached(self) -> bool:
-        """True once the leader is inside the acceptance radius of the goal."""
+        """Return True once the leader is inside the acceptance radius of the goal."""
         return self.goal_time_s is not None
 
     @property
     def timed_out(self) -> bool:
-        """True once the scenario's duration has passed."""
+        """Return True once the scenario's duration has passed."""
         return self.time_s >= self.scenario.duration_s - 1e-9
 
     @property
     def done(self) -> bool:
-        """True when the run ends: leader at goal, or duration over."""
+        """Return True when the run ends: leader at goal, or duration over."""
         return self.goal_reached or self.timed_out
 
     def observe(self) -> Observation:

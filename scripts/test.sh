@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The project's test command: set-up, colcon build, colcon test (unit tests and the ament
+# linters of every package), colcon test-result, then the system tests in tests/.
+# Exits non-zero on any failure. Extra arguments go to the final pytest (e.g. -k demo).
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+bash scripts/setup.sh
+set +u; source scripts/env.sh; set -u
+source scripts/domain.sh
+echo "== colcon test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
+rm -rf build/*/test_results
+colcon --log-base log test --base-paths src --event-handlers console_cohesion- summary+ \
+  status- --return-code-on-test-failure || colcon_rc=$?
+echo "== colcon test-result"
+colcon test-result --test-result-base build --verbose || result_rc=$?
+echo "== pytest tests/ (system tests)"
+set +e
+python -m pytest tests/ -p no:cacheprovider "$@"
+pytest_rc=$?
+set -e
+if [ "${colcon_rc:-0}" != 0 ] || [ "${result_rc:-0}" != 0 ]; then
+  echo "colcon test failed (colcon test rc=${colcon_rc:-0}, test-result rc=${result_rc:-0})" >&2
+  exit 1
+fi
+exit $pytest_rc

@@ -1,0 +1,155 @@
+"""The constrained A* is optimal on its graph, keeps the clearance and names its errors."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+from usv_planner.cli import main as cli_main
+from usv_planner.map_io import HarborMap, load_map
+from usv_planner.maps import DEFAULT_MAP
+from usv_planner.planner import (clearance_m, EndpointError, NoPathError, plan_path,
+                                 PlannerConfig, segment_cells, traversable_mask)
+
+START, GOAL = (2160.0, 1430.0), (1690.0, 6000.0)
+
+
+def dijkstra_cost(mask, start, goal, res):
+    """Shortest 8-connected path cost [m] by scipy's Dijkstra (no corner cutting)."""
+    rows, cols = mask.shape
+    idx = np.arange(rows * cols).reshape(rows, cols)
+    src, dst, w = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r0, r1 = max(0, -dr), rows - max(0, dr)
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        a = mask[r0:r1, c0:c1]
+        b = mask[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        ok = a & b
+        if dr and dc:
+            ok &= mask[r0 + dr:r1 + dr, c0:c1] & mask[r0:r1, c0 + dc:c1 + dc]
+        u = idx[r0:r1, c0:c1][ok]
+        v = idx[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
+        cost = res * (math.sqrt(2.0) if dr and dc else 1.0)
+        src += [u, v]
+        dst += [v, u]
+        w += [np.full(u.size, cost)] * 2
+    graph = coo_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))),
+                       shape=(rows * cols, rows * cols)).tocsr()
+    dist = dijkstra(graph, indices=idx[start], min_only=True)
+    return dist[idx[goal]]
+
+
+def random_harbor(rng, rows=60, cols=80):
+    occ = np.where(rng.random((rows, cols)) < 0.25, 100, 0).astype(np.int8)
+    return HarborMap(occupancy=occ, resolution=2.5)
+
+
+@pytest.mark.parametrize('seed', range(12))
+def test_optimal_on_random_maps(seed):
+    rng = np.random.default_rng(seed)
+    harbor = random_harbor(rng)
+    d_s = float(rng.choice([0.0, 2.5]))
+    mask = traversable_mask(harbor, d_s)
+    free = np.argwhere(mask)
+    s, g = free[rng.integers(len(free))], free[rng.integers(len(free))]
+    start, goal = harbor.cell_to_world(*s), harbor.cell_to_world(*g)
+    expected = dijkstra_cost(mask, tuple(s), tuple(g), harbor.resolution)
+    if not math.isfinite(expected):
+        with pytest.raises(NoPathError):
+            plan_path(harbor, start, goal, PlannerConfig(d_s))
+        return
+    plan = plan_path(harbor, start, goal, PlannerConfig(d_s))
+    assert plan.grid_cost_m == pytest.approx(expected, rel=1e-9)
+    assert_segments_clear(harbor, mask, plan.waypoints)
+    assert plan.waypoints[0] == start and plan.waypoints[-1] == goal
+
+
+def test_optimal_on_shipped_map():
+    harbor = load_map(DEFAULT_MAP)
+    clearance = clearance_m(harbor)
+    plan = plan_path(harbor, START, GOAL, PlannerConfig(72.0), clearance=clearance)
+    mask = traversable_mask(harbor, 72.0, clearance)
+    expected = dijkstra_cost(mask, harbor.world_to_cell(*START), harbor.world_to_cell(*GOAL),
+                             harbor.resolution)
+    assert plan.grid_cost_m == pytest.approx(expected, rel=1e-9)
+    assert_segments_clear(harbor, mask, plan.waypoints)
+    # The polyline is never longer than the cell path it simplifies (plus the end offsets).
+    assert plan.path_length_m <= plan.grid_cost_m + 2 * harbor.resolution
+    # Every cell of the cell path has the clearance.
+    assert all(clearance[c] >= 72.0 for c in plan.cells)
+
+
+def assert_segments_clear(harbor, mask, waypoints):
+    for a, b in zip(waypoints[:-1], waypoints[1:]):
+        # Independent check: dense sampling (a tenth of a cell) along the segment.
+        n = int(math.hypot(b[0] - a[0], b[1] - a[1]) / (0.1 * harbor.resolution)) + 2
+        for t in np.linspace(0.0, 1.0, n):
+            cell = harbor.world_to_cell(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+            assert cell is not None and mask[cell], f'segment {a} -> {b} leaves the clearance'
+
+
+def test_supercover_holds_every_cell_the_segment_crosses():
+    harbor = HarborMap(occupancy=np.zeros((10, 10), dtype=np.int8), resolution=1.0)
+    cells = {tuple(c) for c in segment_cells(harbor, (0.5, 0.5), (3.5, 1.5))}
+    assert {(0, 0), (0, 1), (1, 2), (1, 3)} <= cells
+    assert all(0 <= r <= 1 for r, _ in cells)
+
+
+def test_max_spacing_splits_segments():
+    harbor = load_map(DEFAULT_MAP)
+    plan = plan_path(harbor, START, GOAL, PlannerConfig(72.0, 100.0))
+    steps = np.hypot(*np.diff(np.asarray(plan.waypoints), axis=0).T)
+    assert steps.max() <= 100.0 + 1e-9
+
+
+@pytest.mark.parametrize('start, reason', [
+    ((-50.0, 10.0), 'off_map'), ((1.0e5, 1.0e5), 'off_map'), ((200.0, 6000.0), 'on_land'),
+    ((1580.0, 5960.0), 'inside_safety_distance'), ((math.nan, 0.0), 'not_finite')])
+def test_endpoint_errors_name_the_reason(start, reason):
+    harbor = load_map(DEFAULT_MAP)
+    with pytest.raises(EndpointError) as err:
+        plan_path(harbor, start, GOAL)
+    assert err.value.reason == reason and 'start' in str(err.value)
+    with pytest.raises(EndpointError) as err:
+        plan_path(harbor, START, start)
+    assert err.value.reason == reason and 'goal' in str(err.value)
+
+
+def test_no_path_between_two_basins():
+    occ = np.zeros((20, 20), dtype=np.int8)
+    occ[:, 10] = 100
+    harbor = HarborMap(occupancy=occ, resolution=1.0)
+    with pytest.raises(NoPathError) as err:
+        plan_path(harbor, (2.5, 2.5), (17.5, 17.5), PlannerConfig(0.0))
+    assert 'no path' in str(err.value) and '(2.5, 2.5)' in str(err.value)
+
+
+def test_cli_json_and_mask(tmp_path, capsys):
+    mask_file = tmp_path / 'mask.npy'
+    assert cli_main(['--start', '2160,1430', '--goal', '1690,6000', '--json',
+                     '--export-free-mask', str(mask_file)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['waypoints'][0] == [2160.0, 1430.0] and out['waypoints'][-1] == [1690.0, 6000.0]
+    assert {'path_length_m', 'grid_cost_m', 'expanded', 'plan_time_s'} <= set(out)
+    mask = np.load(mask_file)
+    harbor = load_map(DEFAULT_MAP)
+    assert mask.dtype == bool and mask.shape == harbor.shape
+    assert mask[harbor.world_to_cell(2160.0, 1430.0)]
+
+
+@pytest.mark.parametrize('args', [
+    ['--start', '0,0', '--goal', '200,6000'],           # goal on land
+    ['--start', 'a,b', '--goal', '1,1'],                # not numbers
+    ['--map', '/no/such.yaml', '--start', '1,1', '--goal', '2,2'],
+    ['--start', '2160,1430', '--goal', '1690,6000', '--safety-distance', '-3'],
+])
+def test_cli_bad_input_is_one_line_and_exit_2(args):
+    proc = subprocess.run([sys.executable, '-m', 'usv_planner.cli'] + args,
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('usv-plan: error:'), proc.stderr

@@ -1,0 +1,32 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'usv_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={'usv_sim': ['scenarios/*.yaml', 'foxglove/*.json']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/scenarios', glob('usv_sim/scenarios/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=False,
+    maintainer='USV NGC maintainers',
+    maintainer_email='maintainers@usv-ngc.invalid',
+    description='Multi-USV simulator, scenarios, batch runner, recorder and analyzer.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'usv-batch = usv_sim.batch:main',
+            'usv-analyze = usv_sim.analyze:main',
+            'sim_node = usv_sim.sim_node:main',
+            'recorder_node = usv_sim.recorder_node:main',
+        ],
+    },
+)
