@@ -134,6 +134,10 @@ def astar_cells(mask: np.ndarray, start: Tuple[int, int],
     """
     Run A* on the 8-connected grid of ``mask`` (True = traversable), costs in cells.
 
+    The grid is flattened with a one-cell blocked border, so a neighbour is an index offset and
+    needs no bounds check; g and parents are flat lists. Ties on f go to the deeper node (larger
+    g), which expands fewer nodes and changes no cost.
+
     :returns: (cell path start..goal, cost in cells (straight 1, diagonal sqrt 2), expanded).
         An empty path and cost inf when the goal is unreachable.
     """
@@ -146,14 +150,16 @@ def astar_cells(mask: np.ndarray, start: Tuple[int, int],
     s = (start[0] + 1) * width + start[1] + 1
     t = (goal[0] + 1) * width + goal[1] + 1
     gr, gc = divmod(t, width)
-    k = SQRT2 - 1.0
+    km1 = SQRT2 - 2.0
+    inf = math.inf
+    g = [inf] * n
+    parent = [-1] * n
     closed = bytearray(n)
-    g = {s: 0.0}
-    parent = {s: -1}
+    g[s] = 0.0
     dr, dc = abs(s // width - gr), abs(s % width - gc)
-    heap = [((dr + dc + (k - 1.0) * min(dr, dc)) if dr != dc else dr * SQRT2, 0.0, s)]
+    heap = [(dr + dc + km1 * min(dr, dc), 0.0, s)]
     push, pop = heapq.heappush, heapq.heappop
-    up, down = width, -width
+    up = width
     expanded = 0
     found = False
     while heap:
@@ -166,39 +172,24 @@ def astar_cells(mask: np.ndarray, start: Tuple[int, int],
             found = True
             break
         gu = -neg_g
-        tn, ts, te, tw = trav[u + up], trav[u + down], trav[u + 1], trav[u - 1]
-        moves = []
-        if tn:
-            moves.append((u + up, 1.0))
-            if te:
-                moves.append((u + up + 1, SQRT2))
-            if tw:
-                moves.append((u + up - 1, SQRT2))
-        if ts:
-            moves.append((u + down, 1.0))
-            if te:
-                moves.append((u + down + 1, SQRT2))
-            if tw:
-                moves.append((u + down - 1, SQRT2))
-        if te:
-            moves.append((u + 1, 1.0))
-        if tw:
-            moves.append((u - 1, 1.0))
-        for v, step in moves:
-            if closed[v] or not trav[v]:
+        n_ok, s_ok, e_ok, w_ok = trav[u + up], trav[u - up], trav[u + 1], trav[u - 1]
+        for v, ok, step in (
+                (u + up, n_ok, 1.0), (u - up, s_ok, 1.0), (u + 1, e_ok, 1.0),
+                (u - 1, w_ok, 1.0), (u + up + 1, n_ok and e_ok, SQRT2),
+                (u + up - 1, n_ok and w_ok, SQRT2), (u - up + 1, s_ok and e_ok, SQRT2),
+                (u - up - 1, s_ok and w_ok, SQRT2)):
+            if not ok or closed[v] or not trav[v]:
                 continue
             ng = gu + step
-            if ng < g.get(v, math.inf):
+            if ng < g[v]:
                 g[v] = ng
                 parent[v] = u
                 vr, vc = divmod(v, width)
                 dr = vr - gr if vr > gr else gr - vr
                 dc = vc - gc if vc > gc else gc - vc
-                h = dr + dc + (k - 1.0) * (dr if dr < dc else dc)
-                # Ties on f go to the deeper node (larger g): fewer expansions, same cost.
-                push(heap, (ng + h, -ng, v))
+                push(heap, (ng + dr + dc + km1 * (dr if dr < dc else dc), -ng, v))
     if not found:
-        return [], math.inf, expanded
+        return [], inf, expanded
     path = []
     u = t
     while u != -1:

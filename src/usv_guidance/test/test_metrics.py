@@ -1,0 +1,46 @@
+"""The shared metrics module on runs whose answers are known by hand."""
+
+import math
+
+import numpy as np
+import pytest
+from usv_guidance.metrics import effort_reduction_percent, ROW_FIELDS, run_metrics
+from usv_guidance.path_geometry import cross_track_error
+
+PATH = np.array([[0.0, 0.0], [0.0, 100.0], [100.0, 100.0]])
+
+
+def test_cross_track_error_to_the_polyline():
+    pts = np.array([[5.0, 50.0], [-3.0, -4.0], [50.0, 90.0], [50.0, 130.0]])
+    assert cross_track_error(pts, PATH) == pytest.approx([5.0, 5.0, 10.0, 30.0])
+
+
+def test_run_metrics_fields_and_values():
+    t = np.arange(0.0, 5.0)
+    # USV 0 on the path heading north; USV 1 20 m east, swinging 0.3 rad off the course.
+    pos = np.zeros((5, 2, 2))
+    pos[:, 0, 1] = 10.0 * t
+    pos[:, 1, 0] = 20.0
+    pos[:, 1, 1] = 10.0 * t
+    yaw = np.full((5, 2), math.pi / 2)
+    yaw[2, 1] += 0.3
+    obs = np.stack([np.full(5, 0.0), 80.0 - 10.0 * t], axis=1)[:, None, :]
+    m = run_metrics(t, pos, yaw, obs, PATH, goal_time_s=4.0)
+    assert set(ROW_FIELDS) <= set(m)
+    assert m['max_cross_track_m'] == pytest.approx(20.0)
+    assert m['mean_cross_track_m'] == pytest.approx(10.0)
+    assert m['max_heading_change_rad'] == pytest.approx(0.3)
+    assert m['total_heading_change_rad'] == pytest.approx(0.3)  # mean of 0 and 0.6
+    assert m['min_obstacle_distance_m'] == pytest.approx(0.0)
+    assert m['collided'] is True
+    assert m['min_inter_usv_distance_m'] == pytest.approx(20.0)
+    assert m['time_to_goal_s'] == 4.0 and m['reached_goal'] is True
+    assert m['distance_travelled_m'] == pytest.approx(40.0)
+    never = run_metrics(t, pos, yaw, np.zeros((5, 0, 2)), PATH, goal_time_s=None)
+    assert math.isnan(never['time_to_goal_s']) and never['reached_goal'] is False
+    assert never['min_obstacle_distance_m'] == math.inf and never['collided'] is False
+
+
+def test_effort_reduction():
+    assert effort_reduction_percent(0.25, 1.0) == pytest.approx(75.0)
+    assert math.isnan(effort_reduction_percent(0.25, 0.0))
