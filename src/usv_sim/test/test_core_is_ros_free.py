@@ -6,7 +6,7 @@ import sys
 
 import usv_sim
 
-BLOCKER = '''
+BLOCKER = """
 import importlib.abc, sys
 ROS = ('rclpy', 'rosidl_runtime_py', 'builtin_interfaces', 'std_msgs', 'geometry_msgs',
        'nav_msgs', 'sensor_msgs', 'visualization_msgs', 'rosgraph_msgs', 'tf2_msgs')
@@ -18,7 +18,7 @@ sys.meta_path.insert(0, Block())
 import importlib
 for m in sys.argv[1:]:
     importlib.import_module(m)
-'''
+"""
 
 
 def core_modules():
