@@ -11,8 +11,11 @@ PATH = np.array([[0.0, 0.0], [0.0, 100.0], [100.0, 100.0]])
 
 
 def test_cross_track_error_to_the_polyline():
-    pts = np.array([[5.0, 50.0], [-3.0, -4.0], [50.0, 90.0], [50.0, 130.0]])
-    assert cross_track_error(pts, PATH) == pytest.approx([5.0, 5.0, 10.0, 30.0])
+    pts = np.array([[5.0, 50.0], [-3.0, -4.0], [50.0, 90.0], [50.0, 130.0], [130.0, 96.0],
+                    [-1.0, 100.5]])
+    # Astern of the start and beyond the goal the end segments extend as rays.
+    assert cross_track_error(pts, PATH) == pytest.approx([5.0, 3.0, 10.0, 30.0, 4.0,
+                                                          math.hypot(1.0, 0.5)])
 
 
 def test_run_metrics_fields_and_values():

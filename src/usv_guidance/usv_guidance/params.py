@@ -44,14 +44,14 @@ class GuidanceParams:
     """
 
     k_w: float = 0.2
-    fov_radius_m: float = 200.0
+    fov_radius_m: float = 150.0
     repel_ratio: float = 0.8
     z_points: int = 5
     delta_s_m: float = 120.0
     eta_11: float = 2.0
     eta_12: float = 0.002
     eta_2: float = 0.05
-    eta_3: float = 0.05
+    eta_3: float = 0.02
     eta_4: float = 2000.0
     d_ij_m: float = 50.0
     d_io_m: float = 60.0

@@ -1,4 +1,11 @@
-"""Distances and directions with respect to a planned path polyline (cross-track error)."""
+"""
+Distances and directions with respect to a planned path polyline (cross-track error).
+
+The cross-track error is the distance to the nearest point of the path, where the first segment
+is extended backwards and the last one forwards as rays (as LOS guidance measures it against
+the line of the current segment): a vessel waiting astern of the start in formation, or one
+that overshoots the goal, is measured by its lateral offset, not by its distance to an end.
+"""
 
 from typing import Tuple
 
@@ -21,7 +28,10 @@ def project_to_polyline(points: np.ndarray,
     length2 = np.einsum('ij,ij->i', seg, seg)
     length2 = np.where(length2 > 0.0, length2, 1.0)
     rel = pts[:, None, :] - a[None, :, :]
-    t = np.clip(np.einsum('nmj,mj->nm', rel, seg) / length2, 0.0, 1.0)
+    lo = np.zeros(len(seg))
+    hi = np.ones(len(seg))
+    lo[0], hi[-1] = -np.inf, np.inf
+    t = np.clip(np.einsum('nmj,mj->nm', rel, seg) / length2, lo, hi)
     nearest = a[None, :, :] + t[:, :, None] * seg[None, :, :]
     d = np.hypot(pts[:, None, 0] - nearest[..., 0], pts[:, None, 1] - nearest[..., 1])
     best = np.argmin(d, axis=1)

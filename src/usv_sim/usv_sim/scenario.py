@@ -231,9 +231,12 @@ def _formation(kind: str, n_followers: int, spacing: float) -> List[Tuple[float,
         elif kind == 'line':
             rank, side = (k + 1) // 2, 1.0 if k % 2 else -1.0
             out.append((0.0, side * spacing * rank))
+        elif k == n_followers and k % 2:
+            # An odd last follower closes the wedge on its axis, one rank further astern.
+            out.append((-spacing * ((k + 1) // 2) * math.cos(math.radians(30.0)), 0.0))
         else:
             rank, side = (k + 1) // 2, 1.0 if k % 2 else -1.0
-            # Equilateral wedge: rank k sits k d_ij behind at +-30 degrees off the axis.
+            # Equilateral wedge: rank k sits k d_ij astern at +-30 degrees off the axis.
             out.append((-spacing * rank * math.cos(math.radians(30.0)),
                         side * spacing * rank * 0.5))
     return out

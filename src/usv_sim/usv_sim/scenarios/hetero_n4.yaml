@@ -1,0 +1,32 @@
+name: hetero_n4
+description: >
+  Beyond the paper: a heterogeneous team of four, a fast leader (t_r = 4 s, 7 m/s), a slow follower (t_r = 12 s, 5 m/s) and two S1-like followers (t_r = 6 s, 7 m/s), against the erratic vessel of S1.
+map: la_harbor.yaml
+start: [1961.0, 2490.0]
+goal: [1664.0, 3859.0]
+planner: {safety_distance_m: 72.0, max_spacing_m: 100.0}
+method: eaw
+dt_s: 0.1
+duration_s: 500.0
+seed: 0
+team:
+  n: 4
+  leader: 1
+  t_r_s: 6.0
+  v_max_mps: 7.0
+  d_ij_m: 45.0
+  formation: wedge
+  usvs:
+    - {id: 1, t_r_s: 4.0, v_max_mps: 7.0}
+    - {id: 2, t_r_s: 12.0, v_max_mps: 5.0}
+obstacles:
+  - id: 1
+    start: [1620.0, 3840.0]
+    goal: [1950.0, 2330.0]
+    speed_mps: 8.0
+    max_turn_rate_radps: 1.4
+    behavior: erratic
+    turn_rad: 0.8
+    hold_s: 16.0
+    trigger_range_m: 130.0
+    region: {center: [1620.0, 3840.0], semi_axes_m: [40.0, 120.0], angle_rad: -0.21}

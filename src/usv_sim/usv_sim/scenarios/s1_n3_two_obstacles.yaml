@@ -1,0 +1,35 @@
+name: s1_n3_two_obstacles
+description: >
+  Beyond the paper: S1 (n = 3, t_r = 6 s, 7 m/s) with a second moving obstacle, a 6 m/s vessel overtaking the team from astern on a slanting straight course, besides the erratic one.
+map: la_harbor.yaml
+start: [1961.0, 2490.0]
+goal: [1664.0, 3859.0]
+planner: {safety_distance_m: 72.0, max_spacing_m: 100.0}
+method: eaw
+dt_s: 0.1
+duration_s: 500.0
+seed: 0
+team:
+  n: 3
+  leader: 1
+  t_r_s: 6.0
+  v_max_mps: 7.0
+  d_ij_m: 50.0
+  formation: wedge
+obstacles:
+  - id: 1
+    start: [1620.0, 3840.0]
+    goal: [1950.0, 2330.0]
+    speed_mps: 8.0
+    max_turn_rate_radps: 1.4
+    behavior: erratic
+    turn_rad: 0.8
+    hold_s: 16.0
+    trigger_range_m: 130.0
+    region: {center: [1620.0, 3840.0], semi_axes_m: [40.0, 120.0], angle_rad: -0.21}
+  - id: 2
+    start: [1780.0, 2200.0]
+    goal: [1560.0, 3900.0]
+    speed_mps: 6.0
+    max_turn_rate_radps: 1.0
+    behavior: straight
