@@ -25,6 +25,7 @@ setup(
         'console_scripts': [
             'usv-batch = usv_sim.batch:main',
             'usv-analyze = usv_sim.analyze:main',
+            'usv-params = usv_sim.node_params:main',
             'sim_node = usv_sim.sim_node:main',
             'recorder_node = usv_sim.recorder_node:main',
         ],

@@ -25,6 +25,8 @@ TOPIC_MARKERS = 'markers'
 TOPIC_CLOCK = '/clock'
 TOPIC_TF = '/tf'
 TOPIC_SIM_STATUS = 'sim/status'
+TOPIC_CMD_APPLIED = 'cmd_applied'
+TOPIC_OBSTACLE_MARKERS = 'obstacles/markers'
 
 
 def usv_namespace(usv_id: int) -> str:

@@ -49,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help='comma-separated methods (default: unweighted,aw,eaw)')
     p.add_argument('--trials', type=int, default=1, help='trials per scenario and method')
     p.add_argument('--seed', type=int, default=None,
-                   help='batch seed S (trial t draws from S + t); default: each scenario\'s')
+                   help="batch seed S (trial t draws from S + t); default: each scenario's")
     p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1),
                    help='worker processes (default: every core)')
     p.add_argument('--out', default=None, help='output folder (default: out/batch)')
@@ -67,8 +67,8 @@ def _scenario(path: str) -> Scenario:
     return _SCENARIOS[path]
 
 
-def run_one(task: Tuple[str, str, int, Optional[int], bool]) -> Tuple[Dict[str, object],
-                                                                       Optional[dict]]:
+def run_one(task: Tuple[str, str, int, Optional[int],
+                        bool]) -> Tuple[Dict[str, object], Optional[dict]]:
     """Run one (scenario file, method, trial, seed); return its row and, if asked, arrays."""
     path, method, trial, seed, keep = task
     scenario = _scenario(path)

@@ -16,15 +16,16 @@ import math
 import struct
 from typing import List, Optional, Sequence
 
-from builtin_interfaces.msg import Time
-from geometry_msgs.msg import PoseStamped, TwistStamped
-from nav_msgs.msg import Odometry, Path
-from sensor_msgs.msg import PointCloud2, PointField
-from std_msgs.msg import Header
-
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Point, PoseStamped, TwistStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+import numpy as np
+from sensor_msgs.msg import JointState, PointCloud2, PointField
+from std_msgs.msg import ColorRGBA, Header
 from usv_msgs_py.domain import Command, ObstacleObservation, UsvState, WaypointPath
 from usv_msgs_py.geometry import quaternion_to_yaw, yaw_to_quaternion
-from usv_msgs_py.names import base_link_frame, FRAME_MAP
+from usv_msgs_py.names import base_link_frame, FRAME_MAP, obstacle_frame
+from visualization_msgs.msg import Marker, MarkerArray
 
 _NS = 1_000_000_000
 
@@ -181,3 +182,110 @@ def stamp_of(msg) -> Optional[int]:
     """Return a message's header stamp [ns], or None when it has no header."""
     h = getattr(msg, 'header', None)
     return None if h is None else time_to_ns(h.stamp)
+
+
+def occupancy_grid(occupancy: np.ndarray, resolution: float, origin: Sequence[float],
+                   stamp_ns: int, frame_id: str = FRAME_MAP) -> OccupancyGrid:
+    """
+    Return ``nav_msgs/OccupancyGrid`` of a grid (int8, row 0 = bottom, as nav2 stores it).
+
+    (``MapMetaData.resolution`` is float32: a 3.6 m map reads back as 3.5999999 m, which is
+    why the guidance nodes load the map file itself and /map serves viewers.)
+    """
+    msg = OccupancyGrid()
+    msg.header = header(stamp_ns, frame_id)
+    msg.info.map_load_time = msg.header.stamp
+    msg.info.resolution = float(resolution)
+    msg.info.height, msg.info.width = (int(v) for v in occupancy.shape)
+    msg.info.origin.position.x = float(origin[0])
+    msg.info.origin.position.y = float(origin[1])
+    qx, qy, qz, qw = yaw_to_quaternion(float(origin[2]))
+    msg.info.origin.orientation.z = qz
+    msg.info.origin.orientation.w = qw
+    msg.data = np.ascontiguousarray(occupancy, dtype=np.int8).ravel().tolist()
+    return msg
+
+
+DIAGNOSTIC_NAMES = (
+    'w_s', 'cross_track_m', 'waypoint_index', 'nearest_obstacle_m',
+    'force_inter_x', 'force_inter_y', 'force_waypoint_x', 'force_waypoint_y',
+    'force_moving_x', 'force_moving_y', 'force_static_x', 'force_static_y',
+    'force_consensus_x', 'force_consensus_y', 'force_total_x', 'force_total_y',
+    'cmd_speed', 'cmd_yaw_rate')
+"""Names of the guidance diagnostics, in the order of ``JointState.position``."""
+
+
+def diagnostics_message(values: Sequence[float], stamp_ns: int, usv_id: int) -> JointState:
+    """
+    Return the guidance diagnostics of one tick as ``sensor_msgs/JointState``.
+
+    JointState is common_interfaces' stamped list of named float64 values: ``name`` holds
+    :data:`DIAGNOSTIC_NAMES`, ``position`` the values (Foxglove plots ``.position[0]``).
+    """
+    if len(values) != len(DIAGNOSTIC_NAMES):
+        raise ValueError(f'expected {len(DIAGNOSTIC_NAMES)} diagnostics, got {len(values)}')
+    return JointState(header=header(stamp_ns, base_link_frame(usv_id)),
+                      name=list(DIAGNOSTIC_NAMES), position=[float(v) for v in values])
+
+
+def diagnostics_values(msg: JointState) -> dict:
+    """Return {name: value} of a diagnostics message."""
+    return dict(zip(msg.name, msg.position))
+
+
+def _color(r: float, g: float, b: float, a: float = 1.0) -> ColorRGBA:
+    return ColorRGBA(r=float(r), g=float(g), b=float(b), a=float(a))
+
+
+def circle_marker(ns: str, marker_id: int, centre: Sequence[float], radius: float,
+                  stamp_ns: int, color: Sequence[float], width: float = 1.5) -> Marker:
+    """Return a LINE_STRIP circle of ``radius`` [m] about ``centre`` in ``map``."""
+    m = Marker(header=header(stamp_ns), ns=ns, id=int(marker_id), type=Marker.LINE_STRIP,
+               action=Marker.ADD)
+    m.pose.orientation.w = 1.0
+    m.scale.x = float(width)
+    m.color = _color(*color)
+    m.lifetime = Duration(sec=1)
+    for a in np.linspace(0.0, 2.0 * math.pi, 49):
+        m.points.append(Point(x=float(centre[0] + radius * math.cos(a)),
+                              y=float(centre[1] + radius * math.sin(a)), z=0.0))
+    return m
+
+
+def points_marker(ns: str, marker_id: int, points: np.ndarray, weights: np.ndarray,
+                  stamp_ns: int) -> Marker:
+    """
+    Return a SPHERE_LIST of weighted points: each sphere's opacity is its weight's share.
+
+    Used for the EAW repulsion points m_{k,0..Z} with their weights a p^(z-1).
+    """
+    m = Marker(header=header(stamp_ns), ns=ns, id=int(marker_id), type=Marker.SPHERE_LIST,
+               action=Marker.ADD)
+    m.pose.orientation.w = 1.0
+    m.scale.x = m.scale.y = m.scale.z = 6.0
+    m.color = _color(0.8, 0.1, 0.8, 1.0)
+    m.lifetime = Duration(sec=1)
+    top = float(np.max(weights)) if len(weights) else 1.0
+    for (x, y), w in zip(points, weights):
+        m.points.append(Point(x=float(x), y=float(y), z=0.0))
+        m.colors.append(_color(0.8, 0.1, 0.8, 0.25 + 0.75 * float(w) / (top or 1.0)))
+    return m
+
+
+def obstacle_marker(obstacle_id: int, state: UsvState, stamp_ns: int) -> Marker:
+    """Return a red arrow at a moving obstacle's true pose (Foxglove draws no Odometry)."""
+    m = Marker(header=header(stamp_ns), ns='obstacles', id=int(obstacle_id),
+               type=Marker.ARROW, action=Marker.ADD)
+    m.pose.position.x, m.pose.position.y = float(state.x), float(state.y)
+    qx, qy, qz, qw = yaw_to_quaternion(state.yaw)
+    m.pose.orientation.z, m.pose.orientation.w = qz, qw
+    m.scale.x, m.scale.y, m.scale.z = 30.0, 10.0, 6.0
+    m.color = _color(0.9, 0.1, 0.1, 1.0)
+    m.lifetime = Duration(sec=1)
+    m.text = obstacle_frame(obstacle_id)
+    return m
+
+
+def marker_array(markers: List[Marker]) -> MarkerArray:
+    """Wrap markers in a ``visualization_msgs/MarkerArray``."""
+    return MarkerArray(markers=list(markers))

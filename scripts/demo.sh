@@ -1,0 +1,105 @@
+#!/usr/bin/env bash
+# The main job: one scenario end to end on the ROS 2 graph.
+#
+#   scripts/demo.sh [SCENARIO] [METHOD]        (defaults: s1_n3 eaw)
+#
+# Sets up the workspace if needed, then starts planner_node, sim_node, one guidance_node per
+# USV (namespace usv_<i>) and recorder_node as separate processes from their entry points, on
+# a ROS domain of their own with localhost-only discovery; waits for the run to end; stops
+# every child (Ctrl-C or the failure of any node stops them all; none is left behind); prints
+# the bag path and the run's metrics (usv-analyze). Exits non-zero when any node failed.
+# Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_BAG (bag folder to create),
+# USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode).
+set -uo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+SCENARIO=${1:-s1_n3}
+METHOD=${2:-eaw}
+bash scripts/setup.sh || exit $?
+set +u; source scripts/env.sh; set -u
+source scripts/domain.sh
+
+stamp=$(date +%Y%m%d-%H%M%S)-$$
+name=$(basename "$SCENARIO" .yaml)
+BAG=${USV_BAG:-bags/$name-$METHOD-$stamp}
+LOG_DIR=${USV_LOG_DIR:-log/demo/$name-$METHOD-$stamp}
+PARAMS="$LOG_DIR/params"
+mkdir -p "$LOG_DIR"
+ids=$(usv-params "$SCENARIO" --out "$PARAMS" --method "$METHOD" --trial "${USV_TRIAL:-0}" \
+      ${USV_SEED:+--seed "$USV_SEED"}) || exit 2
+
+pids=()
+names=()
+cleanup() {
+  trap - INT TERM EXIT
+  local alive=()
+  for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
+  [ ${#alive[@]} -eq 0 ] && return
+  kill -INT "${alive[@]}" 2>/dev/null
+  for _ in $(seq 50); do
+    sleep 0.1
+    local left=0
+    for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
+    [ $left = 0 ] && break
+  done
+  for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -TERM "$p" 2>/dev/null; done
+  sleep 1
+  for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -KILL "$p" 2>/dev/null; done
+  wait 2>/dev/null
+}
+interrupted() { echo "demo: interrupted; stopping every node" >&2; cleanup; exit 130; }
+trap interrupted INT TERM
+trap cleanup EXIT
+
+start() {  # start NAME LOGFILE COMMAND...
+  local n=$1 log=$2; shift 2
+  "$@" >"$log" 2>&1 &
+  pids+=($!)
+  names+=("$n")
+}
+
+echo "demo: $name / $METHOD on ROS_DOMAIN_ID=$ROS_DOMAIN_ID; logs in $LOG_DIR" >&2
+start recorder "$LOG_DIR/recorder.log" recorder_node --ros-args -p output:="$BAG" \
+  -p use_sim_time:=true
+start planner "$LOG_DIR/planner.log" planner_node --ros-args --params-file "$PARAMS/planner.yaml"
+for i in $ids; do
+  start "guidance_$i" "$LOG_DIR/guidance_$i.log" guidance_node --ros-args -r __ns:=/usv_$i \
+    --params-file "$PARAMS/guidance_$i.yaml"
+done
+start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml" \
+  -p wait_for_recorder:=true -p lockstep:="${USV_LOCKSTEP:-true}" \
+  -p real_time_factor:="${USV_RTF:-1.0}"
+sim_pid=${pids[-1]}
+recorder_pid=${pids[0]}
+
+# Wait for the simulator to finish; any other node dying first fails the run.
+failed=""
+t0=$(date +%s.%N)
+while kill -0 "$sim_pid" 2>/dev/null; do
+  for k in "${!pids[@]}"; do
+    p=${pids[$k]}
+    [ "$p" = "$sim_pid" ] && continue
+    if ! kill -0 "$p" 2>/dev/null; then
+      wait "$p"; rc=$?
+      [ "${names[$k]}" = recorder ] && [ $rc = 0 ] && continue
+      failed="${names[$k]} (exit $rc)"
+      break 2
+    fi
+  done
+  sleep 0.2
+done
+if [ -z "$failed" ]; then
+  wait "$sim_pid"; rc=$?
+  [ $rc = 0 ] || failed="sim (exit $rc)"
+fi
+wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')
+# The recorder finishes the bag by itself once the run is done.
+for _ in $(seq 150); do kill -0 "$recorder_pid" 2>/dev/null || break; sleep 0.1; done
+cleanup
+if [ -n "$failed" ]; then
+  echo "demo: FAILED: $failed; see $LOG_DIR" >&2
+  tail -n 5 "$LOG_DIR"/*.log >&2
+  exit 1
+fi
+echo "demo: run finished in ${wall} s wall; bag: $BAG"
+usv-analyze "$BAG"

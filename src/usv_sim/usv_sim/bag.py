@@ -1,0 +1,202 @@
+"""
+rosbag2 MCAP writing and reading helpers that need no ROS install (rosbags and mcap only).
+
+The recorder node writes through :class:`BagWriter`; the analyzer reads through
+:func:`read_bag`. Writing: ``rosbags.rosbag2.Writer(version=9, storage_plugin=MCAP)`` makes a
+Jazzy-compatible bag folder (``<name>/<name>.mcap`` + ``metadata.yaml``): profile ``ros2``,
+one ``ros2msg`` schema per type with the full definition text (dependencies included, from
+rosbags' Jazzy typestore), ``cdr`` encoding, each channel's offered QoS in its metadata, the
+``rosbag2`` metadata record at the end. Chunks are zstd-compressed (STORAGE mode) and closed
+at least every ``flush_period_s`` of wall time, so a hard kill loses at most that much.
+"""
+
+from dataclasses import dataclass
+import os
+import struct
+import time
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
+
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                QosReliability, QosTime)
+from rosbags.rosbag2 import Writer
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
+from rosbags.typesys import get_typestore, Stores
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+# Types whose CDR payload starts with a std_msgs/Header (or is a Clock): the log time of such
+# a message is its own stamp, read from bytes 4..12 (after the CDR encapsulation header).
+STAMPED_TYPES = {
+    'nav_msgs/msg/Odometry', 'nav_msgs/msg/Path', 'nav_msgs/msg/OccupancyGrid',
+    'sensor_msgs/msg/PointCloud2', 'sensor_msgs/msg/JointState',
+    'geometry_msgs/msg/TwistStamped', 'geometry_msgs/msg/PoseStamped',
+    'rosgraph_msgs/msg/Clock',
+}
+
+
+def header_stamp_ns(msgtype: str, data: bytes) -> Optional[int]:
+    """Return the stamp [ns] at the start of a CDR message of a stamped type, else None."""
+    if msgtype not in STAMPED_TYPES or len(data) < 12:
+        return None
+    little = data[1] == 1
+    sec, nsec = struct.unpack('<iI' if little else '>iI', data[4:12])
+    return sec * 1_000_000_000 + nsec
+
+
+def qos_of(reliable: bool, transient_local: bool, depth: int) -> Qos:
+    """Return a rosbags QoS record (what rosbag2 stores as offered_qos_profiles)."""
+    infinite = QosTime(sec=2147483647, nsec=4294967295)
+    return Qos(history=QosHistory.KEEP_LAST, depth=int(depth),
+               reliability=QosReliability.RELIABLE if reliable else QosReliability.BEST_EFFORT,
+               durability=(QosDurability.TRANSIENT_LOCAL if transient_local
+                           else QosDurability.VOLATILE),
+               deadline=infinite, lifespan=infinite, liveliness=QosLiveliness.AUTOMATIC,
+               liveliness_lease_duration=infinite, avoid_ros_namespace_conventions=False)
+
+
+class BagWriter:
+    """A rosbag2 MCAP bag being written; see the module docstring."""
+
+    def __init__(self, path: str, flush_period_s: float = 0.5) -> None:
+        """Create the bag folder ``path`` (it must not exist)."""
+        self.path = path
+        if os.path.exists(path):
+            raise FileExistsError(f'{path}: a bag there exists already; not overwriting')
+        self.writer = Writer(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        self.writer.open()
+        self.connections: Dict[str, object] = {}
+        self.types: Dict[str, str] = {}
+        self.flush_period_s = flush_period_s
+        self._last_flush = time.monotonic()
+        self.count = 0
+        self.closed = False
+
+    @property
+    def mcap_path(self) -> str:
+        """Return the .mcap file inside the bag folder."""
+        return os.path.join(self.path, os.path.basename(os.path.normpath(self.path)) + '.mcap')
+
+    def add_topic(self, topic: str, msgtype: str, qos_profiles: Sequence[Qos] = ()) -> None:
+        """Register a topic of type ``msgtype`` ('nav_msgs/msg/Odometry')."""
+        if topic in self.connections:
+            return
+        self.connections[topic] = self.writer.add_connection(
+            topic, msgtype, typestore=TYPESTORE, offered_qos_profiles=list(qos_profiles))
+        self.types[topic] = msgtype
+
+    def write(self, topic: str, stamp_ns: int, data: bytes) -> None:
+        """Write one CDR message at log time ``stamp_ns``; flush a chunk when due."""
+        self.writer.write(self.connections[topic], int(stamp_ns), data)
+        self.count += 1
+        if time.monotonic() - self._last_flush >= self.flush_period_s:
+            self.flush()
+
+    def flush(self) -> None:
+        """Close the pending chunk and push it to the file (rosbags has no public flush)."""
+        storage = self.writer.storage
+        if storage is not None and storage.chunk.bio.tell():
+            storage.close_chunk()
+            storage.bio.flush()
+        self._last_flush = time.monotonic()
+
+    def close(self) -> None:
+        """Finish the bag: last chunk, summary, index, metadata record and metadata.yaml."""
+        if not self.closed:
+            self.closed = True
+            self.writer.close()
+
+
+def serialize(msg: object, msgtype: str) -> bytes:
+    """CDR-serialize a rosbags message object of ``msgtype``."""
+    return bytes(TYPESTORE.serialize_cdr(msg, msgtype))
+
+
+def tf_message(frames: Sequence[Tuple[str, str, int, float, float, float, float]]) -> bytes:
+    """
+    Return the CDR bytes of a tf2_msgs/TFMessage of planar transforms.
+
+    :param frames: (parent, child, stamp_ns, x, y, qz, qw) per transform.
+    """
+    t = TYPESTORE.types
+    transforms = []
+    for parent, child, stamp_ns, x, y, qz, qw in frames:
+        stamp = t['builtin_interfaces/msg/Time'](sec=stamp_ns // 1_000_000_000,
+                                                 nanosec=stamp_ns % 1_000_000_000)
+        transforms.append(t['geometry_msgs/msg/TransformStamped'](
+            header=t['std_msgs/msg/Header'](stamp=stamp, frame_id=parent),
+            child_frame_id=child,
+            transform=t['geometry_msgs/msg/Transform'](
+                translation=t['geometry_msgs/msg/Vector3'](x=x, y=y, z=0.0),
+                rotation=t['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=qz, w=qw))))
+    return serialize(t['tf2_msgs/msg/TFMessage'](transforms=transforms),
+                     'tf2_msgs/msg/TFMessage')
+
+
+@dataclass
+class BagMessage:
+    """One message read back: topic, type, log time [ns] and the decoded rosbags object."""
+
+    topic: str
+    msgtype: str
+    log_time_ns: int
+    msg: object
+
+
+def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> Iterator[BagMessage]:
+    """
+    Yield the messages of a rosbag2 bag (folder or .mcap file) in log-time order.
+
+    rosbags' AnyReader needs the summary; a file without one (a recorder killed with SIGKILL)
+    is read by a streaming pass with the ``mcap`` library instead, as far as it goes.
+    """
+    from pathlib import Path
+
+    from rosbags.highlevel import AnyReader
+
+    p = Path(path)
+    mcap_files = [p] if p.suffix == '.mcap' else sorted(p.glob('*.mcap'))
+    try:
+        with AnyReader([p if p.is_dir() else p.parent], default_typestore=TYPESTORE) as reader:
+            conns = [c for c in reader.connections if topics is None or c.topic in topics]
+            for conn, stamp, raw in reader.messages(connections=conns):
+                yield BagMessage(conn.topic, conn.msgtype, stamp,
+                                 reader.deserialize(raw, conn.msgtype))
+        return
+    except Exception:  # noqa: B902 - any reader failure falls back to the streaming pass
+        if not mcap_files:
+            raise
+    yield from _stream_mcap(str(mcap_files[0]), topics)
+
+
+def _stream_mcap(file: str, topics: Optional[Sequence[str]]) -> Iterator[BagMessage]:
+    from mcap.exceptions import McapError
+    from mcap.stream_reader import StreamReader
+    from mcap.records import Channel, Message, Schema
+
+    schemas: Dict[int, str] = {}
+    channels: Dict[int, Tuple[str, str]] = {}
+    with open(file, 'rb') as f:
+        reader = StreamReader(f, skip_magic=False, emit_chunks=False)
+        try:
+            for record in reader.records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record.name
+                elif isinstance(record, Channel):
+                    channels[record.id] = (record.topic, schemas.get(record.schema_id, ''))
+                elif isinstance(record, Message):
+                    topic, msgtype = channels[record.channel_id]
+                    if topics is not None and topic not in topics:
+                        continue
+                    yield BagMessage(topic, msgtype, record.log_time,
+                                     TYPESTORE.deserialize_cdr(record.data, msgtype))
+        except (McapError, EOFError, struct.error, ValueError):
+            return
+
+
+def list_topics(path: str) -> List[Tuple[str, str, int]]:
+    """Return (topic, type, count) of every channel of a bag."""
+    counts: Dict[Tuple[str, str], int] = {}
+    for m in read_bag(path):
+        counts[(m.topic, m.msgtype)] = counts.get((m.topic, m.msgtype), 0) + 1
+    return [(t, ty, n) for (t, ty), n in sorted(counts.items())]

@@ -1,0 +1,72 @@
+"""
+``usv-params``: write the ROS parameter files of every node of a scenario's graph.
+
+    usv-params SCENARIO --out DIR [--method eaw] [--trial 0] [--seed S]
+
+Writes ``DIR/planner.yaml``, ``DIR/sim.yaml`` and ``DIR/guidance_<i>.yaml`` (one per USV, the
+scenario's guidance parameters, t_r and v_max), and prints the USV ids on stdout, one per
+line, for ``scripts/demo.sh``. The values come from the very scenario object the batch runner
+uses, so the graph and a batch run are configured alike.
+"""
+
+import argparse
+from dataclasses import asdict
+import os
+import sys
+from typing import List, Optional
+
+from usv_guidance.params import METHODS
+from usv_sim.scenario import load_scenario, Scenario, ScenarioError
+import yaml
+
+
+def node_parameters(scenario: Scenario, method: str, trial: int,
+                    seed: Optional[int]) -> dict:
+    """Return {file stem: {node: {'ros__parameters': {...}}}} for the scenario's graph."""
+    common = {'use_sim_time': True}
+    out = {
+        'planner': {'/planner_node': {'ros__parameters': {
+            **common, 'map_yaml': scenario.map_yaml, 'start': list(scenario.start),
+            'goal': list(scenario.goal), 'safety_distance_m': scenario.safety_distance_m,
+            'max_waypoint_spacing_m': scenario.max_spacing_m}}},
+        'sim': {'/sim_node': {'ros__parameters': {
+            'scenario': scenario.source, 'method': method, 'trial': trial,
+            'seed': -1 if seed is None else seed}}},
+    }
+    team = list(scenario.usv_ids)
+    guidance = {k: (float(v) if isinstance(v, float) else v)
+                for k, v in asdict(scenario.guidance).items()}
+    for u in scenario.usvs:
+        out[f'guidance_{u.usv_id}'] = {f'/usv_{u.usv_id}/guidance_node': {'ros__parameters': {
+            **common, 'usv_id': u.usv_id, 'leader_id': scenario.leader_id, 'team': team,
+            'method': method, 't_r_s': u.limits.t_r_s, 'v_max_mps': u.limits.v_max_mps,
+            'dt_s': scenario.dt_s, 'map_yaml': scenario.map_yaml, **guidance}}}
+    return out
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Write the parameter files; exit 2 on a bad scenario."""
+    p = argparse.ArgumentParser(prog='usv-params', description=__doc__.split('\n\n')[0])
+    p.add_argument('scenario')
+    p.add_argument('--out', required=True)
+    p.add_argument('--method', default=None, choices=METHODS)
+    p.add_argument('--trial', type=int, default=0)
+    p.add_argument('--seed', type=int, default=None)
+    args = p.parse_args(argv)
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as exc:
+        print(f'usv-params: error: {exc}', file=sys.stderr)
+        return 2
+    method = args.method or scenario.method
+    os.makedirs(args.out, exist_ok=True)
+    for stem, doc in node_parameters(scenario, method, args.trial, args.seed).items():
+        with open(os.path.join(args.out, f'{stem}.yaml'), 'w', encoding='utf-8') as f:
+            yaml.safe_dump(doc, f, sort_keys=False)
+    for i in scenario.usv_ids:
+        print(i)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

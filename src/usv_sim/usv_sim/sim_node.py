@@ -1,0 +1,261 @@
+"""
+``sim_node``: the simulator on the ROS graph; it owns time.
+
+It loads a scenario, plans its path with the layer-1 core (the same call the batch runner
+makes) and drives :class:`usv_sim.world.World`. Per tick it publishes ``/clock``,
+``/usv_<i>/odom`` (nav_msgs/Odometry, frame ``map``, child ``usv_<i>/base_link``),
+``/usv_<i>/pose`` (PoseStamped, for Foxglove), ``/usv_<i>/detections`` (PointCloud2 of the
+obstacles inside that USV's FOV, with ids and stamps), ``/obstacles/odom`` (ground truth, one
+Odometry per obstacle, child ``obstacle_<k>``), ``/obstacles/markers`` and, after stepping,
+``/usv_<i>/cmd_applied`` (the command it actually applied, failsafe included). It subscribes
+``/usv_<i>/cmd_vel`` (TwistStamped).
+
+Lockstep (default): tick k + 1 is computed only once the command stamped t_k has come from
+every live guidance node. A node silent for ``command_timeout_s`` of wall time (the first tick
+allows ``startup_timeout_s``) is marked dead, warned about once, and gets the failsafe command
+(speed 0, yaw rate 0: stop and hold course) until it answers again, when it rejoins. Paced mode
+(``lockstep: false``) steps every dt / ``real_time_factor`` of wall time with the latest
+commands. Before tick 0 it waits until every guidance node (and, with ``wait_for_recorder``,
+the recorder) is subscribed, so nothing of the run is missed. When the scenario ends (leader
+at goal, or duration) it publishes ``sim/status`` (std_msgs/String, JSON, latched) with state
+``done`` and the tick count, and exits 0.
+"""
+
+import json
+import sys
+import time
+from typing import Dict, List, Optional
+
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import PointCloud2
+from std_msgs.msg import String
+from usv_msgs_py import names
+from usv_msgs_py.domain import Command
+from usv_msgs_py.ros import convert, qos
+from usv_msgs_py.ros.params import declare, STARTUP_ERRORS
+from usv_planner.map_io import MapError
+from usv_planner.planner import PlanningError
+from usv_sim.runner import scenario_path
+from usv_sim.scenario import load_scenario, ScenarioError
+from usv_sim.world import FAILSAFE, Observation, World
+from visualization_msgs.msg import MarkerArray
+
+_WALL = Clock(clock_type=ClockType.STEADY_TIME)
+
+
+class SimNode(Node):
+    """Thin adapter around one :class:`World`; see the module docstring."""
+
+    def __init__(self) -> None:
+        """Declare parameters, load the scenario; raise on bad input (main exits 2)."""
+        super().__init__('sim_node')
+        scenario = declare(self, 'scenario', 's1_n3', 'shipped scenario name or YAML file')
+        self.method = declare(self, 'method', '', 'method of the run (for the record only)')
+        trial = declare(self, 'trial', 0, 'trial (0 = nominal; >= 1 draws from lambda)', 0,
+                        100000)
+        seed = declare(self, 'seed', -1, "batch seed S (-1: the scenario's)", -1, 2 ** 31 - 1)
+        self.lockstep = declare(self, 'lockstep', True, 'wait for every command each tick')
+        self.rtf = declare(self, 'real_time_factor', 1.0, 'paced mode: sim s per wall s',
+                           0.001, 1000.0)
+        self.command_timeout_s = declare(self, 'command_timeout_s', 1.0,
+                                         'wall time before a silent node is failsafed [s]',
+                                         0.001, 3600.0)
+        self.startup_timeout_s = declare(self, 'startup_timeout_s', 60.0,
+                                         'wall time to wait for the graph and tick 0 [s]',
+                                         0.0, 3600.0)
+        self.wait_for_recorder = declare(self, 'wait_for_recorder', False,
+                                         'wait until a recorder subscribes to every topic')
+        self.scenario = load_scenario(scenario)
+        self.path = scenario_path(self.scenario)
+        self.world = World(self.scenario, self.path, trial, None if seed < 0 else seed)
+        self.world_trial = trial
+        self.ids = list(self.scenario.usv_ids)
+
+        self.clock_pub = self.create_publisher(ClockMsg, names.TOPIC_CLOCK, qos.CLOCK)
+        self.status_pub = self.create_publisher(String, names.TOPIC_SIM_STATUS, qos.LATCHED)
+        self.obstacle_pub = self.create_publisher(Odometry, names.TOPIC_OBSTACLES, qos.LOCKSTEP)
+        self.obstacle_marker_pub = self.create_publisher(MarkerArray,
+                                                         names.TOPIC_OBSTACLE_MARKERS,
+                                                         qos.LOCKSTEP)
+        self.odom_pub, self.pose_pub, self.det_pub, self.applied_pub = {}, {}, {}, {}
+        for i in self.ids:
+            self.odom_pub[i] = self.create_publisher(
+                Odometry, names.usv_topic(i, names.TOPIC_ODOM), qos.LOCKSTEP)
+            self.pose_pub[i] = self.create_publisher(
+                PoseStamped, names.usv_topic(i, names.TOPIC_POSE), qos.LOCKSTEP)
+            self.det_pub[i] = self.create_publisher(
+                PointCloud2, names.usv_topic(i, names.TOPIC_DETECTIONS), qos.LOCKSTEP)
+            self.applied_pub[i] = self.create_publisher(
+                TwistStamped, names.usv_topic(i, names.TOPIC_CMD_APPLIED), qos.LOCKSTEP)
+            self.create_subscription(TwistStamped, names.usv_topic(i, names.TOPIC_CMD_VEL),
+                                     lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
+
+        self._commands: Dict[int, Command] = {}
+        self._latest: Dict[int, tuple] = {}
+        self.live = dict.fromkeys(self.ids, True)
+        self._warned = set()
+        self.failsafe_ticks = dict.fromkeys(self.ids, 0)
+        self.state = 'startup'
+        self._t_start = time.monotonic()
+        self._t_tick = None
+        self.finished = False
+        self._advance = self.create_guard_condition(self._try_advance)
+        self.create_timer(0.02, self._watchdog, clock=_WALL)
+        if not self.lockstep:
+            self.create_timer(self.scenario.dt_s / self.rtf, self._paced_step, clock=_WALL)
+        self._publish_status()
+
+    # -- callbacks store ------------------------------------------------------------------
+    def _on_cmd_vel(self, usv_id: int, msg: TwistStamped) -> None:
+        cmd = convert.twist_to_command(msg)
+        if not cmd.is_finite():
+            self.get_logger().warning(f'non-finite command from usv_{usv_id} dropped',
+                                      throttle_duration_sec=5.0)
+            return
+        self._latest[usv_id] = (cmd, time.monotonic())
+        if cmd.stamp_ns == self.world.stamp_ns:
+            self._commands[usv_id] = cmd
+        if not self.live[usv_id]:
+            self.live[usv_id] = True
+            self.get_logger().info(f'usv_{usv_id} answers again: rejoined')
+        self._advance.trigger()
+
+    # -- the step -------------------------------------------------------------------------
+    def _graph_ready(self) -> bool:
+        extra = 1 if self.wait_for_recorder else 0
+        for i in self.ids:
+            if self.count_publishers(f'/usv_{i}/{names.TOPIC_CMD_VEL}') < 1:
+                return False
+            if self.odom_pub[i].get_subscription_count() < len(self.ids) + extra:
+                return False
+            if self.det_pub[i].get_subscription_count() < 1 + extra:
+                return False
+            if extra and (self.count_subscribers(f'/usv_{i}/{names.TOPIC_DIAGNOSTICS}') < 1
+                          or self.count_subscribers(f'/usv_{i}/{names.TOPIC_CMD_VEL}') < 2
+                          or self.applied_pub[i].get_subscription_count() < 1):
+                return False
+        return not extra or self.clock_pub.get_subscription_count() >= 1
+
+    def _watchdog(self) -> None:
+        now = time.monotonic()
+        if self.state == 'startup':
+            if self._graph_ready() or now - self._t_start > self.startup_timeout_s:
+                if not self._graph_ready():
+                    self.get_logger().warning('graph incomplete after startup_timeout_s: '
+                                              'starting anyway')
+                self.state = 'running'
+                self._publish_tick(self.world.observe())
+            return
+        if self.state != 'running' or not self.lockstep:
+            return
+        timeout = self.startup_timeout_s if self.world.tick == 0 else self.command_timeout_s
+        if now - self._t_tick > timeout:
+            for i in self.ids:
+                if self.live[i] and i not in self._commands:
+                    self.live[i] = False
+                    if i not in self._warned:
+                        self.get_logger().warning(
+                            f'usv_{i} silent for {timeout:.2f} s at tick {self.world.tick}: '
+                            'failsafe command (stop, hold course) until it answers')
+                        self._warned.add(i)
+            self._try_advance()
+
+    def _try_advance(self) -> None:
+        if self.state != 'running' or not self.lockstep:
+            return
+        if any(self.live[i] and i not in self._commands for i in self.ids):
+            return
+        self._step_world(self._commands)
+
+    def _paced_step(self) -> None:
+        if self.state != 'running':
+            return
+        now = time.monotonic()
+        fresh = {i: c for i, (c, t) in self._latest.items() if now - t <= self.command_timeout_s}
+        self._step_world(fresh)
+
+    def _step_world(self, commands: Dict[int, Command]) -> None:
+        stamp = self.world.stamp_ns
+        applied = {}
+        for i in self.ids:
+            cmd = commands.get(i)
+            if cmd is None:
+                self.failsafe_ticks[i] += 1
+                cmd = FAILSAFE
+            applied[i] = Command(cmd.speed, cmd.yaw_rate, stamp)
+        for i in self.ids:
+            self.applied_pub[i].publish(convert.command_to_twist(applied[i], i))
+        self.world.step(applied)
+        self._commands = {}
+        self._publish_tick(self.world.observe())
+
+    def _publish_tick(self, obs: Observation) -> None:
+        stamp = obs.stamp_ns
+        self.clock_pub.publish(ClockMsg(clock=convert.ns_to_time(stamp)))
+        for i in self.ids:
+            state = obs.team[i]
+            self.odom_pub[i].publish(convert.state_to_odometry(state, i))
+            self.pose_pub[i].publish(convert.state_to_pose_stamped(state))
+            self.det_pub[i].publish(convert.detections_to_cloud(obs.detections[i], stamp))
+        markers = []
+        for oid, state in obs.obstacles:
+            msg = convert.state_to_odometry(state, 0)
+            msg.child_frame_id = names.obstacle_frame(oid)
+            self.obstacle_pub.publish(msg)
+            markers.append(convert.obstacle_marker(oid, state, stamp))
+        self.obstacle_marker_pub.publish(convert.marker_array(markers))
+        self._t_tick = time.monotonic()
+        if self.world.done:
+            self.state = 'done'
+            self._publish_status()
+            self.get_logger().info(
+                f'run over at t = {self.world.time_s:.1f} s ({self.world.tick + 1} ticks, '
+                f'goal {"reached" if self.world.goal_reached else "not reached"}); failsafe '
+                f'ticks: {self.failsafe_ticks}')
+            self.finished = True
+
+    def _publish_status(self) -> None:
+        self.status_pub.publish(String(data=json.dumps({
+            'state': self.state, 'scenario': self.scenario.name, 'method': self.method,
+            'ticks': self.world.tick + 1, 'stamp_ns': self.world.stamp_ns,
+            'goal_reached': self.world.goal_reached, 'usv_ids': self.ids,
+            'obstacle_ids': [o.obstacle_id for o in self.world.obstacles],
+            'trial': self.world_trial, 'seed': self.world.seed,
+            'collision_distance_m': self.scenario.guidance.collision_distance_m,
+            'failsafe_ticks': {str(k): v for k, v in self.failsafe_ticks.items()}})))
+
+
+def main(args: Optional[List[str]] = None) -> int:
+    """Run the simulator until the scenario ends; exit 2 on bad input."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        executor = rclpy.executors.SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok() and not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+        # Let the last messages and the status reach the recorder.
+        end = time.monotonic() + 0.5
+        while rclpy.ok() and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+    except STARTUP_ERRORS + (ScenarioError, MapError, PlanningError) as exc:
+        print(f'sim_node: error: {exc}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 130 if node is None or not node.finished else 0
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
