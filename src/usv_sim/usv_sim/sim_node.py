@@ -199,7 +199,8 @@ class SimNode(Node):
         stamp = obs.stamp_ns
         self.clock_pub.publish(ClockMsg(clock=convert.ns_to_time(stamp)))
         for i in self.ids:
-            state = obs.team[i]
+            # The true state: its subscribers read back exactly obs.team (the wire yaw).
+            state = obs.truth[i]
             self.odom_pub[i].publish(convert.state_to_odometry(state, i))
             self.pose_pub[i].publish(convert.state_to_pose_stamped(state))
             self.det_pub[i].publish(convert.detections_to_cloud(obs.detections[i], stamp))

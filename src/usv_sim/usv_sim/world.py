@@ -31,12 +31,15 @@ class Observation:
 
     :ivar stamp_ns: simulation time [ns].
     :ivar team: every USV's state as observers read it (wire yaw), by id.
+    :ivar truth: every USV's true state, by id: what a publisher puts in its Odometry (whose
+        subscribers then read exactly ``team``).
     :ivar detections: each USV's detections (inside its FOV), by id.
     :ivar obstacles: ground truth of every moving obstacle, (id, state).
     """
 
     stamp_ns: int
     team: Dict[int, UsvState]
+    truth: Dict[int, UsvState]
     detections: Dict[int, List[ObstacleObservation]]
     obstacles: Tuple[Tuple[int, UsvState], ...]
 
@@ -140,7 +143,7 @@ class World:
         fov = self.scenario.guidance.fov_radius_m
         detections = {i: detect(s, ob_states, ob_ids, fov, self.scenario.sensing,
                                 self._sense_rng) for i, s in self.states.items()}
-        return Observation(self.stamp_ns, team, detections,
+        return Observation(self.stamp_ns, team, dict(self.states), detections,
                            tuple(zip(ob_ids, ob_states)))
 
     def step(self, commands: Mapping[int, Command]) -> None:
