@@ -34,13 +34,16 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState, PointCloud2
 from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py import names
+from usv_msgs_py.cdr import odometry_state
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
 from usv_msgs_py.ros import convert, qos
+from usv_msgs_py.ros.executor import spin_until
 from usv_msgs_py.ros.params import (declare, declare_dataclass, ivar_docs, ParameterError,
                                     read_dataclass, STARTUP_ERRORS, validating_callback)
 from usv_planner.map_io import load_map, MapError
@@ -98,11 +101,13 @@ class GuidanceNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, names.TOPIC_MARKERS, qos.LOCKSTEP)
         self.create_subscription(Path, '/' + names.TOPIC_PATH, self._on_path, qos.LATCHED)
         for j in self.team:
+            # Raw CDR: the planar state is read straight from the bytes (usv_msgs_py.cdr),
+            # an order of magnitude cheaper than building the Odometry object.
             self.create_subscription(Odometry, names.peer_odom_topic(j),
-                                     lambda msg, j=j: self._on_odom(j, msg), qos.LOCKSTEP)
+                                     lambda data, j=j: self._on_odom(j, data), qos.LOCKSTEP,
+                                     raw=True)
         self.create_subscription(PointCloud2, names.TOPIC_DETECTIONS, self._on_detections,
                                  qos.LOCKSTEP)
-        self._compute = self.create_guard_condition(self._step)
         self.create_timer(0.2, self._watchdog, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def _apply_params(self, params: GuidanceParams) -> None:
@@ -110,7 +115,7 @@ class GuidanceNode(Node):
         if self.guidance is not None:
             self.guidance.params = params
 
-    # Callbacks store; the guard condition's _step computes.
+    # Callbacks store, then hand over to _step, which computes.
     def _on_path(self, msg: Path) -> None:
         try:
             path = convert.path_to_waypoints(msg)
@@ -122,17 +127,20 @@ class GuidanceNode(Node):
                                         self.params, path, self.dt_s, self.land)
         else:
             self.guidance.set_path(path)
-        self._compute.trigger()
+        self._step()
 
-    def _on_odom(self, usv_id: int, msg: Odometry) -> None:
-        state = convert.odometry_to_state(msg)
+    def _on_odom(self, usv_id: int, data: bytes) -> None:
+        try:
+            state = odometry_state(data)
+        except ValueError:
+            state = convert.odometry_to_state(deserialize_message(data, Odometry))
         if not state.is_finite():
             self.get_logger().warning(f'non-finite odometry of usv_{usv_id} dropped',
                                       throttle_duration_sec=5.0)
             return
         self._odom.setdefault(state.stamp_ns, {})[usv_id] = state
         self._last_input_wall = time.monotonic()
-        self._compute.trigger()
+        self._step()
 
     def _on_detections(self, msg: PointCloud2) -> None:
         try:
@@ -145,7 +153,7 @@ class GuidanceNode(Node):
             self.get_logger().warning('non-finite detections dropped', throttle_duration_sec=5.0)
         self._detections[convert.time_to_ns(msg.header.stamp)] = kept
         self._last_input_wall = time.monotonic()
-        self._compute.trigger()
+        self._step()
 
     def _ready_tick(self) -> Optional[int]:
         """Return the newest tick whose inputs are all in and that is not answered yet."""
@@ -182,7 +190,7 @@ class GuidanceNode(Node):
                   out.command.yaw_rate]
         self.diag_pub.publish(convert.diagnostics_message(values, stamp, self.usv_id))
         self._ticks += 1
-        if self._ticks % self.marker_every and not out.obstacles:
+        if self._ticks % self.marker_every:
             return
         p, centre = self.params, (me.x, me.y)
         markers = [convert.circle_marker(f'usv_{self.usv_id}/fov', 0, centre, p.fov_radius_m,
@@ -212,7 +220,7 @@ def main(args: Optional[List[str]] = None) -> int:
     node = None
     try:
         node = GuidanceNode()
-        rclpy.spin(node)
+        spin_until(node, lambda: False)
     except STARTUP_ERRORS + (MapError,) as exc:
         print(f'guidance_node: error: {exc}', file=sys.stderr)
         return 2

@@ -96,3 +96,19 @@ def test_stamps_and_quaternions():
         back = quaternion_to_yaw(*yaw_to_quaternion(yaw))
         assert abs(wrap_to_pi(back - yaw)) < 1e-12
         assert -math.pi <= wrap_to_pi(yaw) < math.pi
+
+
+@pytest.mark.parametrize('k', range(25))
+def test_fast_odometry_reader_matches_rclpy(k):
+    from usv_msgs_py.cdr import odometry_frames, odometry_state
+
+    s = UsvState(x=float(RNG.normal(0, 3000)), y=float(RNG.normal(0, 3000)),
+                 yaw=float(RNG.uniform(-math.pi, math.pi)), speed=float(RNG.uniform(0, 9)),
+                 yaw_rate=float(RNG.normal()), stamp_ns=random_stamp())
+    msg = convert.state_to_odometry(s, int(RNG.integers(1, 1000)))
+    msg.child_frame_id += 'x' * int(RNG.integers(0, 7))  # every string alignment
+    data = serialize_message(msg)
+    assert odometry_state(data) == convert.odometry_to_state(deserialize_message(data, Odometry))
+    assert odometry_frames(data) == ('map', msg.child_frame_id)
+    with pytest.raises(ValueError):
+        odometry_state(data[:40])

@@ -24,6 +24,7 @@ from rclpy.node import Node
 from usv_msgs_py import names
 from usv_msgs_py.domain import WaypointPath
 from usv_msgs_py.ros import convert, qos
+from usv_msgs_py.ros.executor import spin_until
 from usv_msgs_py.ros.params import declare, ParameterError, STARTUP_ERRORS
 from usv_planner.map_io import load_map, MapError
 from usv_planner.maps import DEFAULT_MAP
@@ -58,7 +59,6 @@ class PlannerNode(Node):
         self.map_pub = self.create_publisher(OccupancyGrid, names.TOPIC_MAP, qos.LATCHED)
         self.create_subscription(PoseStamped, names.TOPIC_GOAL_POSE, self._on_goal_pose,
                                  qos.LATCHED)
-        self._replan = self.create_guard_condition(self._replan_pending)
         self.path = self._plan(self.goal)
         stamp = self.get_clock().now().nanoseconds
         self.map_pub.publish(convert.occupancy_grid(self.harbor.occupancy,
@@ -81,7 +81,7 @@ class PlannerNode(Node):
 
     def _on_goal_pose(self, msg: PoseStamped) -> None:
         self._pending_goal = [msg.pose.position.x, msg.pose.position.y]
-        self._replan.trigger()
+        self._replan_pending()
 
     def _replan_pending(self) -> None:
         goal, self._pending_goal = self._pending_goal, None
@@ -103,7 +103,7 @@ def main(args: Optional[List[str]] = None) -> int:
     node = None
     try:
         node = PlannerNode()
-        rclpy.spin(node)
+        spin_until(node, lambda: False)
     except STARTUP_ERRORS + (MapError, PlanningError) as exc:
         print(f'planner_node: error: {exc}', file=sys.stderr)
         return 2

@@ -31,7 +31,10 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from usv_msgs_py import names
+from usv_msgs_py.cdr import odometry_frames, odometry_state
+from usv_msgs_py.geometry import yaw_to_quaternion
 from usv_msgs_py.ros import qos
+from usv_msgs_py.ros.executor import spin_until
 from usv_msgs_py.ros.params import declare, STARTUP_ERRORS
 from usv_sim.bag import BagWriter, header_stamp_ns, qos_of, tf_message, TYPESTORE
 
@@ -130,10 +133,11 @@ class RecorderNode(Node):
         if names.TOPIC_TF not in self.bag.connections:
             self.bag.add_topic(names.TOPIC_TF, 'tf2_msgs/msg/TFMessage',
                                [qos_of(True, False, qos.LOCKSTEP_DEPTH)])
-        odom = TYPESTORE.deserialize_cdr(data, 'nav_msgs/msg/Odometry')
-        p, q = odom.pose.pose.position, odom.pose.pose.orientation
+        state = odometry_state(data)
+        parent, child = odometry_frames(data)
+        _, _, qz, qw = yaw_to_quaternion(state.yaw)
         self.bag.write(names.TOPIC_TF, stamp, tf_message(
-            [(odom.header.frame_id, odom.child_frame_id, stamp, p.x, p.y, q.z, q.w)]))
+            [(parent, child, stamp, state.x, state.y, qz, qw)]))
 
     def _maybe_finish(self) -> None:
         ticks = int(self._done.get('ticks', 0))
@@ -167,10 +171,7 @@ def main(args: Optional[List[str]] = None) -> int:
     node = None
     try:
         node = RecorderNode()
-        executor = rclpy.executors.SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.05)
+        spin_until(node, lambda: node.finished)
     except STARTUP_ERRORS as exc:
         print(f'recorder_node: error: {exc}', file=sys.stderr)
         return 2

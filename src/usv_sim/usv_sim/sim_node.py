@@ -38,6 +38,7 @@ from std_msgs.msg import String
 from usv_msgs_py import names
 from usv_msgs_py.domain import Command
 from usv_msgs_py.ros import convert, qos
+from usv_msgs_py.ros.executor import spin_until
 from usv_msgs_py.ros.params import declare, STARTUP_ERRORS
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
@@ -104,14 +105,15 @@ class SimNode(Node):
         self.state = 'startup'
         self._t_start = time.monotonic()
         self._t_tick = None
+        self._t_first_tick = None
+        self.loop_wall_s = 0.0
         self.finished = False
-        self._advance = self.create_guard_condition(self._try_advance)
         self.create_timer(0.02, self._watchdog, clock=_WALL)
         if not self.lockstep:
             self.create_timer(self.scenario.dt_s / self.rtf, self._paced_step, clock=_WALL)
         self._publish_status()
 
-    # -- callbacks store ------------------------------------------------------------------
+    # -- callbacks store, then hand over to the step ----------------------------------------
     def _on_cmd_vel(self, usv_id: int, msg: TwistStamped) -> None:
         cmd = convert.twist_to_command(msg)
         if not cmd.is_finite():
@@ -124,7 +126,7 @@ class SimNode(Node):
         if not self.live[usv_id]:
             self.live[usv_id] = True
             self.get_logger().info(f'usv_{usv_id} answers again: rejoined')
-        self._advance.trigger()
+        self._try_advance()
 
     # -- the step -------------------------------------------------------------------------
     def _graph_ready(self) -> bool:
@@ -212,13 +214,18 @@ class SimNode(Node):
             markers.append(convert.obstacle_marker(oid, state, stamp))
         self.obstacle_marker_pub.publish(convert.marker_array(markers))
         self._t_tick = time.monotonic()
+        if self.world.tick == 0:
+            self._t_first_tick = self._t_tick
         if self.world.done:
             self.state = 'done'
+            self.loop_wall_s = self._t_tick - self._t_first_tick
             self._publish_status()
+            rtf = self.world.time_s / self.loop_wall_s if self.loop_wall_s > 0 else 0.0
             self.get_logger().info(
                 f'run over at t = {self.world.time_s:.1f} s ({self.world.tick + 1} ticks, '
-                f'goal {"reached" if self.world.goal_reached else "not reached"}); failsafe '
-                f'ticks: {self.failsafe_ticks}')
+                f'goal {"reached" if self.world.goal_reached else "not reached"}) after '
+                f'{self.loop_wall_s:.2f} s of wall time (real-time factor {rtf:.2f}); '
+                f'failsafe ticks: {self.failsafe_ticks}')
             self.finished = True
 
     def _publish_status(self) -> None:
@@ -229,6 +236,7 @@ class SimNode(Node):
             'obstacle_ids': [o.obstacle_id for o in self.world.obstacles],
             'trial': self.world_trial, 'seed': self.world.seed,
             'collision_distance_m': self.scenario.guidance.collision_distance_m,
+            'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
             'failsafe_ticks': {str(k): v for k, v in self.failsafe_ticks.items()}})))
 
 
@@ -238,14 +246,8 @@ def main(args: Optional[List[str]] = None) -> int:
     node = None
     try:
         node = SimNode()
-        executor = rclpy.executors.SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
-        # Let the last messages and the status reach the recorder.
-        end = time.monotonic() + 0.5
-        while rclpy.ok() and time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+        # The linger lets the last messages and the status reach the recorder.
+        spin_until(node, lambda: node.finished, linger_s=0.5)
     except STARTUP_ERRORS + (ScenarioError, MapError, PlanningError) as exc:
         print(f'sim_node: error: {exc}', file=sys.stderr)
         return 2
