@@ -9,7 +9,8 @@
 # every child (Ctrl-C or the failure of any node stops them all; none is left behind); prints
 # the bag path and the run's metrics (usv-analyze). Exits non-zero when any node failed.
 # Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_BAG (bag folder to create),
-# USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode).
+# USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode), USV_RESPAWN=1
+# (restart a guidance node that dies, as launch's respawn would).
 set -uo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -62,8 +63,9 @@ echo "demo: $name / $METHOD on ROS_DOMAIN_ID=$ROS_DOMAIN_ID; logs in $LOG_DIR" >
 start recorder "$LOG_DIR/recorder.log" recorder_node --ros-args -p output:="$BAG" \
   -p use_sim_time:=true
 start planner "$LOG_DIR/planner.log" planner_node --ros-args --params-file "$PARAMS/planner.yaml"
+GUIDANCE_CMD=(guidance_node --ros-args)
 for i in $ids; do
-  start "guidance_$i" "$LOG_DIR/guidance_$i.log" guidance_node --ros-args -r __ns:=/usv_$i \
+  start "guidance_$i" "$LOG_DIR/guidance_$i.log" "${GUIDANCE_CMD[@]}" -r __ns:=/usv_$i \
     --params-file "$PARAMS/guidance_$i.yaml"
 done
 start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml" \
@@ -72,19 +74,37 @@ start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml
 sim_pid=${pids[-1]}
 recorder_pid=${pids[0]}
 
-# Wait for the simulator to finish; any other node dying first fails the run.
+# Wait for the simulator to finish. The planner or the recorder dying first aborts the run;
+# a guidance node dying does not (the simulator gives its USV the failsafe command and the
+# others go on), but makes the exit status non-zero unless USV_RESPAWN=1 restarts it.
 failed=""
+died=""
+restarts=0
 t0=$(date +%s.%N)
 while kill -0 "$sim_pid" 2>/dev/null; do
   for k in "${!pids[@]}"; do
     p=${pids[$k]}
     [ "$p" = "$sim_pid" ] && continue
-    if ! kill -0 "$p" 2>/dev/null; then
-      wait "$p"; rc=$?
-      [ "${names[$k]}" = recorder ] && [ $rc = 0 ] && continue
-      failed="${names[$k]} (exit $rc)"
-      break 2
-    fi
+    kill -0 "$p" 2>/dev/null && continue
+    wait "$p"; rc=$?
+    n=${names[$k]}
+    case "$n" in
+      recorder) [ $rc = 0 ] && continue; failed="recorder (exit $rc)"; break 2;;
+      planner) failed="planner (exit $rc)"; break 2;;
+      guidance_*)
+        i=${n#guidance_}
+        echo "demo: $n died (exit $rc)" >&2
+        if [ "${USV_RESPAWN:-0}" = 1 ]; then
+          restarts=$((restarts + 1))
+          "${GUIDANCE_CMD[@]}" -r __ns:=/usv_$i --params-file "$PARAMS/guidance_$i.yaml" \
+            >>"$LOG_DIR/$n.log" 2>&1 &
+          pids[$k]=$!
+          echo "demo: $n restarted (pid ${pids[$k]})" >&2
+        else
+          died="$died $n(exit $rc)"
+          pids[$k]=$sim_pid  # stop watching it
+        fi;;
+    esac
   done
   sleep 0.2
 done
@@ -102,4 +122,9 @@ if [ -n "$failed" ]; then
   exit 1
 fi
 echo "demo: run finished in ${wall} s wall; bag: $BAG"
-usv-analyze "$BAG"
+usv-analyze "$BAG" || exit $?
+if [ -n "$died" ]; then
+  echo "demo: the run completed, but guidance node(s) died:$died (failsafe applied)" >&2
+  exit 1
+fi
+[ $restarts = 0 ] || echo "demo: $restarts guidance restart(s); the run completed" >&2

@@ -86,10 +86,14 @@ class RecorderNode(Node):
                 self._subs[topic] = None
                 continue
             infos = self.get_publishers_info_by_topic(topic)
+            if not infos:
+                # Seen through a subscriber only: wait for a publisher, whose QoS (latched or
+                # not) decides how to subscribe.
+                continue
             latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
                           for i in infos)
             reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
-                           for i in infos) if infos else True
+                           for i in infos)
             depth = max((i.qos_profile.depth for i in infos), default=qos.LOCKSTEP_DEPTH)
             profile = QoSProfile(
                 depth=1 if latched else qos.LOCKSTEP_DEPTH,

@@ -1,0 +1,95 @@
+"""
+Shared fixtures of the system tests: real processes, real DDS, real files.
+
+``scripts/test.sh`` runs these after ``colcon build``, in a shell that sourced
+``scripts/env.sh``; every test that starts nodes takes a ROS domain of its own (held by a
+lock file, as ``scripts/domain.sh`` does) with localhost-only discovery.
+"""
+
+import fcntl
+import json
+import os
+import random
+import shutil
+import subprocess
+
+import pytest
+import yaml
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _need_workspace():
+    if shutil.which('sim_node') is None:
+        pytest.exit('the workspace is not on PATH: run the system tests through '
+                    'scripts/test.sh (or source scripts/env.sh first)', returncode=2)
+
+
+def acquire_domain():
+    """Return (environment with a free ROS domain of its own, lock handle to close after)."""
+    _need_workspace()
+    start = random.randrange(100)
+    for k in range(100):
+        domain = (start + k) % 100 + 1
+        handle = open(f'/tmp/usv-ros-domain-{domain}.lock', 'w')
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            handle.close()
+            continue
+        return dict(os.environ, ROS_DOMAIN_ID=str(domain),
+                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'), handle
+    pytest.fail('no free ROS domain id')
+
+
+@pytest.fixture
+def ros_env():
+    """Return an environment with a ROS domain of this test's own, held until it ends."""
+    env, handle = acquire_domain()
+    yield env
+    handle.close()
+
+
+def short_scenario(tmp_path, base='s1_n3', **changes):
+    """Write a copy of a shipped scenario with some top-level keys changed; return its path."""
+    from usv_sim.scenario import resolve_scenario
+
+    with open(resolve_scenario(base), encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    doc.update(changes)
+    doc['map'] = os.path.join(os.path.dirname(__import__('usv_planner.maps').maps.__file__),
+                              doc['map'])
+    path = tmp_path / f'{base}_test.yaml'
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return str(path)
+
+
+def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=240,
+             extra_env=None):
+    """Run scripts/demo.sh to completion; return (process, bag folder, log folder)."""
+    bag = str(tmp_path / f'bag-{tag}')
+    logs = str(tmp_path / f'logs-{tag}')
+    e = dict(env, USV_BAG=bag, USV_LOG_DIR=logs, **(extra_env or {}))
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, method],
+                          env=e, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    return proc, bag, logs
+
+
+def batch_row(scenario, method, trial=0, seed=None):
+    """Return the usv-batch row of one run (in-process, the same core objects)."""
+    from usv_guidance.metrics import ROW_FIELDS
+    from usv_sim.runner import run
+    from usv_sim.scenario import load_scenario
+
+    sc = load_scenario(scenario)
+    result = run(sc, method, trial, seed)
+    row = {'scenario': sc.name, 'method': method, 'trial': trial, 'seed': result.seed}
+    row.update({k: result.metrics[k] for k in ROW_FIELDS})
+    return row
+
+
+def analyze_json(bag, env=None):
+    """Return ``usv-analyze --json`` of a bag (one row)."""
+    out = subprocess.run(['usv-analyze', bag, '--json'], capture_output=True, text=True,
+                         env=env, timeout=120, check=True).stdout
+    return json.loads(out)[0]

@@ -1,0 +1,103 @@
+"""Faults of the graph are survived: a killed guidance node, a restarted one, two demos at once."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+from usv_sim.bag import read_bag
+
+from conftest import ROOT, short_scenario
+
+
+def start_demo(env, tmp_path, scenario, tag, extra=None):
+    bag, logs = str(tmp_path / f'bag-{tag}'), str(tmp_path / f'logs-{tag}')
+    e = dict(env, USV_BAG=bag, USV_LOG_DIR=logs, **(extra or {}))
+    proc = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
+                            env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=ROOT)
+    return proc, bag, logs
+
+
+def node_pid(logs, stem, timeout=60.0):
+    """Return the pid of the node started with ``<logs>/params/<stem>.yaml``."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        out = subprocess.run(['pgrep', '-f', f'{logs}/params/{stem}.yaml'],
+                             capture_output=True, text=True).stdout.split()
+        if out:
+            return int(out[0])
+        time.sleep(0.1)
+    pytest.fail(f'{stem} never started')
+
+
+def wait_for_ticks(logs, seconds):
+    """Wait until the run has been ticking for about ``seconds`` (the bag grows meanwhile)."""
+    time.sleep(seconds)
+
+
+def bag_summary(bag):
+    status, applied = None, []
+    for m in read_bag(bag):
+        if m.topic == '/sim/status':
+            status = json.loads(m.msg.data)
+        elif m.topic == '/usv_2/cmd_applied':
+            applied.append((m.log_time_ns, m.msg.twist.linear.x, m.msg.twist.angular.z))
+    return status, applied
+
+
+def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, tmp_path):
+    scenario = short_scenario(tmp_path, duration_s=100.0)
+    proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'kill')
+    victim = node_pid(logs, 'guidance_2')
+    wait_for_ticks(logs, 6.0)
+    os.kill(victim, signal.SIGKILL)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 1, err[-2000:]
+    assert 'guidance_2 died' in err and 'the run completed' in err
+    status, applied = bag_summary(bag)
+    assert status['state'] == 'done' and status['ticks'] == 1001
+    assert status['failsafe_ticks']['2'] > 0
+    assert status['failsafe_ticks']['1'] == status['failsafe_ticks']['3'] == 0
+    # The bag records the failsafe: from the kill on, usv_2 was commanded to stop.
+    assert len(applied) == 1000
+    tail = applied[-status['failsafe_ticks']['2']:]
+    assert all(v == 0.0 and w == 0.0 for _, v, w in tail)
+    sim_log = open(os.path.join(logs, 'sim.log')).read()
+    assert 'usv_2 silent' in sim_log
+
+
+def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
+    scenario = short_scenario(tmp_path, duration_s=120.0)
+    proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'respawn', {'USV_RESPAWN': '1'})
+    victim = node_pid(logs, 'guidance_2')
+    wait_for_ticks(logs, 5.0)
+    os.kill(victim, signal.SIGKILL)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err[-2000:]
+    assert 'guidance_2 restarted' in err
+    status, applied = bag_summary(bag)
+    assert status['state'] == 'done' and status['ticks'] == 1201
+    lost = status['failsafe_ticks']['2']
+    assert 0 < lost < 200  # only while it was down and starting again (< 20 s)
+    assert 'rejoined' in open(os.path.join(logs, 'sim.log')).read()
+    # After rejoining, its commands move the vessel again.
+    assert any(v > 0.0 for _, v, _ in applied[-100:])
+
+
+def test_two_demos_at_once(tmp_path):
+    scenario = short_scenario(tmp_path, duration_s=60.0)
+    # Each demo picks its own domain (scripts/domain.sh): no ROS_DOMAIN_ID is given.
+    env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
+    runs = [start_demo(env, tmp_path, scenario, f'twin{k}') for k in range(2)]
+    for proc, bag, _ in runs:
+        out, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err[-2000:]
+        assert f'bag: {bag}' in out
+    assert runs[0][1] != runs[1][1]
+    for _, bag, _ in runs:
+        status, applied = bag_summary(bag)
+        assert status['state'] == 'done' and status['ticks'] == 601
+        assert len(applied) == 600 and sum(status['failsafe_ticks'].values()) == 0
