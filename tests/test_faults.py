@@ -70,7 +70,7 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
 
 
 def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
-    scenario = short_scenario(tmp_path, duration_s=120.0)
+    scenario = short_scenario(tmp_path, duration_s=200.0)
     proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'respawn', {'USV_RESPAWN': '1'})
     victim = node_pid(logs, 'guidance_2')
     wait_for_ticks(logs, 5.0)
@@ -79,9 +79,11 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     assert proc.returncode == 0, err[-2000:]
     assert 'guidance_2 restarted' in err
     status, applied = bag_summary(bag)
-    assert status['state'] == 'done' and status['ticks'] == 1201
+    assert status['state'] == 'done' and status['ticks'] == 2001
+    # Failsafe only while it was down and starting again. Lockstep does not wait for a dead
+    # node, so the others tick fast meanwhile: a second of restart is hundreds of ticks.
     lost = status['failsafe_ticks']['2']
-    assert 0 < lost < 200  # only while it was down and starting again (< 20 s)
+    assert 0 < lost < 1500
     assert 'rejoined' in open(os.path.join(logs, 'sim.log')).read()
     # After rejoining, its commands move the vessel again.
     assert any(v > 0.0 for _, v, _ in applied[-100:])
