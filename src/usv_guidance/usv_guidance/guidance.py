@@ -43,7 +43,7 @@ import numpy as np
 from usv_guidance import potentials
 from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
-from usv_guidance.path_geometry import cross_track_error
+from usv_guidance.path_geometry import PolylineDistance
 from usv_guidance.prediction import ObstacleTrack
 from usv_guidance.waypoints import WaypointTracker
 from usv_guidance.weights import adaptive_weight, series_weights
@@ -135,7 +135,7 @@ class UsvGuidance:
     def set_path(self, path: WaypointPath) -> None:
         """Adopt a (new) planned path; the leader starts again at its first segment."""
         self.path = path
-        self._polyline = np.asarray(path.points, dtype=float)
+        self._cross_track = PolylineDistance(np.asarray(path.points, dtype=float))
         self.waypoints = WaypointTracker(path, self.params.acceptance_radius_m)
 
     def _update_tracks(self, detections: Sequence[ObstacleObservation],
@@ -208,12 +208,12 @@ class UsvGuidance:
             # they agree to the last bit.
             peers = [team[k] for k in sorted(team) if k != self.usv_id and team[k].is_finite()]
             if peers:
-                others = np.array([[s.x, s.y] for s in peers])
-                _, grad_inter = potentials.inter_usv(r, others, p.eta_11, p.eta_12, p.d_ij_m)
-                v_me = me.speed * np.array([math.cos(me.yaw), math.sin(me.yaw)])
-                v_peers = np.array([[s.speed * math.cos(s.yaw), s.speed * math.sin(s.yaw)]
-                                    for s in peers])
-                consensus = -p.k_v * (v_me[None, :] - v_peers).mean(axis=0)
+                rows = np.array([(s.x, s.y, s.speed * math.cos(s.yaw),
+                                  s.speed * math.sin(s.yaw)) for s in peers])
+                _, grad_inter = potentials.inter_usv(r, rows[:, :2], p.eta_11, p.eta_12,
+                                                     p.d_ij_m)
+                v_me = np.array([me.speed * math.cos(me.yaw), me.speed * math.sin(me.yaw)])
+                consensus = -p.k_v * (v_me - rows[:, 2:].mean(axis=0))
         grad_moving = zero
         for term in terms:
             _, g = potentials.moving_repulsion(r, term.points, term.weights, p.eta_3,
@@ -229,7 +229,7 @@ class UsvGuidance:
         f_moving, f_static = -grad_moving, -grad_static
         total = f_inter + f_wp + f_cons + f_moving + f_static
         command = self._command(me, total)
-        xte = float(cross_track_error(r[None, :], self._polyline)[0])
+        xte = self._cross_track(me.x, me.y)
         return GuidanceOutput(
             command=command, w_s=float(w_s), force_inter=_vec(f_inter),
             force_waypoint=_vec(f_wp), force_moving=_vec(f_moving),

@@ -42,3 +42,25 @@ def project_to_polyline(points: np.ndarray,
 def cross_track_error(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
     """Return the distance [m] of each point (N, 2) to the polyline (M, 2)."""
     return project_to_polyline(points, polyline)[0]
+
+
+class PolylineDistance:
+    """:func:`cross_track_error` of single points against one polyline, its segments cached."""
+
+    def __init__(self, polyline: np.ndarray) -> None:
+        """Precompute the segments of ``polyline`` (M, 2), M >= 2."""
+        self._a = np.asarray(polyline[:-1], dtype=float)
+        self._seg = np.asarray(polyline[1:], dtype=float) - self._a
+        length2 = np.einsum('ij,ij->i', self._seg, self._seg)
+        self._inv = np.where(length2 > 0.0, 1.0 / np.where(length2 > 0.0, length2, 1.0), 0.0)
+        self._lo = np.zeros(len(self._seg))
+        self._hi = np.ones(len(self._seg))
+        self._lo[0], self._hi[-1] = -np.inf, np.inf
+
+    def __call__(self, x: float, y: float) -> float:
+        """Return the cross-track error [m] of point (x, y)."""
+        rx, ry = x - self._a[:, 0], y - self._a[:, 1]
+        t = np.clip((rx * self._seg[:, 0] + ry * self._seg[:, 1]) * self._inv, self._lo,
+                    self._hi)
+        return float(np.sqrt(np.min((rx - t * self._seg[:, 0]) ** 2
+                                    + (ry - t * self._seg[:, 1]) ** 2)))

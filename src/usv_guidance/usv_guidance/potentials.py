@@ -1,9 +1,10 @@
 """
 The artificial potentials of Eqs. (5)-(8) and their analytic gradients with respect to r_i.
 
-Every function takes the USV position ``r`` (shape (2,)) and the other point(s), and returns
+Every function takes the USV position ``r`` (shape (2,)) and the other points (shape (k, 2)),
+and returns
 ``(U, grad_r U)``; the force is ``F = -grad U`` (Eq. (10) is loose with signs; we use the
-gradient descent convention throughout). Vectorized over the other points (shape (k, 2)).
+gradient descent convention throughout).
 
 Distances are floored at ``RHO_MIN_M`` so that coincident points give a large, finite force
 (the paper assumes all distances non-zero at the start; a simulation must not produce NaN).
@@ -17,8 +18,8 @@ RHO_MIN_M = 1e-3
 
 
 def _offsets(r: np.ndarray, others: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    diff = r[None, :] - np.atleast_2d(others)
-    rho = np.hypot(diff[:, 0], diff[:, 1])
+    diff = r - others
+    rho = np.sqrt(np.einsum('ij,ij->i', diff, diff))
     small = rho < RHO_MIN_M
     if small.any():
         # A coincident pair gets a fixed direction (east) and the floor distance.

@@ -13,13 +13,22 @@ curve has covered the path distance Delta s, and Z points equidistant in arc len
 give no prediction (``None``), never an exception.
 """
 
-from collections import deque
+from functools import lru_cache
 import math
-from typing import Deque, Optional, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 
-_SAMPLES = 96
+_SAMPLES = 64
+_UNIT = np.linspace(0.0, 1.0, _SAMPLES)
+_UNIT_VANDER = np.vander(_UNIT, 4, increasing=True)
+_POWERS = np.arange(4)
+
+
+@lru_cache(maxsize=256)
+def _fit_operator(tau: Tuple[float, ...]) -> np.ndarray:
+    """Return the least-squares operator (4, n) of a cubic in tau (normalized times)."""
+    return np.linalg.pinv(np.vander(np.asarray(tau), 4, increasing=True))
 
 
 class ObstacleTrack:
@@ -30,16 +39,20 @@ class ObstacleTrack:
         if window < 4:
             raise ValueError(f'a cubic fit needs a window of >= 4 detections, got {window}')
         self.obstacle_id = int(obstacle_id)
-        self._points: Deque[Tuple[float, float, float]] = deque(maxlen=int(window))
+        self._window = int(window)
+        self._t = np.zeros(2 * self._window)
+        self._xy = np.zeros((2 * self._window, 2))
+        self._start = 0
+        self._end = 0
 
     def __len__(self) -> int:
         """Return the number of detections held."""
-        return len(self._points)
+        return self._end - self._start
 
     @property
     def last_time_s(self) -> float:
-        """Time of the newest detection [s] (-inf when empty)."""
-        return self._points[-1][0] if self._points else -math.inf
+        """Return the time of the newest detection [s] (-inf when empty)."""
+        return float(self._t[self._end - 1]) if self._end > self._start else -math.inf
 
     def add(self, t_s: float, x: float, y: float) -> bool:
         """
@@ -50,9 +63,19 @@ class ObstacleTrack:
         """
         if not (math.isfinite(t_s) and math.isfinite(x) and math.isfinite(y)):
             return False
-        if self._points and t_s <= self._points[-1][0]:
+        if self._end > self._start and t_s <= self._t[self._end - 1]:
             return False
-        self._points.append((float(t_s), float(x), float(y)))
+        if self._end == len(self._t):
+            # Slide the window back to the front of the buffer (every `window` additions).
+            keep = self._window - 1
+            self._t[:keep] = self._t[self._end - keep:self._end]
+            self._xy[:keep] = self._xy[self._end - keep:self._end]
+            self._start, self._end = 0, keep
+        self._t[self._end] = t_s
+        self._xy[self._end] = (x, y)
+        self._end += 1
+        if self._end - self._start > self._window:
+            self._start += 1
         return True
 
     def predict(self, delta_s_m: float, z_points: int) -> Optional[np.ndarray]:
@@ -62,14 +85,15 @@ class ObstacleTrack:
         :returns: None with fewer than four detections or an obstacle at rest (speed below
             1 cm/s), when no direction of travel can be told.
         """
-        if len(self._points) < 4:
+        if len(self) < 4:
             return None
-        data = np.asarray(self._points)
-        t_last = data[-1, 0]
-        span = t_last - data[0, 0]
-        tau = (data[:, 0] - t_last) / span
-        vander = np.vander(tau, 4, increasing=True)
-        coef, *_ = np.linalg.lstsq(vander, data[:, 1:], rcond=None)
+        t = self._t[self._start:self._end]
+        t_last = t[-1]
+        span = t_last - t[0]
+        # Lockstep detections are evenly spaced, so the normalized times repeat and the
+        # least-squares operator is computed once (rounding keeps the cache key stable).
+        tau = tuple(np.round((t - t_last) / span, 12).tolist())
+        coef = _fit_operator(tau) @ self._xy[self._start:self._end]
         velocity = coef[1] / span
         speed = math.hypot(velocity[0], velocity[1])
         if not math.isfinite(speed) or speed < 1e-2:
@@ -77,12 +101,10 @@ class ObstacleTrack:
         # Sample the extrapolated cubic over twice the constant-speed horizon, then take the
         # arc-length stations z * Delta s / Z on it (clamped to the end if it falls short).
         horizon = 2.0 * delta_s_m / speed / span
-        s = np.linspace(0.0, horizon, _SAMPLES)
-        curve = np.vander(s, 4, increasing=True) @ coef
+        curve = _UNIT_VANDER @ (coef * (horizon ** _POWERS)[:, None])
         steps = np.hypot(np.diff(curve[:, 0]), np.diff(curve[:, 1]))
         arc = np.concatenate(([0.0], np.cumsum(steps)))
         stations = delta_s_m * np.arange(1, int(z_points) + 1) / int(z_points)
-        x = np.interp(stations, arc, curve[:, 0])
-        y = np.interp(stations, arc, curve[:, 1])
-        out = np.stack([x, y], axis=1)
+        out = np.stack([np.interp(stations, arc, curve[:, 0]),
+                        np.interp(stations, arc, curve[:, 1])], axis=1)
         return out if np.isfinite(out).all() else None

@@ -51,5 +51,11 @@ def series_weights(w_s: float, z_points: int) -> np.ndarray:
     :param w_s: adaptive weight of Eq. (2), the sum of the returned weights.
     :param z_points: Z, the number of predicted points.
     """
-    p = common_ratio(int(z_points))
-    return (0.5 * w_s) * p ** np.arange(int(z_points) + 1)
+    return w_s * _unit_series(int(z_points))
+
+
+@lru_cache(maxsize=64)
+def _unit_series(z_points: int) -> np.ndarray:
+    w = 0.5 * common_ratio(z_points) ** np.arange(z_points + 1)
+    w.setflags(write=False)
+    return w

@@ -43,7 +43,9 @@ class UsvState:
 
     def is_finite(self) -> bool:
         """Return True when every number of the state is finite."""
-        return _finite(self.x, self.y, self.yaw, self.speed, self.yaw_rate)
+        # One sum: NaN and inf propagate; an overflow of finite values reads as not finite,
+        # which only errs on the safe side (such a state is dropped).
+        return math.isfinite(self.x + self.y + self.yaw + self.speed + self.yaw_rate)
 
 
 @dataclass(frozen=True)
