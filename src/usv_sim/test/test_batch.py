@@ -1,0 +1,43 @@
+"""usv-batch: same arguments, same numbers; outputs and errors as documented."""
+
+import json
+import subprocess
+import sys
+
+from usv_sim.batch import main, run_batch
+from usv_sim.scenario import resolve_scenario
+
+
+def test_same_seed_gives_the_same_rows():
+    path = resolve_scenario('s1_n3')
+    a, _ = run_batch([path], ['eaw', 'aw'], 2, 5, 2, False)
+    b, _ = run_batch([path], ['eaw', 'aw'], 2, 5, 1, False)
+    assert a == b
+    assert [(r['method'], r['trial']) for r in a] == [('eaw', 0), ('eaw', 1), ('aw', 0),
+                                                      ('aw', 1)]
+    c, _ = run_batch([path], ['eaw'], 2, 6, 1, False)
+    # The nominal trial does not depend on the seed (only its recorded seed differs).
+    assert {**c[0], 'seed': 5} == a[0] and c[1] != a[1]
+
+
+def test_outputs(tmp_path, capsys):
+    assert main(['--scenario', 's1_n3', '--methods', 'aw', '--out', str(tmp_path),
+                 '--json']) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert rows[0]['scenario'] == 's1_n3' and rows[0]['reached_goal'] is True
+    assert (tmp_path / 'runs.csv').exists() and (tmp_path / 'summary.md').exists()
+    assert json.load(open(tmp_path / 'runs.json')) == rows
+    figures = sorted(p.name for p in (tmp_path / 's1_n3').iterdir())
+    assert figures == sorted(['w_s.png', 'cross_track.png', 'inter_usv_force.png',
+                              'obstacle_force.png', 'orientation.png',
+                              'obstacle_distance.png', 'timelapse.png'])
+    assert all((tmp_path / 's1_n3' / f).stat().st_size > 10_000 for f in figures)
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path):
+    for args in (['--scenario', 'nope'], ['--scenario', 's1_n3', '--methods', 'best'],
+                 ['--scenario', 's1_n3', '--trials', '0']):
+        proc = subprocess.run([sys.executable, '-m', 'usv_sim.batch', '--out', str(tmp_path)]
+                              + args, capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 2
+        assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
