@@ -13,6 +13,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/scenarios', glob('usv_sim/scenarios/*.yaml')),
+        ('share/' + package_name + '/foxglove', glob('usv_sim/foxglove/*.json')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
