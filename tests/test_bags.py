@@ -1,0 +1,124 @@
+"""The recorded bag is a real rosbag2 MCAP bag, decodable by independent readers; the analyzer
+recomputes its metrics and figures and refuses what it cannot analyze."""
+
+import json
+import os
+import subprocess
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+import pytest
+
+from conftest import ROOT
+
+SAMPLE = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s')
+MCAP = os.path.join(SAMPLE, 's1_n3_eaw_125s.mcap')
+VISUAL = ('nav_msgs/msg/OccupancyGrid', 'nav_msgs/msg/Path', 'geometry_msgs/msg/PoseStamped',
+          'visualization_msgs/msg/MarkerArray', 'sensor_msgs/msg/PointCloud2')
+
+
+def test_every_message_decodes_with_mcap_ros2_and_visuals_are_in_map():
+    seen, frames = {}, set()
+    with open(MCAP, 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        header = reader.get_header()
+        assert header.profile == 'ros2'
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics.message_count > 0
+        assert all(s.encoding == 'ros2msg' and len(s.data) > 0
+                   for s in summary.schemas.values())
+        assert all(c.message_encoding == 'cdr' and 'offered_qos_profiles' in c.metadata
+                   for c in summary.channels.values())
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            seen[channel.topic] = seen.get(channel.topic, 0) + 1
+            if schema.name in VISUAL:
+                if schema.name == 'visualization_msgs/msg/MarkerArray':
+                    frames |= {m.header.frame_id for m in decoded.markers}
+                else:
+                    frames.add(decoded.header.frame_id)
+        assert summary.statistics.message_count == sum(seen.values())
+        names = {m.name for m in reader.iter_metadata()}
+    assert 'rosbag2' in names
+    assert frames == {'map'}
+    for topic in ('/map', '/planner/path', '/usv_1/pose', '/obstacles/markers', '/tf',
+                  '/usv_2/markers', '/usv_3/guidance/diagnostics', '/clock'):
+        assert seen.get(topic, 0) > 0, topic
+
+
+def test_every_message_decodes_with_rosbags():
+    from rosbags.highlevel import AnyReader
+    from pathlib import Path
+
+    with AnyReader([Path(SAMPLE)]) as reader:
+        n = 0
+        for conn, _, raw in reader.messages():
+            reader.deserialize(raw, conn.msgtype)
+            n += 1
+        assert n == reader.message_count
+
+
+def test_analyze_plots_every_figure(tmp_path):
+    out = tmp_path / 'plots'
+    proc = subprocess.run(['usv-analyze', SAMPLE, '--plots', str(out), '--json', '--csv',
+                           str(tmp_path / 'rows.csv')], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    row = json.loads(proc.stdout)[0]
+    assert row['scenario'] == 's1_n3' and row['method'] == 'eaw'
+    assert row['reached_goal'] is False and row['collided'] is False
+    files = sorted(p.name for p in (out / 's1_n3').iterdir())
+    assert files == sorted(['w_s.png', 'cross_track.png', 'inter_usv_force.png',
+                            'obstacle_force.png', 'orientation.png', 'obstacle_distance.png',
+                            'timelapse.png'])
+    assert all((out / 's1_n3' / f).stat().st_size > 10_000 for f in files)
+    assert (tmp_path / 'rows.csv').read_text().startswith('scenario,method,trial,seed,')
+
+
+def test_analyze_refuses_what_it_cannot_read(tmp_path):
+    junk = tmp_path / 'junk.mcap'
+    junk.write_bytes(b'this is not an mcap file at all' * 10)
+    for path in (str(junk), str(tmp_path / 'missing')):
+        proc = subprocess.run(['usv-analyze', path], capture_output=True, text=True,
+                              timeout=120)
+        assert proc.returncode == 2
+        lines = proc.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith('usv-analyze: error:'), proc.stderr
+
+
+def test_analyze_names_missing_topics(tmp_path):
+    from usv_sim.bag import BagWriter, serialize, TYPESTORE
+
+    bag = BagWriter(str(tmp_path / 'clock_only'))
+    bag.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+    t = TYPESTORE.types
+    msg = t['rosgraph_msgs/msg/Clock'](clock=t['builtin_interfaces/msg/Time'](sec=1, nanosec=0))
+    bag.write('/clock', 1_000_000_000, serialize(msg, 'rosgraph_msgs/msg/Clock'))
+    bag.close()
+    proc = subprocess.run(['usv-analyze', str(tmp_path / 'clock_only')], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2 and '/planner/path' in proc.stderr and 'odom' in proc.stderr
+
+
+def test_truncated_bag_is_analyzed_up_to_its_end_with_a_warning(tmp_path):
+    cut = tmp_path / 'cut.mcap'
+    data = open(MCAP, 'rb').read()
+    cut.write_bytes(data[:len(data) // 2])  # no summary, no footer: as after a SIGKILL
+    proc = subprocess.run(['usv-analyze', str(cut), '--json'], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert 'warning' in proc.stderr and 'truncated' in proc.stderr
+    row = json.loads(proc.stdout)[0]
+    assert row['distance_travelled_m'] > 0
+
+
+@pytest.mark.parametrize('name', ['usv_layout.json'])
+def test_foxglove_layout_names_the_bag_topics(name):
+    layout = json.load(open(os.path.join(ROOT, 'src', 'usv_sim', 'usv_sim', 'foxglove', name)))
+    three_d = next(v for k, v in layout['configById'].items() if k.startswith('3D!'))
+    assert three_d['followTf'] == 'map'
+    with open(MCAP, 'rb') as f:
+        topics = {c.topic for c in make_reader(f).get_summary().channels.values()}
+    assert set(three_d['topics']) <= topics
+    for key, panel in layout['configById'].items():
+        for path in panel.get('paths', []):
+            assert path['value'].split('.')[0] in topics
