@@ -42,9 +42,17 @@ set +u; source "$VENV/bin/activate"; set -u
 src_hash=$( (find src colcon.meta -type f -not -path '*/__pycache__/*' -not -name '*.pyc' \
   -print0 | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)
 if [ "$src_hash" != "$(cat install/.usv-build.sha256 2>/dev/null || true)" ]; then
-  say "colcon build"
-  # (PYTHONDONTWRITEBYTECODE only makes setuptools warn about every package.)
-  env -u PYTHONDONTWRITEBYTECODE colcon --log-base log build --base-paths src \
-    --event-handlers console_cohesion- summary+ status- >&2
+  mkdir -p log
+  say "colcon build (output in log/setup-build.log)"
+  # The venv is not a colcon prefix: keep it out of AMENT_PREFIX_PATH for the build, and
+  # PYTHONDONTWRITEBYTECODE only makes setuptools warn about every package.
+  prefix=$(printf '%s' "${AMENT_PREFIX_PATH:-}" | tr ':' '\n' | grep -v -x -F "$VENV" | paste -sd:)
+  if ! env -u PYTHONDONTWRITEBYTECODE AMENT_PREFIX_PATH="$prefix" colcon --log-base log build \
+      --base-paths src --event-handlers console_cohesion+ summary+ status- \
+      >log/setup-build.log 2>&1; then
+    tail -n 40 log/setup-build.log >&2
+    say "error: colcon build failed (log/setup-build.log)"
+    exit 1
+  fi
   echo "$src_hash" > install/.usv-build.sha256
 fi

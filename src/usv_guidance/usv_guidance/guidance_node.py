@@ -51,6 +51,15 @@ from usv_planner.maps import DEFAULT_MAP
 from visualization_msgs.msg import MarkerArray
 
 
+_PENDING_TICKS = 50
+
+
+def _prune(store: Dict[int, object]) -> None:
+    """Keep the newest ticks only: a tick whose inputs never complete must not pile up."""
+    while len(store) > _PENDING_TICKS:
+        del store[min(store)]
+
+
 class GuidanceNode(Node):
     """Thin adapter around one :class:`UsvGuidance`; see the module docstring."""
 
@@ -138,7 +147,12 @@ class GuidanceNode(Node):
             self.get_logger().warning(f'non-finite odometry of usv_{usv_id} dropped',
                                       throttle_duration_sec=5.0)
             return
+        if state.stamp_ns <= self._last_tick:
+            self.get_logger().warning(f'odometry of usv_{usv_id} older than the last tick '
+                                      'answered dropped', throttle_duration_sec=5.0)
+            return
         self._odom.setdefault(state.stamp_ns, {})[usv_id] = state
+        _prune(self._odom)
         self._last_input_wall = time.monotonic()
         self._step()
 
@@ -151,7 +165,13 @@ class GuidanceNode(Node):
         kept = [d for d in dets if d.is_finite()]
         if len(kept) < len(dets):
             self.get_logger().warning('non-finite detections dropped', throttle_duration_sec=5.0)
-        self._detections[convert.time_to_ns(msg.header.stamp)] = kept
+        stamp = convert.time_to_ns(msg.header.stamp)
+        if stamp <= self._last_tick:
+            self.get_logger().warning('detections older than the last tick answered dropped',
+                                      throttle_duration_sec=5.0)
+            return
+        self._detections[stamp] = kept
+        _prune(self._detections)
         self._last_input_wall = time.monotonic()
         self._step()
 

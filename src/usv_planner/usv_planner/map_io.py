@@ -151,6 +151,9 @@ def load_map(yaml_path: str) -> HarborMap:
         image_path = os.path.join(os.path.dirname(os.path.abspath(path)), image_path)
     occupancy = occupancy_from_image(_read_image(path, image_path), bool(negate), occupied,
                                      free, mode)
+    if not (occupancy == 0).any():
+        raise _field_error(path, 'image', f'{image_path} has no free (water) cell with these '
+                           'thresholds: nothing to plan on')
     return HarborMap(occupancy=occupancy, resolution=resolution,
                      origin=tuple(float(v) for v in origin), source=os.path.abspath(path))
 

@@ -5,8 +5,8 @@ import math
 import numpy as np
 from usv_msgs_py.domain import UsvState
 from usv_sim.obstacle import MovingObstacle, ObstacleConfig
-from usv_sim.sensing import detect, SensingConfig
 from usv_sim.scenario import load_scenario, Region
+from usv_sim.sensing import detect, SensingConfig
 from usv_sim.world import obstacle_configs, sample_region
 
 

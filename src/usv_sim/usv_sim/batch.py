@@ -28,7 +28,7 @@ from usv_guidance.metrics import effort_reduction_percent, ROW_FIELDS, summarize
 from usv_guidance.params import METHODS
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
-from usv_sim.runner import cached_map, run
+from usv_sim.runner import cached_map, check_scenario, run
 from usv_sim.scenario import load_scenario, resolve_scenario, Scenario, ScenarioError
 
 KEY_FIELDS = ('scenario', 'method', 'trial', 'seed')
@@ -238,10 +238,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     try:
         paths = [os.path.abspath(resolve_scenario(s)) for s in args.scenario]
         for p in paths:
-            sc = _scenario(p)
-            from usv_sim.runner import scenario_path
-            scenario_path(sc)  # plan in the parent once: errors surface here, forks reuse it
-            cached_map(sc.map_yaml)
+            check_scenario(_scenario(p))  # plan in the parent once; the forks reuse it
         rows, arrays = run_batch(paths, methods, args.trials, args.seed, args.jobs,
                                  not args.no_figures)
     except (ScenarioError, MapError, PlanningError) as exc:

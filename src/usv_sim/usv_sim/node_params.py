@@ -16,6 +16,7 @@ import sys
 from typing import List, Optional
 
 from usv_guidance.params import METHODS
+from usv_sim.runner import check_scenario
 from usv_sim.scenario import load_scenario, Scenario, ScenarioError
 import yaml
 
@@ -55,6 +56,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = p.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
+        check_scenario(scenario)
     except ScenarioError as exc:
         print(f'usv-params: error: {exc}', file=sys.stderr)
         return 2

@@ -15,10 +15,10 @@ from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
 from usv_guidance.metrics import run_metrics
 from usv_msgs_py.domain import WaypointPath
-from usv_planner.map_io import HarborMap, load_map
-from usv_planner.planner import plan_path, PlannerConfig
-from usv_sim.scenario import load_path_file, Scenario
-from usv_sim.world import Observation, World
+from usv_planner.map_io import HarborMap, load_map, MapError
+from usv_planner.planner import plan_path, PlannerConfig, PlanningError
+from usv_sim.scenario import load_path_file, Scenario, ScenarioError
+from usv_sim.world import Observation, start_states, World
 
 
 @lru_cache(maxsize=8)
@@ -40,9 +40,49 @@ def _cached_path(map_yaml: str, start: Tuple[float, float], goal: Tuple[float, f
 
 
 def scenario_path(scenario: Scenario) -> WaypointPath:
-    """Return the scenario's planned path (layer 1), planned once per process."""
-    return _cached_path(scenario.map_yaml, scenario.start, scenario.goal,
-                        scenario.safety_distance_m, scenario.max_spacing_m, scenario.path_file)
+    """
+    Return the scenario's planned path (layer 1), planned once per process.
+
+    :raises ScenarioError: the map cannot be loaded, or the plan cannot be made (the message
+        names the scenario file and the key at fault, ``start`` or ``goal``).
+    """
+    try:
+        return _cached_path(scenario.map_yaml, scenario.start, scenario.goal,
+                            scenario.safety_distance_m, scenario.max_spacing_m,
+                            scenario.path_file)
+    except MapError as exc:
+        raise ScenarioError(f"{scenario.source}: key 'map': {exc}") from None
+    except PlanningError as exc:
+        key = 'goal' if str(exc).startswith('goal') else 'start'
+        raise ScenarioError(f"{scenario.source}: key '{key}': {exc}") from None
+
+
+def check_scenario(scenario: Scenario) -> WaypointPath:
+    """
+    Check a scenario against its map before anything runs; return its path.
+
+    Every USV's start (the formation about ``start``) and every obstacle's start must be on
+    water; the path must plan.
+
+    :raises ScenarioError: naming the file and the key (``team``, ``obstacles[k].start``, ...).
+    """
+    path = scenario_path(scenario)
+    harbor, _ = cached_map(scenario.map_yaml)
+
+    def on_water(x: float, y: float) -> bool:
+        cell = harbor.world_to_cell(x, y)
+        return cell is not None and bool(harbor.water[cell])
+
+    for uid, s in start_states(scenario, path).items():
+        if not on_water(s.x, s.y):
+            raise ScenarioError(
+                f"{scenario.source}: key 'team': usv_{uid} would start on land or off the map "
+                f'at ({s.x:.1f}, {s.y:.1f}) m (formation about start)')
+    for k, o in enumerate(scenario.obstacles):
+        if not on_water(*o.config.start):
+            raise ScenarioError(f"{scenario.source}: key 'obstacles[{k}].start': "
+                                f'{o.config.start} is on land or off the map')
+    return path
 
 
 def make_guidance(scenario: Scenario, method: str, path: WaypointPath,

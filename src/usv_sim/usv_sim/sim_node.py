@@ -42,7 +42,7 @@ from usv_msgs_py.ros.executor import spin_until
 from usv_msgs_py.ros.params import declare, STARTUP_ERRORS
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
-from usv_sim.runner import scenario_path
+from usv_sim.runner import check_scenario
 from usv_sim.scenario import load_scenario, ScenarioError
 from usv_sim.world import FAILSAFE, Observation, World
 from visualization_msgs.msg import MarkerArray
@@ -73,7 +73,7 @@ class SimNode(Node):
         self.wait_for_recorder = declare(self, 'wait_for_recorder', False,
                                          'wait until a recorder subscribes to every topic')
         self.scenario = load_scenario(scenario)
-        self.path = scenario_path(self.scenario)
+        self.path = check_scenario(self.scenario)
         self.world = World(self.scenario, self.path, trial, None if seed < 0 else seed)
         self.world_trial = trial
         self.ids = list(self.scenario.usv_ids)
