@@ -1,0 +1,247 @@
+"""Nodes refuse bad parameters, survive bad messages, and fail safe when their peers die."""
+
+import math
+import os
+import signal
+import subprocess
+import time
+
+from geometry_msgs.msg import PoseStamped, TwistStamped
+from mcap.reader import make_reader
+from nav_msgs.msg import Odometry, Path
+import pytest
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import GetParameters, SetParameters
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import PointCloud2
+from usv_msgs_py.domain import ObstacleObservation, UsvState, WaypointPath
+from usv_msgs_py.ros import convert, qos
+
+from conftest import ROOT, short_scenario
+
+GUIDANCE = ['guidance_node', '--ros-args', '-r', '__ns:=/usv_1', '-p', 'team:=[1]',
+            '-p', 'usv_id:=1', '-p', 'leader_id:=1']
+
+
+@pytest.fixture
+def ros(ros_env):
+    """A real rclpy context and node of the test, on the test's own domain."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=int(ros_env['ROS_DOMAIN_ID']))
+    node = rclpy.create_node('tester', context=ctx)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    try:
+        yield node, executor, ros_env
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+
+
+def spin_for(executor, seconds, until=None):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+        if until is not None and until():
+            return True
+    return until is None
+
+
+def start(cmd, env, log):
+    return subprocess.Popen(cmd, env=env, stdout=open(log, 'w'), stderr=subprocess.STDOUT,
+                            cwd=ROOT)
+
+
+def stop(proc):
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            return proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    return proc.wait()
+
+
+@pytest.mark.parametrize('override, name', [
+    ('t_r_s:=-1.0', 't_r_s'), ('repel_ratio:=1.5', 'repel_ratio'), ('method:=best', 'method'),
+    ('z_points:=1', 'z_points'), ('fov_radius_m:=-5.0', 'fov_radius_m')])
+def test_guidance_node_refuses_bad_parameters_at_start(ros_env, override, name):
+    proc = subprocess.run(GUIDANCE + ['-p', override], env=ros_env, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    assert name in proc.stderr and 'Traceback' not in proc.stderr
+
+
+def test_planner_node_refuses_a_goal_on_land(ros_env):
+    proc = subprocess.run(['planner_node', '--ros-args', '-p', 'goal:=[200.0, 6000.0]'],
+                          env=ros_env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and 'on land' in proc.stderr and 'Traceback' not in proc.stderr
+
+
+def _param(name, value):
+    return Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                     double_value=value))
+
+
+def test_bad_set_parameter_is_rejected_and_the_old_value_kept(ros, tmp_path):
+    node, executor, env = ros
+    proc = start(GUIDANCE, env, tmp_path / 'guidance.log')
+    try:
+        setter = node.create_client(SetParameters, '/usv_1/guidance_node/set_parameters')
+        getter = node.create_client(GetParameters, '/usv_1/guidance_node/get_parameters')
+        assert spin_for(executor, 30, setter.service_is_ready)
+        for name, value, ok in (('repel_ratio', 1.5, False), ('eta_3', -1.0, False),
+                                ('eta_3', 0.03, True)):
+            future = setter.call_async(SetParameters.Request(parameters=[_param(name, value)]))
+            assert spin_for(executor, 10, future.done)
+            assert future.result().results[0].successful is ok, (name, value)
+        future = getter.call_async(GetParameters.Request(names=['repel_ratio', 'eta_3']))
+        assert spin_for(executor, 10, future.done)
+        values = [v.double_value for v in future.result().values]
+        assert values == [0.8, 0.03]
+    finally:
+        assert stop(proc) == 0
+
+
+def test_guidance_node_survives_bad_messages_and_never_commands_nan(ros, tmp_path):
+    node, executor, env = ros
+    proc = start(GUIDANCE, env, tmp_path / 'guidance.log')
+    got = []
+    try:
+        node.create_subscription(TwistStamped, '/usv_1/cmd_vel', got.append, qos.LOCKSTEP)
+        path_pub = node.create_publisher(Path, '/planner/path', qos.LATCHED)
+        odom_pub = node.create_publisher(Odometry, '/usv_1/odom', qos.LOCKSTEP)
+        det_pub = node.create_publisher(PointCloud2, '/usv_1/detections', qos.LOCKSTEP)
+        assert spin_for(executor, 30, lambda: odom_pub.get_subscription_count() > 0
+                        and path_pub.get_subscription_count() > 0)
+        short = convert.waypoints_to_path(WaypointPath.from_points([(0, 0), (1, 1)]))
+        short.poses = short.poses[:1]
+        path_pub.publish(short)  # fewer than two poses: refused
+        spin_for(executor, 1.0)
+        path_pub.publish(convert.waypoints_to_path(
+            WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])))
+        spin_for(executor, 1.0)
+
+        def tick(k, x=1961.0, det=None):
+            stamp = k * 100_000_000
+            odom_pub.publish(convert.state_to_odometry(
+                UsvState(x, 2490.0, 1.78, 3.0, 0.0, stamp), 1))
+            det_pub.publish(convert.detections_to_cloud(det or [], stamp))
+            spin_for(executor, 0.3)
+
+        tick(1, x=math.nan)                                   # NaN odometry: dropped
+        tick(2, det=[ObstacleObservation(99, math.inf, 0.0, 200_000_000)])  # inf detection
+        tick(3, det=[ObstacleObservation(12345, 1970.0, 2560.0, 300_000_000)])  # unknown id
+        tick(5)
+        tick(4)                                               # out of order: dropped
+        tick(6)
+        assert spin_for(executor, 5, lambda: len(got) >= 4)
+        stamps = [convert.time_to_ns(m.header.stamp) for m in got]
+        assert 400_000_000 not in stamps and stamps == sorted(stamps)
+        assert all(math.isfinite(m.twist.linear.x) and math.isfinite(m.twist.angular.z)
+                   for m in got)
+        assert proc.poll() is None  # still alive
+        log = open(tmp_path / 'guidance.log').read()
+        assert 'path refused' in log and 'non-finite odometry' in log
+    finally:
+        assert stop(proc) == 0
+
+
+def test_guidance_nodes_stop_their_usv_when_the_simulator_dies(ros, tmp_path):
+    node, executor, env = ros
+    scenario = short_scenario(tmp_path, duration_s=400.0)
+    logs = tmp_path / 'logs'
+    demo = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
+                            env=dict(env, USV_BAG=str(tmp_path / 'bag'), USV_LOG_DIR=str(logs)),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=ROOT)
+    got = []
+    node.create_subscription(TwistStamped, '/usv_1/cmd_vel',
+                             lambda m: got.append((time.monotonic(), m)), qos.LOCKSTEP)
+    assert spin_for(executor, 60, lambda: len(got) > 50)
+    sim = int(subprocess.run(['pgrep', '-f', f'{logs}/params/sim.yaml'], capture_output=True,
+                             text=True).stdout.split()[0])
+    os.kill(sim, signal.SIGKILL)
+    killed = time.monotonic()
+    spin_for(executor, 5.0)
+    after = [m for t, m in got if t > killed]
+    assert after and after[-1].twist.linear.x == 0.0 and after[-1].twist.angular.z == 0.0
+    first_zero = min(t for t, m in got if t > killed and m.twist.linear.x == 0.0)
+    assert first_zero - killed < 2.0 + 1.0  # input_timeout_s plus the watchdog period
+    out, err = demo.communicate(timeout=60)
+    assert demo.returncode == 1 and 'sim (exit' in err
+    for i in (1, 2, 3):
+        log = open(logs / f'guidance_{i}.log').read()
+        assert 'publishing a zero command' in log and 'Traceback' not in log
+
+
+def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
+    node, executor, env = ros
+    pub = node.create_publisher(Clock, '/clock', qos.CLOCK)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        bag = tmp_path / f'bag-{sig.name}'
+        rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,
+                    tmp_path / f'rec-{sig.name}.log')
+        assert spin_for(executor, 30, lambda: pub.get_subscription_count() > 0)
+        for k in range(100):
+            pub.publish(Clock(clock=convert.ns_to_time(k * 100_000_000)))
+            spin_for(executor, 0.01)
+        spin_for(executor, 0.5)
+        rec.send_signal(sig)
+        assert rec.wait(timeout=20) == 0
+        with open(bag / f'{bag.name}.mcap', 'rb') as f:
+            summary = make_reader(f).get_summary()
+        assert summary is not None and summary.statistics.message_count == 100
+        assert (bag / 'metadata.yaml').exists()
+
+
+def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
+    node, executor, env = ros
+    bag = tmp_path / 'bag-kill'
+    rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,
+                tmp_path / 'rec.log')
+    pub = node.create_publisher(PoseStamped, '/usv_1/pose', qos.LOCKSTEP)
+    assert spin_for(executor, 30, lambda: pub.get_subscription_count() > 0)
+    sent = []
+    t0 = time.monotonic()
+    k = 0
+    while time.monotonic() - t0 < 4.0:
+        k += 1
+        pub.publish(convert.state_to_pose_stamped(UsvState(k, 0.0, 0.0, stamp_ns=k)))
+        sent.append((time.monotonic(), k))
+        spin_for(executor, 0.02)
+    rec.kill()
+    killed = time.monotonic()
+    rec.wait(timeout=10)
+    from usv_sim.bag import read_bag
+    kept = [m.msg.pose.position.x for m in read_bag(str(bag / 'bag-kill.mcap'))
+            if m.topic == '/usv_1/pose']
+    assert kept, 'nothing survived the kill'
+    newest_kept = max(kept)
+    lost_wall = killed - next(t for t, k in sent if k == newest_kept)
+    assert lost_wall <= 1.2, f'{lost_wall:.2f} s of messages lost'
+
+
+def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path):
+    scenario = short_scenario(tmp_path, duration_s=400.0)
+    logs, bag = tmp_path / 'logs', tmp_path / 'bag'
+    demo = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
+                            env=dict(ros_env, USV_BAG=str(bag), USV_LOG_DIR=str(logs)),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            cwd=ROOT, start_new_session=True)
+    end = time.monotonic() + 60
+    while time.monotonic() < end and not (bag / 'bag.mcap').exists():
+        time.sleep(0.2)
+    time.sleep(4.0)
+    os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+    t0 = time.monotonic()
+    demo.communicate(timeout=30)
+    assert demo.returncode == 130
+    left = subprocess.run(['pgrep', '-f', str(logs)], capture_output=True, text=True).stdout
+    assert not left.strip(), f'processes left behind: {left}'
+    assert time.monotonic() - t0 < 10.0
+    with open(bag / 'bag.mcap', 'rb') as f:
+        assert make_reader(f).get_summary() is not None  # finalized, not truncated
