@@ -93,3 +93,11 @@ def analyze_json(bag, env=None):
     out = subprocess.run(['usv-analyze', bag, '--json'], capture_output=True, text=True,
                          env=env, timeout=120, check=True).stdout
     return json.loads(out)[0]
+
+
+def record_fault(fault, **values):
+    """Append one measured fault figure to log/fault_measurements.jsonl (for the README)."""
+    os.makedirs(os.path.join(ROOT, 'log'), exist_ok=True)
+    with open(os.path.join(ROOT, 'log', 'fault_measurements.jsonl'), 'a',
+              encoding='utf-8') as f:
+        f.write(json.dumps({'fault': fault, **values}) + '\n')

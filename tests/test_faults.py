@@ -9,7 +9,7 @@ import time
 import pytest
 from usv_sim.bag import read_bag
 
-from conftest import ROOT, short_scenario
+from conftest import record_fault, ROOT, short_scenario
 
 
 def start_demo(env, tmp_path, scenario, tag, extra=None):
@@ -67,6 +67,9 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
     assert all(v == 0.0 and w == 0.0 for _, v, w in tail)
     sim_log = open(os.path.join(logs, 'sim.log')).read()
     assert 'usv_2 silent' in sim_log
+    record_fault('guidance node SIGKILL, not restarted',
+                 failsafe_ticks=status['failsafe_ticks']['2'],
+                 cmd_vel_lost=status['failsafe_ticks']['2'], ticks=status['ticks'])
 
 
 def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
@@ -84,7 +87,12 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     # node, so the others tick fast meanwhile: a second of restart is hundreds of ticks.
     lost = status['failsafe_ticks']['2']
     assert 0 < lost < 1500
-    assert 'rejoined' in open(os.path.join(logs, 'sim.log')).read()
+    sim_log = open(os.path.join(logs, 'sim.log')).read()
+    assert 'rejoined' in sim_log
+    stamps = [float(line.split('[')[2].split(']')[0]) for line in sim_log.splitlines()
+              if 'usv_2 silent' in line or 'rejoined' in line]
+    record_fault('guidance node SIGKILL, restarted', failsafe_ticks=lost, cmd_vel_lost=lost,
+                 recover_wall_s=round(stamps[-1] - stamps[0] + 1.0, 2))
     # After rejoining, its commands move the vessel again.
     assert any(v > 0.0 for _, v, _ in applied[-100:])
 

@@ -19,7 +19,7 @@ from sensor_msgs.msg import PointCloud2
 from usv_msgs_py.domain import ObstacleObservation, UsvState, WaypointPath
 from usv_msgs_py.ros import convert, qos
 
-from conftest import ROOT, short_scenario
+from conftest import record_fault, ROOT, short_scenario
 
 GUIDANCE = ['guidance_node', '--ros-args', '-r', '__ns:=/usv_1', '-p', 'team:=[1]',
             '-p', 'usv_id:=1', '-p', 'leader_id:=1']
@@ -171,6 +171,7 @@ def test_guidance_nodes_stop_their_usv_when_the_simulator_dies(ros, tmp_path):
     assert after and after[-1].twist.linear.x == 0.0 and after[-1].twist.angular.z == 0.0
     first_zero = min(t for t, m in got if t > killed and m.twist.linear.x == 0.0)
     assert first_zero - killed < 2.0 + 1.0  # input_timeout_s plus the watchdog period
+    record_fault('simulator SIGKILL', zero_command_after_s=round(first_zero - killed, 2))
     out, err = demo.communicate(timeout=60)
     assert demo.returncode == 1 and 'sim (exit' in err
     for i in (1, 2, 3):
@@ -196,6 +197,7 @@ def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
             summary = make_reader(f).get_summary()
         assert summary is not None and summary.statistics.message_count == 100
         assert (bag / 'metadata.yaml').exists()
+        record_fault(f'recorder {sig.name}', messages_lost=0, sent=100)
 
 
 def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
@@ -223,6 +225,8 @@ def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
     newest_kept = max(kept)
     lost_wall = killed - next(t for t, k in sent if k == newest_kept)
     assert lost_wall <= 1.2, f'{lost_wall:.2f} s of messages lost'
+    record_fault('recorder SIGKILL', messages_lost=len(sent) - len(kept), sent=len(sent),
+                 lost_wall_s=round(lost_wall, 2))
 
 
 def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path):
@@ -243,5 +247,6 @@ def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path)
     left = subprocess.run(['pgrep', '-f', str(logs)], capture_output=True, text=True).stdout
     assert not left.strip(), f'processes left behind: {left}'
     assert time.monotonic() - t0 < 10.0
+    record_fault('demo.sh Ctrl-C', all_stopped_after_s=round(time.monotonic() - t0, 2))
     with open(bag / 'bag.mcap', 'rb') as f:
         assert make_reader(f).get_summary() is not None  # finalized, not truncated

@@ -34,9 +34,9 @@ from usv_planner.planner import clearance_m, plan_path, PlannerConfig, PlanningE
 class PlannerNode(Node):
     """Publishes the planned path and the map; replans on /goal_pose."""
 
-    def __init__(self) -> None:
+    def __init__(self, **node_kwargs) -> None:
         """Declare parameters, load the map, plan; raise on bad input (main exits 2)."""
-        super().__init__('planner_node')
+        super().__init__('planner_node', **node_kwargs)
         self.map_yaml = declare(self, 'map_yaml', DEFAULT_MAP, 'nav2 map YAML file')
         self.start = list(declare(self, 'start', [1961.0, 2490.0], 'start [x, y] m, map frame'))
         self.goal = list(declare(self, 'goal', [1664.0, 3859.0], 'goal [x, y] m, map frame'))
@@ -58,7 +58,7 @@ class PlannerNode(Node):
         self.path_pub = self.create_publisher(Path, names.TOPIC_PATH, qos.LATCHED)
         self.map_pub = self.create_publisher(OccupancyGrid, names.TOPIC_MAP, qos.LATCHED)
         self.create_subscription(PoseStamped, names.TOPIC_GOAL_POSE, self._on_goal_pose,
-                                 qos.LATCHED)
+                                 qos.GOAL)
         self.path = self._plan(self.goal)
         stamp = self.get_clock().now().nanoseconds
         self.map_pub.publish(convert.occupancy_grid(self.harbor.occupancy,

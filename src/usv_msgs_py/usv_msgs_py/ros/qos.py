@@ -9,6 +9,8 @@ QoS profiles of the graph, chosen once, on purpose.
   recorder) may fall up to 100 ticks (10 s at dt = 0.1 s) behind without a loss while the loop
   itself never has more than one tick in flight.
 * ``CLOCK``: reliable keep last 10; rclpy's time source subscribes best effort, which matches.
+* ``GOAL``: ``/goal_pose``, reliable and volatile, keep last 10: any publisher matches it
+  (Foxglove's publish tool offers volatile; a transient-local subscription would refuse it).
 """
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -24,5 +26,9 @@ LOCKSTEP = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 CLOCK = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+GOAL = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
