@@ -93,10 +93,6 @@ class GuidanceOutput:
     waypoint_index: int
 
 
-def _vec(v: np.ndarray) -> Tuple[float, float]:
-    return (float(v[0]), float(v[1]))
-
-
 class UsvGuidance:
     """
     The stateful guidance of one USV: its obstacle tracks and (leader) its waypoint index.
@@ -157,14 +153,14 @@ class UsvGuidance:
             del self._tracks[oid]
         return latest
 
-    def _obstacle_terms(self, r: np.ndarray,
+    def _obstacle_terms(self, x: float, y: float,
                         latest: Mapping[int, ObstacleObservation]) -> Tuple[ObstacleTerm, ...]:
         p = self.params
         terms = []
         for oid in sorted(latest):
             det = latest[oid]
             m = np.array([det.x, det.y])
-            d_k = float(math.hypot(r[0] - m[0], r[1] - m[1]))
+            d_k = math.hypot(x - det.x, y - det.y)
             if d_k > p.fov_radius_m:
                 continue
             w_k = adaptive_weight(d_k, self.limits.t_r_s, p.k_w)
@@ -190,54 +186,59 @@ class UsvGuidance:
         """
         p = self.params
         me = team[self.usv_id]
-        r = np.array([me.x, me.y], dtype=float)
+        x, y = me.x, me.y
         now_s = me.stamp_ns * _NS
         latest = self._update_tracks(detections, now_s)
-        terms = self._obstacle_terms(r, latest)
+        terms = self._obstacle_terms(x, y, latest)
         w_s = max((t.w_s for t in terms), default=0.0)
         outer = 1.0 if self.method == 'unweighted' else 1.0 - w_s
 
-        zero = np.zeros(2)
-        grad_inter, grad_wp, consensus = zero, zero, zero
+        gi = gw = cons = (0.0, 0.0)
         if self.is_leader:
-            self.waypoints.update(me.x, me.y)
-            target = np.asarray(self.waypoints.target, dtype=float)
-            _, grad_wp = potentials.waypoint_attraction(r, target, p.eta_2)
+            self.waypoints.update(x, y)
+            wx, wy = self.waypoints.target
+            _, gwx, gwy = potentials.waypoint_terms(x, y, wx, wy, p.eta_2)
+            gw = (gwx, gwy)
         else:
             # Sorted by id: a batch run and a ROS run sum the terms in the same order, so
             # they agree to the last bit.
             peers = [team[k] for k in sorted(team) if k != self.usv_id and team[k].is_finite()]
             if peers:
-                rows = np.array([(s.x, s.y, s.speed * math.cos(s.yaw),
-                                  s.speed * math.sin(s.yaw)) for s in peers])
-                _, grad_inter = potentials.inter_usv(r, rows[:, :2], p.eta_11, p.eta_12,
-                                                     p.d_ij_m)
-                v_me = np.array([me.speed * math.cos(me.yaw), me.speed * math.sin(me.yaw)])
-                consensus = -p.k_v * (v_me - rows[:, 2:].mean(axis=0))
-        grad_moving = zero
+                _, gix, giy = potentials.inter_usv_terms(
+                    x, y, [(s.x, s.y) for s in peers], p.eta_11, p.eta_12, p.d_ij_m)
+                gi = (gix, giy)
+                # Eq. (13)'s Laplacian damping: match the team mates' mean velocity.
+                mvx = sum(s.speed * math.cos(s.yaw) for s in peers) / len(peers)
+                mvy = sum(s.speed * math.sin(s.yaw) for s in peers) / len(peers)
+                cons = (-p.k_v * (me.speed * math.cos(me.yaw) - mvx),
+                        -p.k_v * (me.speed * math.sin(me.yaw) - mvy))
+        gmx = gmy = 0.0
         for term in terms:
-            _, g = potentials.moving_repulsion(r, term.points, term.weights, p.eta_3,
-                                               p.repel_radius_m)
-            grad_moving = grad_moving + g
-        grad_static = zero
+            _, tx, ty = potentials.moving_terms(x, y, term.points.tolist(),
+                                                term.weights.tolist(), p.eta_3,
+                                                p.repel_radius_m)
+            gmx += tx
+            gmy += ty
+        gs = (0.0, 0.0)
         if self.land is not None:
-            o = self.land.nearest_land(me.x, me.y)
+            o = self.land.nearest_land(x, y)
             if o is not None:
-                _, grad_static = potentials.static_repulsion(r, np.array([o]), p.eta_4,
-                                                             p.d_io_m)
-        f_inter, f_wp, f_cons = -outer * grad_inter, -outer * grad_wp, outer * consensus
-        f_moving, f_static = -grad_moving, -grad_static
-        total = f_inter + f_wp + f_cons + f_moving + f_static
-        command = self._command(me, total)
-        xte = self._cross_track(me.x, me.y)
+                _, gsx, gsy = potentials.static_terms(x, y, (o,), p.eta_4, p.d_io_m)
+                gs = (gsx, gsy)
+        f_inter = (-outer * gi[0], -outer * gi[1])
+        f_wp = (-outer * gw[0], -outer * gw[1])
+        f_cons = (outer * cons[0], outer * cons[1])
+        f_moving = (-gmx, -gmy)
+        f_static = (-gs[0], -gs[1])
+        total = (f_inter[0] + f_wp[0] + f_cons[0] + f_moving[0] + f_static[0],
+                 f_inter[1] + f_wp[1] + f_cons[1] + f_moving[1] + f_static[1])
         return GuidanceOutput(
-            command=command, w_s=float(w_s), force_inter=_vec(f_inter),
-            force_waypoint=_vec(f_wp), force_moving=_vec(f_moving),
-            force_static=_vec(f_static), force_consensus=_vec(f_cons),
-            force_total=_vec(total), obstacles=terms, cross_track_m=xte,
-            waypoint_index=self.waypoints.index)
+            command=self._command(me, total), w_s=float(w_s), force_inter=f_inter,
+            force_waypoint=f_wp, force_moving=f_moving, force_static=f_static,
+            force_consensus=f_cons, force_total=total, obstacles=terms,
+            cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index)
 
-    def _command(self, me: UsvState, force: np.ndarray) -> Command:
+    def _command(self, me: UsvState, force: Tuple[float, float]) -> Command:
         p, lim = self.params, self.limits
         cap = lim.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
         speed_now = min(max(me.speed, 0.0), cap) if math.isfinite(me.speed) else 0.0

@@ -7,6 +7,7 @@ the line of the current segment): a vessel waiting astern of the start in format
 that overshoots the goal, is measured by its lateral offset, not by its distance to an end.
 """
 
+import math
 from typing import Tuple
 
 import numpy as np
@@ -49,18 +50,29 @@ class PolylineDistance:
 
     def __init__(self, polyline: np.ndarray) -> None:
         """Precompute the segments of ``polyline`` (M, 2), M >= 2."""
-        self._a = np.asarray(polyline[:-1], dtype=float)
-        self._seg = np.asarray(polyline[1:], dtype=float) - self._a
-        length2 = np.einsum('ij,ij->i', self._seg, self._seg)
-        self._inv = np.where(length2 > 0.0, 1.0 / np.where(length2 > 0.0, length2, 1.0), 0.0)
-        self._lo = np.zeros(len(self._seg))
-        self._hi = np.ones(len(self._seg))
-        self._lo[0], self._hi[-1] = -np.inf, np.inf
+        pts = np.asarray(polyline, dtype=float).tolist()
+        self._segments = []
+        last = len(pts) - 2
+        for k, ((ax, ay), (bx, by)) in enumerate(zip(pts[:-1], pts[1:])):
+            sx, sy = bx - ax, by - ay
+            length2 = sx * sx + sy * sy
+            inv = 1.0 / length2 if length2 > 0.0 else 0.0
+            lo = -math.inf if k == 0 else 0.0
+            hi = math.inf if k == last else 1.0
+            self._segments.append((ax, ay, sx, sy, inv, lo, hi))
 
     def __call__(self, x: float, y: float) -> float:
         """Return the cross-track error [m] of point (x, y)."""
-        rx, ry = x - self._a[:, 0], y - self._a[:, 1]
-        t = np.clip((rx * self._seg[:, 0] + ry * self._seg[:, 1]) * self._inv, self._lo,
-                    self._hi)
-        return float(np.sqrt(np.min((rx - t * self._seg[:, 0]) ** 2
-                                    + (ry - t * self._seg[:, 1]) ** 2)))
+        best = math.inf
+        for ax, ay, sx, sy, inv, lo, hi in self._segments:
+            rx, ry = x - ax, y - ay
+            t = (rx * sx + ry * sy) * inv
+            if t < lo:
+                t = lo
+            elif t > hi:
+                t = hi
+            ex, ey = rx - t * sx, ry - t * sy
+            d2 = ex * ex + ey * ey
+            if d2 < best:
+                best = d2
+        return math.sqrt(best)

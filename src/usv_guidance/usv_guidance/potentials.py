@@ -1,60 +1,62 @@
 """
 The artificial potentials of Eqs. (5)-(8) and their analytic gradients with respect to r_i.
 
-Every function takes the USV position ``r`` (shape (2,)) and the other points (shape (k, 2)),
-and returns
-``(U, grad_r U)``; the force is ``F = -grad U`` (Eq. (10) is loose with signs; we use the
-gradient descent convention throughout).
+Two forms of each: a scalar core (``*_terms``), plain Python over a few points, which the
+guidance step calls (a step sums a handful of points, where numpy's per-call overhead would
+dominate), and an array form taking ``r`` (shape (2,)) and the other points (shape (k, 2)),
+returning ``(U, grad_r U)`` as a numpy vector, which the tests check against central finite
+differences. The force is ``F = -grad U`` (Eq. (10) is loose with signs; we use the gradient
+descent convention throughout).
 
 Distances are floored at ``RHO_MIN_M`` so that coincident points give a large, finite force
-(the paper assumes all distances non-zero at the start; a simulation must not produce NaN).
+(the paper assumes all distances non-zero at the start; a simulation must not produce NaN);
+a coincident pair gets a fixed direction (east).
 """
 
-from typing import Tuple
+import math
+from typing import Iterable, Sequence, Tuple
 
 import numpy as np
 
 RHO_MIN_M = 1e-3
 
-
-def _offsets(r: np.ndarray, others: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    diff = r - others
-    rho = np.sqrt(np.einsum('ij,ij->i', diff, diff))
-    small = rho < RHO_MIN_M
-    if small.any():
-        # A coincident pair gets a fixed direction (east) and the floor distance.
-        diff = diff.copy()
-        diff[small] = (RHO_MIN_M, 0.0)
-        rho = np.where(small, RHO_MIN_M, rho)
-    return diff, rho
+Terms = Tuple[float, float, float]
 
 
-def inter_usv(r: np.ndarray, others: np.ndarray, eta_11: float, eta_12: float,
-              d_ij: float) -> Tuple[float, np.ndarray]:
+def _offset(x: float, y: float, ox: float, oy: float) -> Tuple[float, float, float]:
+    dx, dy = x - ox, y - oy
+    rho = math.sqrt(dx * dx + dy * dy)
+    if rho < RHO_MIN_M:
+        return RHO_MIN_M, 0.0, RHO_MIN_M
+    return dx, dy, rho
+
+
+def inter_usv_terms(x: float, y: float, others: Iterable[Sequence[float]], eta_11: float,
+                    eta_12: float, d_ij: float) -> Terms:
     """
-    Inter-USV potential of Eq. (5), summed over ``others``.
+    Inter-USV potential of Eq. (5) summed over ``others``: (U, dU/dx, dU/dy).
 
     U = 1/2 eta_11 (ln rho + d_ij / rho) + 1/2 eta_12 (rho - d_ij)^2, rho = ||r_i - r_j||;
     dU/drho = 1/2 eta_11 (1/rho - d_ij/rho^2) + eta_12 (rho - d_ij), zero at rho = d_ij.
     """
-    if len(others) == 0:
-        return 0.0, np.zeros(2)
-    diff, rho = _offsets(r, others)
-    u = 0.5 * eta_11 * (np.log(rho) + d_ij / rho) + 0.5 * eta_12 * (rho - d_ij) ** 2
-    du = 0.5 * eta_11 * (1.0 / rho - d_ij / rho ** 2) + eta_12 * (rho - d_ij)
-    grad = (du / rho)[:, None] * diff
-    return float(u.sum()), grad.sum(axis=0)
+    u = gx = gy = 0.0
+    for ox, oy in others:
+        dx, dy, rho = _offset(x, y, ox, oy)
+        u += 0.5 * eta_11 * (math.log(rho) + d_ij / rho) + 0.5 * eta_12 * (rho - d_ij) ** 2
+        k = (0.5 * eta_11 * (1.0 / rho - d_ij / (rho * rho)) + eta_12 * (rho - d_ij)) / rho
+        gx += k * dx
+        gy += k * dy
+    return u, gx, gy
 
 
-def waypoint_attraction(r: np.ndarray, waypoint: np.ndarray,
-                        eta_2: float) -> Tuple[float, np.ndarray]:
+def waypoint_terms(x: float, y: float, wx: float, wy: float, eta_2: float) -> Terms:
     """Waypoint attraction of Eq. (6): U = 1/2 eta_2 ||r_h - w_p||^2, grad = eta_2 (r - w)."""
-    diff = r - waypoint
-    return float(0.5 * eta_2 * diff @ diff), eta_2 * diff
+    dx, dy = x - wx, y - wy
+    return 0.5 * eta_2 * (dx * dx + dy * dy), eta_2 * dx, eta_2 * dy
 
 
-def moving_repulsion(r: np.ndarray, points: np.ndarray, weights: np.ndarray, eta_3: float,
-                     d_repel: float) -> Tuple[float, np.ndarray]:
+def moving_terms(x: float, y: float, points: Iterable[Sequence[float]],
+                 weights: Iterable[float], eta_3: float, d_repel: float) -> Terms:
     """
     Moving-obstacle repulsion of Eq. (7), the weighted sum over the obstacle's points.
 
@@ -62,27 +64,67 @@ def moving_repulsion(r: np.ndarray, points: np.ndarray, weights: np.ndarray, eta
     w_z = a p^(z-1) for EAW (the points are m_{k,0} .. m_{k,Z}), w_s for AW (one point) and 1
     for the unweighted field. grad = -w_z eta_3 (d_repel - rho_z) (r - m_z) / rho_z.
     """
-    if len(points) == 0:
-        return 0.0, np.zeros(2)
-    diff, rho = _offsets(r, points)
-    gap = np.maximum(d_repel - rho, 0.0)
-    u = 0.5 * weights * eta_3 * gap ** 2
-    grad = (-(weights * eta_3 * gap) / rho)[:, None] * diff
-    return float(u.sum()), grad.sum(axis=0)
+    u = gx = gy = 0.0
+    for (ox, oy), w in zip(points, weights):
+        dx, dy, rho = _offset(x, y, ox, oy)
+        if rho >= d_repel:
+            continue
+        gap = d_repel - rho
+        u += 0.5 * w * eta_3 * gap * gap
+        k = -w * eta_3 * gap / rho
+        gx += k * dx
+        gy += k * dy
+    return u, gx, gy
 
 
-def static_repulsion(r: np.ndarray, points: np.ndarray, eta_4: float,
-                     d_io: float) -> Tuple[float, np.ndarray]:
+def static_terms(x: float, y: float, points: Iterable[Sequence[float]], eta_4: float,
+                 d_io: float) -> Terms:
     """
     Static-obstacle repulsion of Eq. (8), summed over the land points o_l within d_io.
 
     U = 1/2 eta_4 (1/rho - 1/d_io)^2 for rho <= d_io (0 beyond);
     grad = -eta_4 (1/rho - 1/d_io) / rho^2 * (r - o) / rho.
     """
-    if len(points) == 0:
-        return 0.0, np.zeros(2)
-    diff, rho = _offsets(r, points)
-    gap = np.maximum(1.0 / rho - 1.0 / d_io, 0.0)
-    u = 0.5 * eta_4 * gap ** 2
-    grad = (-eta_4 * gap / rho ** 3)[:, None] * diff
-    return float(u.sum()), grad.sum(axis=0)
+    u = gx = gy = 0.0
+    for ox, oy in points:
+        dx, dy, rho = _offset(x, y, ox, oy)
+        gap = 1.0 / rho - 1.0 / d_io
+        if gap <= 0.0:
+            continue
+        u += 0.5 * eta_4 * gap * gap
+        k = -eta_4 * gap / (rho * rho * rho)
+        gx += k * dx
+        gy += k * dy
+    return u, gx, gy
+
+
+def _array(terms: Terms) -> Tuple[float, np.ndarray]:
+    return terms[0], np.array([terms[1], terms[2]])
+
+
+def inter_usv(r: np.ndarray, others: np.ndarray, eta_11: float, eta_12: float,
+              d_ij: float) -> Tuple[float, np.ndarray]:
+    """Eq. (5), array form: (U, grad_r U) summed over ``others`` (k, 2)."""
+    return _array(inter_usv_terms(float(r[0]), float(r[1]), np.asarray(others).tolist(),
+                                  eta_11, eta_12, d_ij))
+
+
+def waypoint_attraction(r: np.ndarray, waypoint: np.ndarray,
+                        eta_2: float) -> Tuple[float, np.ndarray]:
+    """Eq. (6), array form: (U, grad_r U)."""
+    return _array(waypoint_terms(float(r[0]), float(r[1]), float(waypoint[0]),
+                                 float(waypoint[1]), eta_2))
+
+
+def moving_repulsion(r: np.ndarray, points: np.ndarray, weights: np.ndarray, eta_3: float,
+                     d_repel: float) -> Tuple[float, np.ndarray]:
+    """Eq. (7), array form: (U, grad_r U) of weighted points (k, 2)."""
+    return _array(moving_terms(float(r[0]), float(r[1]), np.asarray(points).tolist(),
+                               np.asarray(weights).tolist(), eta_3, d_repel))
+
+
+def static_repulsion(r: np.ndarray, points: np.ndarray, eta_4: float,
+                     d_io: float) -> Tuple[float, np.ndarray]:
+    """Eq. (8), array form: (U, grad_r U) summed over land points (k, 2)."""
+    return _array(static_terms(float(r[0]), float(r[1]), np.asarray(points).tolist(), eta_4,
+                               d_io))

@@ -199,24 +199,31 @@ def summary_markdown(rows: List[Dict[str, object]]) -> str:
     return '\n'.join(lines)
 
 
-def write_scenario_figures(out_dir: str, paths: Sequence[str],
-                           arrays: Dict[tuple, dict]) -> List[str]:
-    """Write the figures of each scenario's nominal trial; return the files."""
+def _figures_of(task: Tuple[str, str, dict]) -> List[str]:
     from usv_sim.figures import write_figures
 
-    files = []
+    out_dir, path, runs = task
+    sc = _scenario(path)
+    harbor, _ = cached_map(sc.map_yaml)
+    first = next(iter(runs.values()))
+    preds = {m: a.get('predictions', []) for m, a in runs.items()}
+    return list(write_figures(os.path.join(out_dir, sc.name), sc.name, runs,
+                              list(sc.usv_ids), harbor, first['path'], preds).values())
+
+
+def write_scenario_figures(out_dir: str, paths: Sequence[str], arrays: Dict[tuple, dict],
+                           jobs: int = 1) -> List[str]:
+    """Write the figures of each scenario's nominal trial (a process per scenario)."""
+    tasks = []
     for p in paths:
-        sc = _scenario(p)
-        runs = {m: a for (name, m), a in arrays.items() if name == sc.name}
-        if not runs:
-            continue
-        harbor, _ = cached_map(sc.map_yaml)
-        first = next(iter(runs.values()))
-        preds = {m: a.get('predictions', []) for m, a in runs.items()}
-        written = write_figures(os.path.join(out_dir, sc.name), sc.name, runs,
-                                list(sc.usv_ids), harbor, first['path'], preds)
-        files += list(written.values())
-    return files
+        name = _scenario(p).name
+        runs = {m: a for (n, m), a in arrays.items() if n == name}
+        if runs:
+            tasks.append((out_dir, p, runs))
+    if jobs <= 1 or len(tasks) <= 1:
+        return [f for t in tasks for f in _figures_of(t)]
+    with multiprocessing.get_context('fork').Pool(min(jobs, len(tasks))) as pool:
+        return [f for files in pool.map(_figures_of, tasks) for f in files]
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -249,7 +256,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     with open(os.path.join(out_dir, 'summary.md'), 'w', encoding='utf-8') as f:
         f.write(summary_markdown(rows))
     if not args.no_figures:
-        write_scenario_figures(out_dir, paths, arrays)
+        write_scenario_figures(out_dir, paths, arrays, args.jobs)
     if args.json:
         fields = list(KEY_FIELDS) + list(ROW_FIELDS)
         print(json.dumps([{k: _json_value(r[k]) for k in fields} for r in rows]))

@@ -8,6 +8,7 @@ DDS, so the trace of a batch run and that of a recorded bag agree tick by tick.
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+import math
 from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
@@ -109,11 +110,11 @@ class RunTrace:
     obstacle_ids: Tuple[int, ...]
     path: np.ndarray
     times_s: List[float] = field(default_factory=list)
-    positions: List[np.ndarray] = field(default_factory=list)
-    yaws: List[np.ndarray] = field(default_factory=list)
-    speeds: List[np.ndarray] = field(default_factory=list)
-    obstacles: List[np.ndarray] = field(default_factory=list)
-    diag: Dict[str, List[np.ndarray]] = field(default_factory=dict)
+    positions: List[list] = field(default_factory=list)
+    yaws: List[list] = field(default_factory=list)
+    speeds: List[list] = field(default_factory=list)
+    obstacles: List[list] = field(default_factory=list)
+    diag: Dict[str, list] = field(default_factory=dict)
     predictions: List[Tuple[float, int, np.ndarray, np.ndarray]] = field(default_factory=list)
     goal_time_s: Optional[float] = None
 
@@ -121,40 +122,35 @@ class RunTrace:
             'cmd_yaw_rate')
 
     def add(self, obs: Observation, outputs: Optional[Dict[int, GuidanceOutput]]) -> None:
-        """Append the sample of one tick."""
+        """Append the sample of one tick (plain tuples; arrays are built in :meth:`arrays`)."""
+        ids = self.usv_ids
         self.times_s.append(obs.stamp_ns * 1e-9)
-        self.positions.append(np.array([[obs.team[i].x, obs.team[i].y] for i in self.usv_ids]))
-        self.yaws.append(np.array([obs.team[i].yaw for i in self.usv_ids]))
-        self.speeds.append(np.array([obs.team[i].speed for i in self.usv_ids]))
-        self.obstacles.append(np.array([[s.x, s.y] for _, s in obs.obstacles]).reshape(-1, 2))
-        for name in self.DIAG:
-            self.diag.setdefault(name, [])
-            if outputs is None:
-                self.diag[name].append(np.full(len(self.usv_ids), np.nan))
-                continue
-            values = []
-            for i in self.usv_ids:
-                out = outputs[i]
-                if name == 'w_s':
-                    values.append(out.w_s)
-                elif name == 'cross_track_m':
-                    values.append(out.cross_track_m)
-                elif name == 'force_inter':
-                    values.append(float(np.hypot(*out.force_inter)))
-                elif name == 'force_moving':
-                    values.append(float(np.hypot(*out.force_moving)))
-                elif name == 'cmd_speed':
-                    values.append(out.command.speed)
-                else:
-                    values.append(out.command.yaw_rate)
-            self.diag[name].append(np.array(values))
+        team = obs.team
+        self.positions.append([(team[i].x, team[i].y) for i in ids])
+        self.yaws.append([team[i].yaw for i in ids])
+        self.speeds.append([team[i].speed for i in ids])
+        self.obstacles.append([(s.x, s.y) for _, s in obs.obstacles])
+        rows = self.diag.setdefault('rows', [])
+        if outputs is None:
+            rows.append(None)
+        else:
+            rows.append([(o.w_s, o.cross_track_m, math.hypot(*o.force_inter),
+                          math.hypot(*o.force_moving), o.command.speed, o.command.yaw_rate)
+                         for o in (outputs[i] for i in ids)])
 
     def arrays(self) -> Dict[str, np.ndarray]:
         """Return every series as a numpy array."""
-        out = {'times_s': np.array(self.times_s), 'positions': np.array(self.positions),
-               'yaws': np.array(self.yaws), 'speeds': np.array(self.speeds),
-               'obstacles': np.array(self.obstacles)}
-        out.update({k: np.array(v) for k, v in self.diag.items()})
+        n, m = len(self.usv_ids), len(self.obstacle_ids)
+        out = {'times_s': np.array(self.times_s),
+               'positions': np.array(self.positions, dtype=float).reshape(-1, n, 2),
+               'yaws': np.array(self.yaws, dtype=float).reshape(-1, n),
+               'speeds': np.array(self.speeds, dtype=float).reshape(-1, n),
+               'obstacles': np.array(self.obstacles, dtype=float).reshape(-1, m, 2)}
+        nan = [(math.nan,) * len(self.DIAG)] * n
+        diag = np.array([r if r is not None else nan for r in self.diag.get('rows', [])],
+                        dtype=float).reshape(-1, n, len(self.DIAG))
+        for k, name in enumerate(self.DIAG):
+            out[name] = diag[:, :, k]
         return out
 
     def metrics(self, collision_distance_m: float) -> Dict[str, object]:
