@@ -30,9 +30,7 @@ from typing import Dict, List, Optional
 
 from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Odometry, Path
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState, PointCloud2
@@ -43,9 +41,9 @@ from usv_msgs_py import names
 from usv_msgs_py.cdr import odometry_state
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
 from usv_msgs_py.ros import convert, qos
-from usv_msgs_py.ros.executor import spin_until
+from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import (declare, declare_dataclass, ivar_docs, ParameterError,
-                                    read_dataclass, STARTUP_ERRORS, validating_callback)
+                                    read_dataclass, validating_callback)
 from usv_planner.map_io import load_map, MapError
 from usv_planner.maps import DEFAULT_MAP
 from visualization_msgs.msg import MarkerArray
@@ -236,21 +234,7 @@ class GuidanceNode(Node):
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run one guidance node until shutdown; exit 2 on bad parameters."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = GuidanceNode()
-        spin_until(node, lambda: False)
-    except STARTUP_ERRORS + (MapError,) as exc:
-        print(f'guidance_node: error: {exc}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node('guidance_node', GuidanceNode, args, errors=(MapError,))
 
 
 if __name__ == '__main__':

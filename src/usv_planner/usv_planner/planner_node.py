@@ -18,14 +18,12 @@ from typing import List, Optional
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from usv_msgs_py import names
 from usv_msgs_py.domain import WaypointPath
 from usv_msgs_py.ros import convert, qos
-from usv_msgs_py.ros.executor import spin_until
-from usv_msgs_py.ros.params import declare, ParameterError, STARTUP_ERRORS
+from usv_msgs_py.ros.executor import run_node
+from usv_msgs_py.ros.params import declare, ParameterError
 from usv_planner.map_io import load_map, MapError
 from usv_planner.maps import DEFAULT_MAP
 from usv_planner.planner import clearance_m, plan_path, PlannerConfig, PlanningError
@@ -99,21 +97,7 @@ class PlannerNode(Node):
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the planner node until shutdown; exit 2 on bad parameters or map."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlannerNode()
-        spin_until(node, lambda: False)
-    except STARTUP_ERRORS + (MapError, PlanningError) as exc:
-        print(f'planner_node: error: {exc}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node('planner_node', PlannerNode, args, errors=(MapError, PlanningError))
 
 
 if __name__ == '__main__':

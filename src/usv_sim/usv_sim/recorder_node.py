@@ -25,17 +25,15 @@ import sys
 import time
 from typing import Dict, List, Optional, Tuple
 
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from usv_msgs_py import names
 from usv_msgs_py.cdr import odometry_frames, odometry_state
 from usv_msgs_py.geometry import yaw_to_quaternion
 from usv_msgs_py.ros import qos
-from usv_msgs_py.ros.executor import spin_until
-from usv_msgs_py.ros.params import declare, STARTUP_ERRORS
+from usv_msgs_py.ros.executor import run_node
+from usv_msgs_py.ros.params import declare
 from usv_sim.bag import BagWriter, header_stamp_ns, qos_of, tf_message, TYPESTORE
 
 _EXCLUDED = ('/rosout', '/parameter_events')
@@ -169,27 +167,10 @@ class RecorderNode(Node):
 
 def main(args: Optional[List[str]] = None) -> int:
     """Record until the run is done or SIGINT/SIGTERM; the bag is always closed."""
-    rclpy.init(args=args)
     # SIGTERM ends the spin like SIGINT does, so the bag is finished either way.
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
-    node = None
-    try:
-        node = RecorderNode()
-        spin_until(node, lambda: node.finished)
-    except STARTUP_ERRORS as exc:
-        print(f'recorder_node: error: {exc}', file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f'recorder_node: error: {exc}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node('recorder_node', RecorderNode, args, errors=(OSError,),
+                    done=lambda node: node.finished, on_exit=lambda node: node.close())
 
 
 if __name__ == '__main__':

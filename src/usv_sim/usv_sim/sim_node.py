@@ -28,9 +28,7 @@ from typing import Dict, List, Optional
 
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import PointCloud2
@@ -38,8 +36,8 @@ from std_msgs.msg import String
 from usv_msgs_py import names
 from usv_msgs_py.domain import Command
 from usv_msgs_py.ros import convert, qos
-from usv_msgs_py.ros.executor import spin_until
-from usv_msgs_py.ros.params import declare, STARTUP_ERRORS
+from usv_msgs_py.ros.executor import run_node
+from usv_msgs_py.ros.params import declare
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
 from usv_sim.runner import check_scenario
@@ -241,23 +239,11 @@ class SimNode(Node):
 
 
 def main(args: Optional[List[str]] = None) -> int:
-    """Run the simulator until the scenario ends; exit 2 on bad input."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimNode()
-        # The linger lets the last messages and the status reach the recorder.
-        spin_until(node, lambda: node.finished, linger_s=0.5)
-    except STARTUP_ERRORS + (ScenarioError, MapError, PlanningError) as exc:
-        print(f'sim_node: error: {exc}', file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 130 if node is None or not node.finished else 0
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Run the simulator until the scenario ends; exit 2 on bad input, 130 if interrupted."""
+    # The linger lets the last messages and the status reach the recorder.
+    return run_node('sim_node', SimNode, args, errors=(ScenarioError, MapError, PlanningError),
+                    done=lambda node: node.finished, linger_s=0.5,
+                    interrupted=lambda node: 0 if node is not None and node.finished else 130)
 
 
 if __name__ == '__main__':

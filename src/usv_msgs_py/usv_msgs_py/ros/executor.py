@@ -9,11 +9,12 @@ call the node's step method directly.
 """
 
 import os
+import sys
 import time
-from typing import Callable
+from typing import Callable, List, Optional, Tuple
 
 import rclpy
-from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 
@@ -41,3 +42,38 @@ def spin_until(node: Node, done: Callable[[], bool], linger_s: float = 0.0) -> N
     finally:
         executor.remove_node(node)
         executor.shutdown()
+
+
+def run_node(name: str, make_node: Callable[[], Node], args: Optional[List[str]] = None,
+             errors: Tuple[type, ...] = (), done: Optional[Callable[[Node], bool]] = None,
+             linger_s: float = 0.0, on_exit: Optional[Callable[[Node], None]] = None,
+             interrupted: Callable[[Optional[Node]], int] = lambda node: 0) -> int:
+    """
+    Run a node as its ``main``: init, build, spin, and always clean up.
+
+    :param errors: start-up errors (besides bad parameters) that end the node with one line on
+        stderr and exit status 2.
+    :param done: spin until it returns True (default: until shutdown or a signal).
+    :param on_exit: called with the node before it is destroyed (the recorder closes its bag).
+    :param interrupted: exit status after SIGINT / shutdown, given the node (or None).
+    :returns: the process exit status.
+    """
+    from usv_msgs_py.ros.params import STARTUP_ERRORS
+
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = make_node()
+        spin_until(node, (lambda: done(node)) if done else (lambda: False), linger_s)
+    except STARTUP_ERRORS + tuple(errors) as exc:
+        print(f'{name}: error: {exc}', file=sys.stderr)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return interrupted(node)
+    finally:
+        if node is not None:
+            if on_exit is not None:
+                on_exit(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
