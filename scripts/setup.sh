@@ -46,7 +46,8 @@ if [ "$src_hash" != "$(cat install/.usv-build.sha256 2>/dev/null || true)" ]; th
   say "colcon build (output in log/setup-build.log)"
   # The venv is not a colcon prefix: keep it out of AMENT_PREFIX_PATH for the build, and
   # PYTHONDONTWRITEBYTECODE only makes setuptools warn about every package.
-  prefix=$(printf '%s' "${AMENT_PREFIX_PATH:-}" | tr ':' '\n' | grep -v -x -F "$VENV" | paste -sd:)
+  prefix=$(printf '%s' "${AMENT_PREFIX_PATH:-}" | tr ':' '\n' | { grep -v -x -F "$VENV" || true; } \
+    | paste -sd:)
   if ! env -u PYTHONDONTWRITEBYTECODE AMENT_PREFIX_PATH="$prefix" colcon --log-base log build \
       --base-paths src --event-handlers console_cohesion+ summary+ status- \
       >log/setup-build.log 2>&1; then
