@@ -1,0 +1,52 @@
+"""
+The bag decodes with Foxglove's own libraries (@mcap/core, @foxglove/rosmsg,
+@foxglove/rosmsg2-serialization), the code Foxglove itself opens files with.
+
+Needs Node.js and npm (the pinned packages of tests/foxglove/package.json are installed into
+tests/foxglove/node_modules on first use); skipped, saying why, where they are missing.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+
+from conftest import ROOT
+
+HERE = os.path.join(ROOT, 'tests', 'foxglove')
+SAMPLE = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s', 's1_n3_eaw_125s.mcap')
+
+
+@pytest.fixture(scope='module')
+def decoder():
+    if shutil.which('node') is None or shutil.which('npm') is None:
+        pytest.skip('Node.js and npm are not installed')
+    if not os.path.isdir(os.path.join(HERE, 'node_modules', '@foxglove', 'rosmsg')):
+        proc = subprocess.run(['npm', 'install', '--no-audit', '--no-fund', '--silent'],
+                              cwd=HERE, capture_output=True, text=True, timeout=600)
+        if proc.returncode != 0:
+            pytest.skip(f'npm install failed: {proc.stderr.strip()[-300:]}')
+    return os.path.join(HERE, 'decode.js')
+
+
+def decode(decoder, mcap):
+    proc = subprocess.run(['node', decoder, mcap], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout)
+
+
+def test_sample_bag_decodes_with_foxglove_libraries(decoder):
+    from mcap.reader import make_reader
+
+    result = decode(decoder, SAMPLE)
+    assert result['profile'] == 'ros2' and result['footer'] and result['done']
+    assert 'rosbag2' in result['metadata']
+    with open(SAMPLE, 'rb') as f:
+        summary = make_reader(f).get_summary()
+    assert sum(result['counts'].values()) == summary.statistics.message_count
+    visual = ('/map', '/planner/path', '/usv_1/pose', '/usv_1/markers', '/obstacles/markers',
+              '/usv_1/detections')
+    for topic in visual:
+        assert result['frames'][topic] == ['map'], topic
