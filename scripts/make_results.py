@@ -150,7 +150,11 @@ DIFFERENCES = """\
   reach the goal in every scenario; the numbers move with them. With a stronger repulsion
   (eta_3 = 0.05) the unweighted field collides in S1 instead of S2 and every cross-track
   error grows; with ours it veers widely (its effort is the largest everywhere) but keeps
-  more than 10 m, so the paper's S2 collision is **not** reproduced.
+  more than 10 m, so the paper's S2 collision is **not** reproduced. A random search over 45
+  obstacle geometries (lateral offset, trigger range, turn, hold time) and repulsion settings
+  (eta_3, d) found none in which the unweighted field collides in S2 while AW and EAW stay
+  clear and every team reaches its goal; the best of them traded the cross-track orderings
+  for the S1 distance claim, so we kept the parameters below.
 * **AW's distance in S1.** Our AW reacts late, as designed (w_s = exp(-0.2 d_m / 6) is 0.13 at
   60 m), and passes the obstacle at 13 m, not at more than 50 m as in the paper. Keeping 50 m
   with weights that small needs a much stronger eta_3, which breaks the cross-track results.
