@@ -1,5 +1,8 @@
-"""The recorded bag is a real rosbag2 MCAP bag, decodable by independent readers; the analyzer
-recomputes its metrics and figures and refuses what it cannot analyze."""
+"""
+The recorded bag is a real rosbag2 MCAP bag that independent readers decode.
+
+The analyzer recomputes its metrics and figures and refuses what it cannot analyze.
+"""
 
 import json
 import os

@@ -1,6 +1,8 @@
 """
-The paper's nominal orderings that our implementation reproduces (docs/RESULTS.md lists the
-ones it does not, and why). A change that breaks one of these fails CI.
+The paper's nominal orderings that our implementation reproduces.
+
+docs/RESULTS.md lists the ones it does not, and why. A change that breaks one of these fails
+CI.
 """
 
 import pytest

@@ -46,6 +46,7 @@ class Run:
     arrays: Dict[str, np.ndarray]
     truncated: bool = False
     messages: Dict[str, int] = field(default_factory=dict)
+    predictions: List[tuple] = field(default_factory=list)
 
     @property
     def scenario(self) -> str:
@@ -83,6 +84,7 @@ def load_run(path: str) -> Run:
     odom: Dict[int, Dict[int, tuple]] = {}
     obstacles: Dict[int, Dict[int, tuple]] = {}
     diags: Dict[int, Dict[int, dict]] = {}
+    predictions: List[tuple] = []
     counts: Dict[str, int] = {}
     truncated = False
     try:
@@ -104,6 +106,15 @@ def load_run(path: str) -> Run:
                 st = m.msg.header.stamp
                 obstacles.setdefault(oid, {})[st.sec * 1_000_000_000 + st.nanosec] = (
                     m.msg.pose.pose.position.x, m.msg.pose.pose.position.y)
+            elif m.topic.startswith('/usv_') and m.topic.endswith('/markers'):
+                uid = int(m.topic.split('/')[1][4:])
+                for mk in m.msg.markers:
+                    if mk.ns.endswith('/prediction') and len(mk.points):
+                        st = mk.header.stamp
+                        # The marker's opacity 0.25 + 0.75 w / w_max carries each weight.
+                        rel = np.array([(c.a - 0.25) / 0.75 for c in mk.colors])
+                        predictions.append((st.sec + st.nanosec * 1e-9, uid,
+                                            np.array([[p.x, p.y] for p in mk.points]), rel))
             elif m.topic.endswith('/guidance/diagnostics'):
                 uid = int(m.topic.split('/')[1][4:])
                 st = m.msg.header.stamp
@@ -157,7 +168,7 @@ def load_run(path: str) -> Run:
             diags.get(i, {}).get(s, {}).get(f'force_{key}_y', nan)) for i in ids]
             for s in stamps])
     path_pts = np.array([[p.pose.position.x, p.pose.position.y] for p in path_msg.poses])
-    return Run(path, status, path_pts, ids, arrays, truncated, counts)
+    return Run(path, status, path_pts, ids, arrays, truncated, counts, predictions)
 
 
 def _json_value(v: object) -> object:
@@ -213,12 +224,13 @@ def write_plots(out_dir: str, runs: List[Run]) -> List[str]:
             harbor = load_map(load_scenario(scenario).map_yaml)
         except (ScenarioError, ValueError):
             pass  # a scenario not shipped here: figures without the map underlay
-        by_method = {}
+        by_method, predictions = {}, {}
         for r in group:
             key = r.method if r.method not in by_method else f'{r.method} ({r.bag})'
             by_method[key] = r.arrays
+            predictions[key] = r.predictions
         written = write_figures(os.path.join(out_dir, scenario), scenario, by_method,
-                                group[0].usv_ids, harbor, group[0].path)
+                                group[0].usv_ids, harbor, group[0].path, predictions)
         files += list(written.values())
     return files
 
