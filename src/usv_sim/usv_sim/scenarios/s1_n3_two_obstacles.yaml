@@ -1,6 +1,6 @@
 name: s1_n3_two_obstacles
 description: >
-  Beyond the paper: S1 (n = 3, t_r = 6 s, 7 m/s) with a second moving obstacle, a 6 m/s vessel overtaking the team from astern on a slanting straight course, besides the erratic one.
+  Beyond the paper: S1 (n = 3, t_r = 6 s, 7 m/s) with a second moving obstacle, a 9 m/s vessel overtaking the team from astern on a slanting straight course, besides the erratic one.
 map: la_harbor.yaml
 start: [1961.0, 2490.0]
 goal: [1664.0, 3859.0]
@@ -28,8 +28,8 @@ obstacles:
     trigger_range_m: 130.0
     region: {center: [1620.0, 3840.0], semi_axes_m: [40.0, 120.0], angle_rad: -0.21}
   - id: 2
-    start: [1780.0, 2200.0]
+    start: [1880.0, 2150.0]
     goal: [1560.0, 3900.0]
-    speed_mps: 6.0
+    speed_mps: 9.0
     max_turn_rate_radps: 1.0
     behavior: straight
