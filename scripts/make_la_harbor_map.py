@@ -13,7 +13,8 @@ x = R cos(lat0) (lon - lon0), y = R (lat - lat0), R = 6371008.8 m, lat0 the box'
 over this 4 x 7 km box its distortion is below 0.1 %. The box rasterizes at 3.6 m per pixel
 (the paper's resolution) to about 1210 x 1910 pixels.
 
-Output: a nav2 map_server map, ``la_harbor.png`` (8-bit grey, water 254, land 0) and ``la_harbor.yaml``.
+Output: a nav2 map_server map, ``la_harbor.png`` (8-bit grey, water 254, land 0) and
+``la_harbor.yaml``.
 
 Usage: ``python3 scripts/make_la_harbor_map.py package/map.geo.json OUT_DIR``
 """

@@ -13,7 +13,6 @@ it reads the ``runs.json`` found there. Figures of the nominal trials are copied
 import argparse
 from dataclasses import fields
 import json
-import math
 import os
 import shutil
 import subprocess
@@ -87,7 +86,7 @@ def main() -> int:
         lines.append(f'| {sc} | {du:.1f} | {da:.1f} | {mark(du < 15)} | {mark(da > 50)} |')
     lines += ['', f'## 4. Robustness: {args.trials} trials each (obstacle start drawn from '
               'lambda, straight run to G)', '',
-              'Paper: EAW cross-track error stays under 40 m (22 m at best); EAW\'s effort '
+              "Paper: EAW cross-track error stays under 40 m (22 m at best); EAW's effort "
               'reduction against unweighted lies between 24.8 % and 83.4 %.', '',
               '| scenario | EAW max XTE, worst / best [m] | all < 40 m | EAW effort reduction '
               'min / max [%] | within 24.8 .. 83.4 % | collisions unweighted / AW / EAW |',
