@@ -68,9 +68,10 @@ for i in $ids; do
   start "guidance_$i" "$LOG_DIR/guidance_$i.log" "${GUIDANCE_CMD[@]}" -r __ns:=/usv_$i \
     --params-file "$PARAMS/guidance_$i.yaml"
 done
+rtf=${USV_RTF:-1.0}
+[[ $rtf == *.* || $rtf == *e* ]] || rtf="$rtf.0"  # a double parameter: "10" would be refused
 start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml" \
-  -p wait_for_recorder:=true -p lockstep:="${USV_LOCKSTEP:-true}" \
-  -p real_time_factor:="${USV_RTF:-1.0}"
+  -p wait_for_recorder:=true -p lockstep:="${USV_LOCKSTEP:-true}" -p real_time_factor:="$rtf"
 sim_pid=${pids[-1]}
 recorder_pid=${pids[0]}
 

@@ -73,3 +73,16 @@ def test_bag_metrics_equal_the_batch_run(demo):
     for k, v in expected.items():
         got = row[k] if row[k] is not None else math.nan
         assert _close(got, v), (k, got, v)
+
+
+def test_paced_mode_runs_at_the_asked_real_time_factor(ros_env, tmp_path):
+    from conftest import short_scenario
+
+    scenario = short_scenario(tmp_path, duration_s=20.0)
+    proc, bag, _ = run_demo(ros_env, tmp_path, scenario, 'eaw', tag='paced',
+                            extra_env={'USV_LOCKSTEP': 'false', 'USV_RTF': '10'})
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    status = [json.loads(m.msg.data) for m in read_bag(bag) if m.topic == '/sim/status'][-1]
+    assert status['state'] == 'done' and status['ticks'] == 201 and not status['lockstep']
+    # 20 s of sim time at 10x: about 2 s of wall time for the run loop.
+    assert 1.5 < status['loop_wall_s'] < 4.0
