@@ -4,7 +4,8 @@
 It loads a scenario, plans its path with the layer-1 core (the same call the batch runner
 makes) and drives :class:`usv_sim.world.World`. Per tick it publishes ``/clock``,
 ``/usv_<i>/odom`` (nav_msgs/Odometry, frame ``map``, child ``usv_<i>/base_link``),
-``/usv_<i>/pose`` (PoseStamped, for Foxglove), ``/usv_<i>/detections`` (PointCloud2 of the
+``/usv_<i>/pose`` (PoseStamped, for Foxglove), ``/usv_<i>/trail`` (a MarkerArray segment of
+the track every 10 ticks, markers that never expire), ``/usv_<i>/detections`` (PointCloud2 of the
 obstacles inside that USV's FOV, with ids and stamps), ``/obstacles/odom`` (ground truth, one
 Odometry per obstacle, child ``obstacle_<k>``), ``/obstacles/markers`` and, after stepping,
 ``/usv_<i>/cmd_applied`` (the command it actually applied, failsafe included). It subscribes
@@ -46,6 +47,9 @@ from usv_sim.world import FAILSAFE, Observation, World
 from visualization_msgs.msg import MarkerArray
 
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
+TRAIL_EVERY_TICKS = 10
+TRAIL_COLORS = ((0.12, 0.47, 0.71, 1.0), (1.0, 0.5, 0.05, 1.0), (0.17, 0.63, 0.17, 1.0),
+                (0.58, 0.4, 0.74, 1.0), (0.55, 0.34, 0.29, 1.0), (0.89, 0.47, 0.76, 1.0))
 
 
 class SimNode(Node):
@@ -83,6 +87,8 @@ class SimNode(Node):
                                                          names.TOPIC_OBSTACLE_MARKERS,
                                                          qos.LOCKSTEP)
         self.odom_pub, self.pose_pub, self.det_pub, self.applied_pub = {}, {}, {}, {}
+        self.trail_pub: Dict[int, object] = {}
+        self._trail_last: Dict[int, tuple] = {}
         for i in self.ids:
             self.odom_pub[i] = self.create_publisher(
                 Odometry, names.usv_topic(i, names.TOPIC_ODOM), qos.LOCKSTEP)
@@ -92,6 +98,8 @@ class SimNode(Node):
                 PointCloud2, names.usv_topic(i, names.TOPIC_DETECTIONS), qos.LOCKSTEP)
             self.applied_pub[i] = self.create_publisher(
                 TwistStamped, names.usv_topic(i, names.TOPIC_CMD_APPLIED), qos.LOCKSTEP)
+            self.trail_pub[i] = self.create_publisher(
+                MarkerArray, names.usv_topic(i, names.TOPIC_TRAIL), qos.LOCKSTEP)
             self.create_subscription(TwistStamped, names.usv_topic(i, names.TOPIC_CMD_VEL),
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
 
@@ -204,6 +212,8 @@ class SimNode(Node):
             self.odom_pub[i].publish(convert.state_to_odometry(state, i))
             self.pose_pub[i].publish(convert.state_to_pose_stamped(state))
             self.det_pub[i].publish(convert.detections_to_cloud(obs.detections[i], stamp))
+        if self.world.tick % TRAIL_EVERY_TICKS == 0 or self.world.done:
+            self._publish_trails(obs)
         markers = []
         for oid, state in obs.obstacles:
             msg = convert.state_to_odometry(state, 0)
@@ -225,6 +235,15 @@ class SimNode(Node):
                 f'{self.loop_wall_s:.2f} s of wall time (real-time factor {rtf:.2f}); '
                 f'failsafe ticks: {self.failsafe_ticks}')
             self.finished = True
+
+    def _publish_trails(self, obs: Observation) -> None:
+        for k, i in enumerate(self.ids):
+            here = (obs.truth[i].x, obs.truth[i].y)
+            last = self._trail_last.get(i, here)
+            self._trail_last[i] = here
+            marker = convert.trail_marker(i, self.world.tick, last, here, obs.stamp_ns,
+                                          TRAIL_COLORS[k % len(TRAIL_COLORS)])
+            self.trail_pub[i].publish(convert.marker_array([marker]))
 
     def _publish_status(self) -> None:
         self.status_pub.publish(String(data=json.dumps({

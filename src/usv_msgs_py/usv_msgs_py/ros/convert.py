@@ -289,3 +289,21 @@ def obstacle_marker(obstacle_id: int, state: UsvState, stamp_ns: int) -> Marker:
 def marker_array(markers: List[Marker]) -> MarkerArray:
     """Wrap markers in a ``visualization_msgs/MarkerArray``."""
     return MarkerArray(markers=list(markers))
+
+
+def trail_marker(usv_id: int, segment: int, a: Sequence[float], b: Sequence[float],
+                 stamp_ns: int, color: Sequence[float]) -> Marker:
+    """
+    Return one segment a -> b of a USV's trail: a LINE_STRIP that never expires.
+
+    Each segment has its own id, so a viewer keeps every one it has seen and the trail grows
+    while each message stays two points long.
+    """
+    m = Marker(header=header(stamp_ns), ns=f'usv_{int(usv_id)}/trail', id=int(segment),
+               type=Marker.LINE_STRIP, action=Marker.ADD)
+    m.pose.orientation.w = 1.0
+    m.scale.x = 2.0
+    m.color = _color(*color)
+    m.points = [Point(x=float(a[0]), y=float(a[1]), z=0.0),
+                Point(x=float(b[0]), y=float(b[1]), z=0.0)]
+    return m
