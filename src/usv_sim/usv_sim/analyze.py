@@ -25,7 +25,7 @@ from typing import Dict, List, Optional
 import numpy as np
 from usv_guidance.metrics import ROW_FIELDS, run_metrics
 from usv_msgs_py.geometry import quaternion_to_yaw
-from usv_sim.batch import KEY_FIELDS
+from usv_sim.batch import json_value, KEY_FIELDS
 
 DIAG_KEYS = {'w_s': 'w_s', 'cross_track_m': 'cross_track_m', 'cmd_speed': 'cmd_speed',
              'cmd_yaw_rate': 'cmd_yaw_rate'}
@@ -171,10 +171,6 @@ def load_run(path: str) -> Run:
     return Run(path, status, path_pts, ids, arrays, truncated, counts, predictions)
 
 
-def _json_value(v: object) -> object:
-    return None if isinstance(v, float) and not math.isfinite(v) else v
-
-
 def main(argv: Optional[List[str]] = None) -> int:
     """Run ``usv-analyze``; returns 0, or 2 on a bag it cannot analyze."""
     p = argparse.ArgumentParser(prog='usv-analyze', description=__doc__.split('\n\n')[0])
@@ -199,7 +195,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.plots:
         write_plots(args.plots, runs)
     if args.json:
-        print(json.dumps([{k: _json_value(r[k]) for k in fields} for r in rows]))
+        print(json.dumps([{k: json_value(r[k]) for k in fields} for r in rows]))
     else:
         for run, r in zip(runs, rows):
             print(f'{run.bag}: {run.scenario} / {run.method}' +

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import os
 import struct
 import time
-from typing import Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Dict, Iterator, Optional, Sequence, Tuple
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
@@ -192,11 +192,3 @@ def _stream_mcap(file: str, topics: Optional[Sequence[str]]) -> Iterator[BagMess
                                      TYPESTORE.deserialize_cdr(record.data, msgtype))
         except (McapError, EOFError, struct.error, ValueError):
             return
-
-
-def list_topics(path: str) -> List[Tuple[str, str, int]]:
-    """Return (topic, type, count) of every channel of a bag."""
-    counts: Dict[Tuple[str, str], int] = {}
-    for m in read_bag(path):
-        counts[(m.topic, m.msgtype)] = counts.get((m.topic, m.msgtype), 0) + 1
-    return [(t, ty, n) for (t, ty), n in sorted(counts.items())]

@@ -145,7 +145,8 @@ def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: O
     return rows, arrays
 
 
-def _json_value(v: object) -> object:
+def json_value(v: object) -> object:
+    """Return ``v`` for JSON: a non-finite float becomes null."""
     if isinstance(v, float) and not math.isfinite(v):
         return None
     return v
@@ -160,7 +161,7 @@ def write_rows(out_dir: str, rows: List[Dict[str, object]]) -> None:
         for r in rows:
             w.writerow({k: r[k] for k in fields})
     with open(os.path.join(out_dir, 'runs.json'), 'w', encoding='utf-8') as f:
-        json.dump([{k: _json_value(r[k]) for k in fields} for r in rows], f, indent=1)
+        json.dump([{k: json_value(r[k]) for k in fields} for r in rows], f, indent=1)
 
 
 def summary_markdown(rows: List[Dict[str, object]]) -> str:
@@ -259,7 +260,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         write_scenario_figures(out_dir, paths, arrays, args.jobs)
     if args.json:
         fields = list(KEY_FIELDS) + list(ROW_FIELDS)
-        print(json.dumps([{k: _json_value(r[k]) for k in fields} for r in rows]))
+        print(json.dumps([{k: json_value(r[k]) for k in fields} for r in rows]))
     else:
         print(f'{len(rows)} runs -> {out_dir}/runs.csv, runs.json, summary.md', file=sys.stderr)
     return 0

@@ -14,7 +14,7 @@ obstacle id and its own stamp in the fields ``id`` (uint32), ``sec`` (int32) and
 
 import math
 import struct
-from typing import List, Optional, Sequence
+from typing import List, Sequence
 
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Point, PoseStamped, TwistStamped
@@ -176,12 +176,6 @@ def cloud_to_detections(msg: PointCloud2) -> List[ObstacleObservation]:
         x, y, _, oid, sec, nsec = _DETECTION_STRUCT.unpack_from(data, i * msg.point_step)
         out.append(ObstacleObservation(obstacle_id=oid, x=x, y=y, stamp_ns=sec * _NS + nsec))
     return out
-
-
-def stamp_of(msg) -> Optional[int]:
-    """Return a message's header stamp [ns], or None when it has no header."""
-    h = getattr(msg, 'header', None)
-    return None if h is None else time_to_ns(h.stamp)
 
 
 def occupancy_grid(occupancy: np.ndarray, resolution: float, origin: Sequence[float],
