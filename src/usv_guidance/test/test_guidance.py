@@ -40,9 +40,10 @@ def test_team_at_equilibrium_on_the_path_keeps_its_spacing():
             3: state(d / 2, 200.0 - d * math.sqrt(3) / 2)}
     for uid in (2, 3):
         out = make(uid).step(team, [])
-        # Equal velocities and equilibrium distances: no force, speed and heading held.
+        # Equal velocities and equilibrium distances: no force, speed and heading held (the
+        # rounding noise left in F turns the heading by less than 1e-12 rad/s).
         assert np.hypot(*out.force_total) < 1e-12
-        assert out.command.speed == pytest.approx(4.0) and out.command.yaw_rate == 0.0
+        assert out.command.speed == pytest.approx(4.0) and abs(out.command.yaw_rate) < 1e-12
 
 
 def detection(x, y, t_ns, oid=7):

@@ -11,6 +11,9 @@ from dataclasses import dataclass, fields
 import math
 
 METHODS = ('unweighted', 'aw', 'eaw')
+COMMAND_LAWS = ('paper', 'velocity')
+PREDICTION_MODELS = ('cubic', 'ctr')
+_CHOICES = {'command_law': COMMAND_LAWS, 'prediction_model': PREDICTION_MODELS}
 
 
 @dataclass(frozen=True)
@@ -32,9 +35,25 @@ class GuidanceParams:
     :ivar d_io_m: d_io, influence distance of land in Eq. (8) [m].
     :ivar k_v: velocity-consensus gain of the followers, the Laplacian damping of Eq. (13),
         on the mean velocity difference to the team mates [1/s].
+    :ivar command_law: force to command (Section 3.2.3): ``paper`` (default), the target
+        orientation is the direction of F and ||F|| the acceleration, its component along the
+        heading applied (see usv_guidance.guidance); ``velocity``, the target orientation is
+        that of v + T_f F (the law of the first version).
+    :ivar heading_authority_mps2: ``paper`` law: below this ||F|| [m/s^2] the heading is
+        turned only the share ||F|| / this of the way to F's direction, so a small or
+        vanishing field trims speed and heading gently instead of swinging the heading.
     :ivar k_heading: heading gain [1/s]: commanded yaw rate = k_heading * heading error.
-    :ivar force_horizon_s: T_f, the horizon over which F changes the velocity; the target
-        orientation is that of v + T_f F [s].
+    :ivar force_horizon_s: ``velocity`` law: T_f, the horizon over which F changes the
+        velocity; the target orientation is that of v + T_f F [s].
+    :ivar los_lookahead_m: Delta, lookahead distance of the leader's LOS guidance [m]: Eq. (6)
+        attracts the leader to the point Delta ahead of its projection on the current path
+        segment (Fossen's lookahead LOS).
+    :ivar prediction_model: EAW's path prediction: ``cubic`` (the paper's cubic fit,
+        extrapolated) or ``ctr`` (constant speed and turn rate, both taken from the cubic fit
+        at the newest detection).
+    :ivar prediction_reach: the predicted path is cut to this share of how far the USV lies
+        ahead of the obstacle along its course, so no predicted point falls past the USV
+        (where its repulsion would push the USV toward the obstacle).
     :ivar leader_speed_ratio: the leader cruises at most at this fraction of its v_max, so the
         followers (of the same v_max) can close up to the formation.
     :ivar acceptance_radius_m: the leader's next waypoint advances inside this radius [m].
@@ -56,8 +75,13 @@ class GuidanceParams:
     d_ij_m: float = 50.0
     d_io_m: float = 60.0
     k_v: float = 0.3
+    command_law: str = 'paper'
+    heading_authority_mps2: float = 0.3
     k_heading: float = 1.0
     force_horizon_s: float = 2.0
+    los_lookahead_m: float = 80.0
+    prediction_model: str = 'cubic'
+    prediction_reach: float = 0.5
     leader_speed_ratio: float = 0.8
     acceptance_radius_m: float = 40.0
     track_window: int = 20
@@ -68,12 +92,18 @@ class GuidanceParams:
         """Refuse values out of range, naming the field."""
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name in _CHOICES:
+                if value not in _CHOICES[f.name]:
+                    raise ValueError(f'{f.name} must be one of {", ".join(_CHOICES[f.name])}, '
+                                     f'got {value!r}')
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ValueError(f'{f.name} must be a number, got {value!r}')
             if not math.isfinite(value):
                 raise ValueError(f'{f.name} must be finite, got {value}')
         positive = ('k_w', 'fov_radius_m', 'delta_s_m', 'd_ij_m', 'd_io_m', 'k_heading',
-                    'force_horizon_s', 'acceptance_radius_m', 'track_timeout_s')
+                    'force_horizon_s', 'acceptance_radius_m', 'track_timeout_s',
+                    'heading_authority_mps2', 'los_lookahead_m')
         for name in positive:
             if getattr(self, name) <= 0.0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
@@ -88,6 +118,8 @@ class GuidanceParams:
             raise ValueError(f'z_points must be an integer >= 2, got {self.z_points}')
         if int(self.track_window) != self.track_window or self.track_window < 4:
             raise ValueError(f'track_window must be an integer >= 4, got {self.track_window}')
+        if not 0.0 < self.prediction_reach <= 1.0:
+            raise ValueError(f'prediction_reach must be in (0, 1], got {self.prediction_reach}')
         if not 0.0 < self.leader_speed_ratio <= 1.0:
             raise ValueError(f'leader_speed_ratio must be in (0, 1], got '
                              f'{self.leader_speed_ratio}')

@@ -1,0 +1,40 @@
+"""The leader's lookahead LOS point and the bounded attraction of Eq. (6) on it."""
+
+import math
+
+import pytest
+from usv_guidance.guidance import UsvGuidance
+from usv_guidance.params import GuidanceParams
+from usv_guidance.waypoints import WaypointTracker
+from usv_msgs_py.domain import UsvLimits, UsvState, WaypointPath
+
+BENT = WaypointPath.from_points([(0.0, 0.0), (0.0, 100.0), (100.0, 100.0)])
+
+
+def test_los_point_lies_the_lookahead_past_the_projection():
+    w = WaypointTracker(WaypointPath.from_points([(0.0, 0.0), (0.0, 1000.0)]), 40.0)
+    assert w.los_point(-30.0, 200.0, 80.0) == pytest.approx((0.0, 280.0))
+    # Behind the start: the projection is clamped to the segment's start.
+    assert w.los_point(5.0, -50.0, 80.0) == pytest.approx((0.0, 80.0))
+
+
+def test_los_point_continues_onto_the_next_segment_and_stops_at_the_goal():
+    w = WaypointTracker(BENT, 10.0)
+    w.update(0.0, 60.0)
+    assert w.los_point(0.0, 60.0, 80.0) == pytest.approx((40.0, 100.0))
+    w.update(90.0, 100.0)
+    assert w.los_point(90.0, 100.0, 80.0) == pytest.approx((100.0, 100.0))
+
+
+def test_leader_attraction_points_along_the_los_heading_with_bounded_size():
+    params = GuidanceParams(los_lookahead_m=80.0, eta_2=0.01)
+    path = WaypointPath.from_points([(0.0, 0.0), (0.0, 2000.0)])
+    g = UsvGuidance(1, 1, UsvLimits(6.0, 7.0), 'aw', params, path, 0.1)
+    e = 30.0  # to starboard (east) of a path heading north
+    out = g.step({1: UsvState(e, 500.0, math.pi / 2, 4.0, 0.0, 0)}, [])
+    fx, fy = out.force_waypoint
+    # chi_p + atan(-e / Delta) with chi_p = north and e measured to starboard: toward port.
+    assert math.atan2(fy, fx) == pytest.approx(math.pi / 2 + math.atan(e / 80.0))
+    # Its size depends on e and Delta only (eta_2 sqrt(Delta^2 + e^2)), not on the goal 1.5 km
+    # away, which the waypoint form of Eq. (6) would pull with 15 m/s^2.
+    assert math.hypot(fx, fy) == pytest.approx(0.01 * math.hypot(80.0, e))
