@@ -14,25 +14,47 @@ Methods, selected by name:
 Several obstacles: each detected obstacle k repels with its own w_s,k = exp(-K_w d_k / t_r);
 the (1 - w_s) of the cooperative terms uses the largest w_s,k (the nearest obstacle).
 
-Leader and followers (Section 3.3): the leader feels only its next waypoint (Eq. (6)), the
-moving obstacles and the land; the followers feel the leader and every other follower (Eq. (5))
-and match their velocity to the team's (the Laplacian damping of Eq. (13), gain k_v), and the
+Leader and followers (Section 3.3): the leader feels only the attraction of Eq. (6), the moving
+obstacles and the land; the followers feel the leader and every other follower (Eq. (5)) and
+match their velocity to the team's (the Laplacian damping of Eq. (13), gain k_v), and the
 moving obstacles and the land.
+
+LOS (Section 3): the leader's Eq. (6) attracts it to the lookahead LOS point on the path
+(:meth:`usv_guidance.waypoints.WaypointTracker.los_point`), not to the next waypoint, so the
+pull depends on the cross-track error and the lookahead distance only, and stays comparable to
+the repulsion that must be able to move the leader off its line.
+
+EAW's predicted points (Section 3.2.2): the Z points span Delta s, cut to ``prediction_reach``
+times the distance the USV lies ahead of the obstacle along the obstacle's course. A point past
+the USV would push it toward the obstacle and cancel the push of the actual position; with the
+cut every predicted point lies between the obstacle and the USV, and as the obstacle comes
+abeam the series shrinks onto its actual position (EAW tends to AW).
 
 Force to command (Section 3.2.3): "the target orientation of R_i in the next time step is set
 consistent with the direction of F_i and the magnitude ||F_i|| is utilized as the control u_i".
-Read literally (heading := direction of F) the heading chatters whenever F is small and turns
-the vessel around whenever F points backwards, so we read F as the acceleration it is: over the
-horizon T_f (``force_horizon_s``) it turns the velocity v_i into v_i + T_f F_i, whose direction
-is the target orientation; and its component along the heading is the acceleration u_i:
+Two laws, by ``command_law``:
 
-    e = ssa(atan2(v_i + T_f F_i) - theta),  yaw_rate = sat(k_heading e, omega_max),
-    a = sat(F_i . (cos theta, sin theta), a_max),  speed = sat(v + a dt, [0, v_cap]).
+* ``paper`` (default): the target orientation is the direction psi_F of F_i. The unicycle can
+  only accelerate along its heading, so of the control ||F_i|| it applies the component along
+  the heading, ||F_i|| cos(psi_F - theta): a vessel whose field points behind it slows down
+  while it turns toward the field. Where ||F_i|| is small its direction means little (at
+  equilibrium it is rounding noise, and flips from side to side), so the heading is turned only
+  the share s = min(1, ||F_i|| / F_a) of the way (F_a = ``heading_authority_mps2``): the heading
+  follows F's direction whenever the field is strong, and is held when it vanishes (no chatter):
 
-A large F steers toward its own direction, a small one trims speed and heading gently, and a
-field that points backwards slows the USV down (the team can stop). The command respects the
-limits a_max = 20 / t_r and omega_max = 10 / t_r (Section 4.1). The leader's cap is
+      e = s ssa(psi_F - theta),  yaw_rate = sat(k_heading e, omega_max),
+      a = sat(||F_i|| cos(psi_F - theta), a_max),  speed = sat(v + a dt, [0, v_cap]).
+
+* ``velocity``: F read as an acceleration over the horizon T_f: the target orientation is that
+  of v_i + T_f F_i, the acceleration F's component along the heading (the first version's law:
+  a backward field only brakes).
+
+Both respect a_max = 20 / t_r and omega_max = 10 / t_r (Section 4.1). The leader's cap is
 leader_speed_ratio * v_max, so the followers can close up; the followers' cap is v_max.
+
+Safety guard (beyond the paper, off unless asked): :class:`usv_guidance.guard.SafetyGuard`
+checks the command against the tracked obstacles and replaces it only when it would bring the
+USV inside the guard's radius; the output says what it did.
 """
 
 from dataclasses import dataclass
@@ -41,6 +63,7 @@ from typing import Dict, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 from usv_guidance import potentials
+from usv_guidance.guard import GuardParams, SafetyGuard
 from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_guidance.path_geometry import PolylineDistance
@@ -78,6 +101,9 @@ class GuidanceOutput:
     Everything one guidance step computed: the command and its diagnostics.
 
     Forces are accelerations [m/s^2] in the map frame, already weighted as in Eq. (10).
+    ``command`` is what the USV is to apply; ``nominal_command`` the field's own command (they
+    differ only where the guard acted); ``guard_state`` one of
+    :data:`usv_guidance.guard.GUARD_STATES`.
     """
 
     command: Command
@@ -91,6 +117,8 @@ class GuidanceOutput:
     obstacles: Tuple[ObstacleTerm, ...]
     cross_track_m: float
     waypoint_index: int
+    nominal_command: Optional[Command] = None
+    guard_state: str = 'off'
 
 
 class UsvGuidance:
@@ -102,11 +130,12 @@ class UsvGuidance:
 
     def __init__(self, usv_id: int, leader_id: int, limits: UsvLimits, method: str,
                  params: GuidanceParams, path: WaypointPath, dt_s: float,
-                 land: Optional[LandField] = None) -> None:
+                 land: Optional[LandField] = None, guard: Optional[GuardParams] = None) -> None:
         """
         Set up the guidance of USV ``usv_id``.
 
         :param dt_s: the control period [s] over which the acceleration is applied.
+        :param guard: the safety guard's parameters, or None for no guard (the paper).
         :raises ValueError: unknown method or non-positive dt.
         """
         if method not in METHODS:
@@ -121,6 +150,10 @@ class UsvGuidance:
         self.dt_s = float(dt_s)
         self.land = land
         self._tracks: Dict[int, ObstacleTrack] = {}
+        self.guard: Optional[SafetyGuard] = None
+        if guard is not None:
+            self.guard = SafetyGuard(guard, limits, params.k_heading,
+                                     land.distance if land is not None else None)
         self.set_path(path)
 
     @property
@@ -168,12 +201,24 @@ class UsvGuidance:
             if self.method == 'unweighted':
                 weights = np.ones(1)
             elif self.method == 'eaw':
-                predicted = self._tracks[oid].predict(p.delta_s_m, p.z_points)
+                predicted = self._tracks[oid].predict(self._reach(x, y, oid, p.delta_s_m),
+                                                      p.z_points, p.prediction_model)
                 if predicted is not None:
                     points = np.vstack([m[None, :], predicted])
                     weights = series_weights(w_k, p.z_points)
             terms.append(ObstacleTerm(oid, d_k, w_k, points, weights))
         return tuple(terms)
+
+    def _reach(self, x: float, y: float, oid: int, delta_s_m: float) -> float:
+        """Return Delta s cut to ``prediction_reach`` x how far the USV lies ahead [m]."""
+        m = self._tracks[oid].motion()
+        speed = math.hypot(m.vx, m.vy)
+        if speed < 1e-2:
+            return delta_s_m
+        ahead = ((x - m.x) * m.vx + (y - m.y) * m.vy) / speed
+        if ahead <= 0.0:
+            return delta_s_m
+        return min(delta_s_m, self.params.prediction_reach * ahead)
 
     def step(self, team: Mapping[int, UsvState],
              detections: Sequence[ObstacleObservation]) -> GuidanceOutput:
@@ -196,7 +241,7 @@ class UsvGuidance:
         gi = gw = cons = (0.0, 0.0)
         if self.is_leader:
             self.waypoints.update(x, y)
-            wx, wy = self.waypoints.target
+            wx, wy = self.waypoints.los_point(x, y, p.los_lookahead_m)
             _, gwx, gwy = potentials.waypoint_terms(x, y, wx, wy, p.eta_2)
             gw = (gwx, gwy)
         else:
@@ -232,13 +277,21 @@ class UsvGuidance:
         f_static = (-gs[0], -gs[1])
         total = (f_inter[0] + f_wp[0] + f_cons[0] + f_moving[0] + f_static[0],
                  f_inter[1] + f_wp[1] + f_cons[1] + f_moving[1] + f_static[1])
+        nominal, error = self._command(me, total)
+        command, state = nominal, 'off'
+        if self.guard is not None:
+            motions = [self._tracks[t.obstacle_id].motion() for t in terms]
+            verdict = self.guard.check(me, nominal, error, motions)
+            command, state = verdict.command, verdict.state
         return GuidanceOutput(
-            command=self._command(me, total), w_s=float(w_s), force_inter=f_inter,
+            command=command, w_s=float(w_s), force_inter=f_inter,
             force_waypoint=f_wp, force_moving=f_moving, force_static=f_static,
             force_consensus=f_cons, force_total=total, obstacles=terms,
-            cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index)
+            cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index,
+            nominal_command=nominal, guard_state=state)
 
-    def _command(self, me: UsvState, force: Tuple[float, float]) -> Command:
+    def _command(self, me: UsvState, force: Tuple[float, float]) -> Tuple[Command, float]:
+        """Return the command of the force (see the module docstring) and its heading error."""
         p, lim = self.params, self.limits
         cap = lim.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
         speed_now = min(max(me.speed, 0.0), cap) if math.isfinite(me.speed) else 0.0
@@ -246,13 +299,22 @@ class UsvGuidance:
         if not math.isfinite(magnitude) or not math.isfinite(me.yaw):
             # Defensive: a field that overflowed gives a gentle stop, never a NaN command.
             return Command(speed=max(speed_now - lim.a_max * self.dt_s, 0.0), yaw_rate=0.0,
-                           stamp_ns=me.stamp_ns)
+                           stamp_ns=me.stamp_ns), 0.0
         heading = (math.cos(me.yaw), math.sin(me.yaw))
-        vx = speed_now * heading[0] + p.force_horizon_s * force[0]
-        vy = speed_now * heading[1] + p.force_horizon_s * force[1]
-        error = wrap_to_pi(math.atan2(vy, vx) - me.yaw) if math.hypot(vx, vy) > 1e-9 else 0.0
-        yaw_rate = min(max(p.k_heading * error, -lim.w_max), lim.w_max)
         along = force[0] * heading[0] + force[1] * heading[1]
+        if p.command_law == 'paper':
+            if magnitude > 0.0:
+                full = wrap_to_pi(math.atan2(force[1], force[0]) - me.yaw)
+                error = min(1.0, magnitude / p.heading_authority_mps2) * full
+            else:
+                error = 0.0
+        else:
+            vx = speed_now * heading[0] + p.force_horizon_s * force[0]
+            vy = speed_now * heading[1] + p.force_horizon_s * force[1]
+            error = (wrap_to_pi(math.atan2(vy, vx) - me.yaw) if math.hypot(vx, vy) > 1e-9
+                     else 0.0)
+        yaw_rate = min(max(p.k_heading * error, -lim.w_max), lim.w_max)
+        # ||F|| cos(psi_F - theta) is F's component along the heading: the same in both laws.
         accel = min(max(along, -lim.a_max), lim.a_max)
         speed = min(max(speed_now + accel * self.dt_s, 0.0), cap)
-        return Command(speed=speed, yaw_rate=yaw_rate, stamp_ns=me.stamp_ns)
+        return Command(speed=speed, yaw_rate=yaw_rate, stamp_ns=me.stamp_ns), error

@@ -18,8 +18,10 @@ If its inputs stop (the simulator died) for ``input_timeout_s`` of wall time, it
 zero command (speed 0, yaw rate 0) once and warns; it resumes when inputs come back.
 Parameters: ``usv_id``, ``leader_id``, ``team`` (ids), ``method`` (unweighted, aw, eaw),
 ``t_r_s``, ``v_max_mps``, ``dt_s``, ``map_yaml``, ``input_timeout_s``,
-``marker_every_n_ticks`` and every field of :class:`usv_guidance.params.GuidanceParams` under
-its own name; a set-parameter that GuidanceParams refuses is rejected and the old value kept.
+``marker_every_n_ticks``, every field of :class:`usv_guidance.params.GuidanceParams` under
+its own name (a set-parameter that GuidanceParams refuses is rejected and the old value kept),
+``guard`` (the safety guard, beyond the paper; default false) and every field of
+:class:`usv_guidance.guard.GuardParams` as ``guard.<field>`` (read at start-up).
 """
 
 from dataclasses import fields
@@ -34,6 +36,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState, PointCloud2
+from usv_guidance.guard import GUARD_STATES, GuardParams
 from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
@@ -79,6 +82,11 @@ class GuidanceNode(Node):
                                     'publish the markers every n ticks', 1, 100000)
         declare_dataclass(self, GuidanceParams(), '', ivar_docs(GuidanceParams),
                           {f.name: (0.0, None) for f in fields(GuidanceParams)})
+        self.use_guard = declare(self, 'guard', False,
+                                 'the safety guard between guidance and vessel (beyond the paper)')
+        declare_dataclass(self, GuardParams(), 'guard.', ivar_docs(GuardParams),
+                          {f.name: (0.0, None) for f in fields(GuardParams)})
+        guard_params = read_dataclass(self, GuardParams, 'guard.')
         if self.method not in METHODS:
             raise ParameterError(f"parameter 'method': expected one of {', '.join(METHODS)}, "
                                  f'got {self.method!r}')
@@ -92,6 +100,7 @@ class GuidanceNode(Node):
         if not self.dt_s > 0.0:
             raise ParameterError(f"parameter 'dt_s': must be > 0, got {self.dt_s}")
         self.params = read_dataclass(self, GuidanceParams, '')
+        self.guard_params = guard_params if self.use_guard else None
         self.add_on_set_parameters_callback(
             validating_callback(lambda: self.params, '', self._apply_params))
         self.land = LandField(load_map(self.map_yaml))
@@ -131,7 +140,8 @@ class GuidanceNode(Node):
             return
         if self.guidance is None:
             self.guidance = UsvGuidance(self.usv_id, self.leader_id, self.limits, self.method,
-                                        self.params, path, self.dt_s, self.land)
+                                        self.params, path, self.dt_s, self.land,
+                                        self.guard_params)
         else:
             self.guidance.set_path(path)
         self._step()
@@ -205,7 +215,7 @@ class GuidanceNode(Node):
         values = [out.w_s, out.cross_track_m, float(out.waypoint_index), nearest,
                   *out.force_inter, *out.force_waypoint, *out.force_moving, *out.force_static,
                   *out.force_consensus, *out.force_total, out.command.speed,
-                  out.command.yaw_rate]
+                  out.command.yaw_rate, float(GUARD_STATES.index(out.guard_state))]
         self.diag_pub.publish(convert.diagnostics_message(values, stamp, self.usv_id))
         self._ticks += 1
         if self._ticks % self.marker_every:

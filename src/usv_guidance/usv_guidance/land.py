@@ -8,6 +8,7 @@ raster would make the force grow with the map's resolution. Unknown cells count 
 the map there is no land term.
 """
 
+import math
 from typing import Optional, Tuple
 
 import numpy as np
@@ -36,3 +37,8 @@ class LandField:
         if cell is None:
             return None
         return self._map.cell_to_world(int(self._rows[cell]), int(self._cols[cell]))
+
+    def distance(self, x: float, y: float) -> float:
+        """Return the distance [m] from (x, y) to the nearest land cell centre (inf: none)."""
+        o = self.nearest_land(x, y)
+        return math.inf if o is None else math.hypot(x - o[0], y - o[1])

@@ -3,13 +3,16 @@ Run metrics, one module for the batch runner and the bag analyzer alike.
 
 Per USV i over the samples t_0 .. t_T of a run:
 
-* cross-track error e_i(t): distance to the planned path polyline [m]; max and mean;
+* cross-track error e_i(t): distance to the planned path polyline [m]; max and mean; and the
+  cross-track error of the team's centroid (mean position of all USVs, in which the formation
+  offsets of a symmetric formation cancel), max and mean;
 * maneuvering effort, the paper's "largest change of orientation": max_t |ssa(theta_i(t) -
   chi(t))|, chi the course of the path segment nearest to the USV, i.e. the largest swing of
   heading away from the path (a bend of the path itself costs no effort); also the total
   absolute heading change sum_t |ssa(theta_i(t+1) - theta_i(t))|;
 * minimum distance to every moving obstacle [m] and a collision flag (d_m < 10 m, Section 4.1);
-* distance travelled [m].
+* distance travelled [m];
+* how often the safety guard replaced a command (USV-ticks), when it ran.
 
 Team values (the row fields): ``max_*`` and ``min_*`` are the extreme over the USVs; the mean
 cross-track error and the total heading change are means over the USVs; the minimum inter-USV
@@ -23,10 +26,14 @@ import numpy as np
 from usv_guidance.path_geometry import project_to_polyline
 
 ROW_FIELDS = (
-    'max_cross_track_m', 'mean_cross_track_m', 'max_heading_change_rad',
+    'max_cross_track_m', 'mean_cross_track_m', 'max_centroid_cross_track_m',
+    'mean_centroid_cross_track_m', 'max_heading_change_rad',
     'total_heading_change_rad', 'min_obstacle_distance_m', 'collided',
     'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'distance_travelled_m',
+    'guard_acted_ticks', 'guard_emergency_ticks',
 )
+GUARD_ACTED = 2
+"""Guard state indices >= this replaced the command (``safe`` 2, ``emergency`` 3)."""
 
 
 def _wrap_array(a: np.ndarray) -> np.ndarray:
@@ -64,7 +71,8 @@ def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
 
 def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
                 obstacles: np.ndarray, path: np.ndarray, goal_time_s: Optional[float],
-                collision_distance_m: float = 10.0) -> Dict[str, object]:
+                collision_distance_m: float = 10.0,
+                guard: Optional[np.ndarray] = None) -> Dict[str, object]:
     """
     Return the team metrics of a run (the fields of :data:`ROW_FIELDS`) and ``per_usv``.
 
@@ -73,6 +81,7 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
     :param obstacles: (T, m, 2) [m] ground truth of the moving obstacles (m may be 0).
     :param path: (M, 2) the planned path [m].
     :param goal_time_s: the time the leader reached the goal, or None.
+    :param guard: (T, n) the guard's state index per tick and USV (NaN where none), or None.
     """
     positions = np.asarray(positions, dtype=float)
     yaws = np.asarray(yaws, dtype=float)
@@ -89,10 +98,15 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
     else:
         min_gap = math.inf
     d_obs = min(u['min_obstacle_distance_m'] for u in per)
+    centroid_xte, _ = project_to_polyline(positions.mean(axis=1), path)
     t0 = float(times_s[0])
+    g = np.asarray(guard, dtype=float) if guard is not None else np.zeros((0,))
+    g = np.where(np.isfinite(g), g, 0.0)
     return {
         'max_cross_track_m': max(u['max_cross_track_m'] for u in per),
         'mean_cross_track_m': float(np.mean([u['mean_cross_track_m'] for u in per])),
+        'max_centroid_cross_track_m': float(centroid_xte.max()),
+        'mean_centroid_cross_track_m': float(centroid_xte.mean()),
         'max_heading_change_rad': max(u['max_heading_change_rad'] for u in per),
         'total_heading_change_rad': float(np.mean([u['total_heading_change_rad']
                                                    for u in per])),
@@ -102,6 +116,8 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
         'time_to_goal_s': (float(goal_time_s) - t0) if goal_time_s is not None else math.nan,
         'reached_goal': goal_time_s is not None,
         'distance_travelled_m': float(np.mean([u['distance_travelled_m'] for u in per])),
+        'guard_acted_ticks': int(np.count_nonzero(g >= GUARD_ACTED)),
+        'guard_emergency_ticks': int(np.count_nonzero(g >= GUARD_ACTED + 1)),
         'per_usv': per,
     }
 

@@ -205,8 +205,10 @@ DIAGNOSTIC_NAMES = (
     'force_inter_x', 'force_inter_y', 'force_waypoint_x', 'force_waypoint_y',
     'force_moving_x', 'force_moving_y', 'force_static_x', 'force_static_y',
     'force_consensus_x', 'force_consensus_y', 'force_total_x', 'force_total_y',
-    'cmd_speed', 'cmd_yaw_rate')
-"""Names of the guidance diagnostics, in the order of ``JointState.position``."""
+    'cmd_speed', 'cmd_yaw_rate', 'guard')
+"""Names of the guidance diagnostics, in the order of ``JointState.position``. ``guard`` is
+the index of the guard's state in :data:`usv_guidance.guard.GUARD_STATES` (0 off, 1 pass,
+2 safe, 3 emergency: >= 2 means the guard replaced the command)."""
 
 
 def diagnostics_message(values: Sequence[float], stamp_ns: int, usv_id: int) -> JointState:
