@@ -8,7 +8,8 @@
 # a ROS domain of their own with localhost-only discovery; waits for the run to end; stops
 # every child (Ctrl-C or the failure of any node stops them all; none is left behind); prints
 # the bag path and the run's metrics (usv-analyze). Exits non-zero when any node failed.
-# Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_BAG (bag folder to create),
+# Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_FAMILY=1 (the trial draws from the
+# erratic family), USV_GUARD=1 (the safety guard on), USV_BAG (bag folder to create),
 # USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode), USV_RESPAWN=1
 # (restart a guidance node that dies, as launch's respawn would).
 set -uo pipefail
@@ -27,7 +28,7 @@ LOG_DIR=${USV_LOG_DIR:-log/demo/$name-$METHOD-$stamp}
 PARAMS="$LOG_DIR/params"
 mkdir -p "$LOG_DIR"
 ids=$(usv-params "$SCENARIO" --out "$PARAMS" --method "$METHOD" --trial "${USV_TRIAL:-0}" \
-      ${USV_SEED:+--seed "$USV_SEED"}) || exit 2
+      ${USV_SEED:+--seed "$USV_SEED"} ${USV_FAMILY:+--family} ${USV_GUARD:+--guard}) || exit 2
 
 pids=()
 names=()

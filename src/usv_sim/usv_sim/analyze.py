@@ -63,7 +63,8 @@ class Run:
         a = self.arrays
         goal = a['times_s'][-1] if self.status.get('goal_reached') else None
         m = run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
-                        goal, float(self.status.get('collision_distance_m', 10.0)))
+                        goal, float(self.status.get('collision_distance_m', 10.0)),
+                        a['guard'])
         row = {'scenario': self.scenario, 'method': self.method,
                'trial': self.status.get('trial', 0), 'seed': self.status.get('seed', 0)}
         row.update({k: m[k] for k in ROW_FIELDS})
@@ -159,7 +160,7 @@ def load_run(path: str) -> Run:
                                for s in stamps]).reshape(len(stamps), len(oids), 2),
     }
     nan = float('nan')
-    for key in ('w_s', 'cross_track_m', 'cmd_speed', 'cmd_yaw_rate'):
+    for key in ('w_s', 'cross_track_m', 'cmd_speed', 'cmd_yaw_rate', 'guard'):
         arrays[key] = np.array([[diags.get(i, {}).get(s, {}).get(key, nan) for i in ids]
                                 for s in stamps])
     for key in ('inter', 'moving'):

@@ -3,9 +3,13 @@
 
     usv-batch --scenario NAME_OR_FILE [--scenario ...] [--methods unweighted,aw,eaw]
               [--trials N] [--seed S] [--jobs J] [--out DIR] [--json] [--no-figures]
+              [--family] [--guard]
 
 Trial 0 is the nominal scenario; trials 1..N-1 draw each obstacle's start from its region lambda
-with ``numpy.random.default_rng(S + trial)`` and run it straight to its goal G (Section 4.3).
+with ``numpy.random.default_rng(S + trial)`` and run it straight to its goal G (Section 4.3);
+with ``--family`` they draw a member of each obstacle's erratic family instead (behaviour,
+trigger range, turn, hold time, lane offset; see :mod:`usv_sim.scenario`). ``--guard`` turns
+the safety guard on for every method (default: each scenario's ``guard`` key).
 S defaults to each scenario's own ``seed``. Writes ``DIR/runs.csv`` and ``DIR/runs.json`` (one
 row per scenario x method x trial, every metric of :mod:`usv_guidance.metrics`),
 ``DIR/summary.md`` (mean, min, max per scenario x method, collisions, effort reduction of AW and
@@ -31,7 +35,7 @@ from usv_planner.planner import PlanningError
 from usv_sim.runner import cached_map, check_scenario, run
 from usv_sim.scenario import load_scenario, resolve_scenario, Scenario, ScenarioError
 
-KEY_FIELDS = ('scenario', 'method', 'trial', 'seed')
+KEY_FIELDS = ('scenario', 'method', 'trial', 'seed', 'family', 'guard')
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -55,6 +59,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', default=None, help='output folder (default: out/batch)')
     p.add_argument('--json', action='store_true', help='print the rows as JSON on stdout')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    p.add_argument('--family', action='store_true',
+                   help="trials >= 1 draw from each obstacle's erratic family, not from lambda")
+    p.add_argument('--guard', action='store_true',
+                   help='the safety guard on for every method (beyond the paper)')
     return p
 
 
@@ -67,13 +75,18 @@ def _scenario(path: str) -> Scenario:
     return _SCENARIOS[path]
 
 
-def run_one(task: Tuple[str, str, int, Optional[int],
-                        bool]) -> Tuple[Dict[str, object], Optional[dict]]:
-    """Run one (scenario file, method, trial, seed); return its row and, if asked, arrays."""
-    path, method, trial, seed, keep = task
+Task = Tuple[str, str, int, Optional[int], bool, bool, Optional[bool]]
+"""(scenario file, method, trial, seed, keep arrays, family, guard)."""
+
+
+def run_one(task: Task) -> Tuple[Dict[str, object], Optional[dict]]:
+    """Run one task; return its row and, if asked, its arrays."""
+    path, method, trial, seed, keep, family, guard = task
     scenario = _scenario(path)
-    result = run(scenario, method, trial, seed, keep_predictions=keep)
-    row = {'scenario': scenario.name, 'method': method, 'trial': trial, 'seed': result.seed}
+    result = run(scenario, method, trial, seed, keep_predictions=keep, family=family,
+                 guard=guard)
+    row = {'scenario': scenario.name, 'method': method, 'trial': trial, 'seed': result.seed,
+           'family': bool(family), 'guard': bool(scenario.guard if guard is None else guard)}
     row.update({k: result.metrics[k] for k in ROW_FIELDS})
     arrays = None
     if keep:
@@ -119,10 +132,15 @@ class Progress:
 
 
 def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: Optional[int],
-              jobs: int, figures: bool) -> Tuple[List[Dict[str, object]], Dict[tuple, dict]]:
-    """Run every task; return the sorted rows and the nominal arrays by (scenario, method)."""
-    tasks = [(p, m, t, seed, figures and t == 0) for p in paths for m in methods
-             for t in range(trials)]
+              jobs: int, figures: bool, family: bool = False, guard: Optional[bool] = None,
+              first_trial: int = 0) -> Tuple[List[Dict[str, object]], Dict[tuple, dict]]:
+    """
+    Run every task; return the sorted rows and the nominal arrays by (scenario, method).
+
+    :param first_trial: trials ``first_trial .. first_trial + trials - 1`` run (0: nominal).
+    """
+    tasks = [(p, m, t, seed, figures and t == 0, family, guard) for p in paths
+             for m in methods for t in range(first_trial, first_trial + trials)]
     progress = Progress(len(tasks))
     results = []
     if jobs <= 1 or len(tasks) == 1:
@@ -248,7 +266,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         for p in paths:
             check_scenario(_scenario(p))  # plan in the parent once; the forks reuse it
         rows, arrays = run_batch(paths, methods, args.trials, args.seed, args.jobs,
-                                 not args.no_figures)
+                                 not args.no_figures, args.family,
+                                 True if args.guard else None)
     except (ScenarioError, MapError, PlanningError) as exc:
         print(f'usv-batch: error: {exc}', file=sys.stderr)
         return 2

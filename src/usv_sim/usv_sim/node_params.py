@@ -1,7 +1,7 @@
 """
 ``usv-params``: write the ROS parameter files of every node of a scenario's graph.
 
-    usv-params SCENARIO --out DIR [--method eaw] [--trial 0] [--seed S]
+    usv-params SCENARIO --out DIR [--method eaw] [--trial 0] [--seed S] [--family] [--guard]
 
 Writes ``DIR/planner.yaml``, ``DIR/sim.yaml`` and ``DIR/guidance_<i>.yaml`` (one per USV, the
 scenario's guidance parameters, t_r and v_max), and prints the USV ids on stdout, one per
@@ -22,8 +22,14 @@ import yaml
 
 
 def node_parameters(scenario: Scenario, method: str, trial: int,
-                    seed: Optional[int]) -> dict:
-    """Return {file stem: {node: {'ros__parameters': {...}}}} for the scenario's graph."""
+                    seed: Optional[int], family: bool = False,
+                    guard: Optional[bool] = None) -> dict:
+    """
+    Return {file stem: {node: {'ros__parameters': {...}}}} for the scenario's graph.
+
+    :param family: the trial draws from the obstacles' erratic families.
+    :param guard: the safety guard on or off (None: the scenario's ``guard`` key).
+    """
     common = {'use_sim_time': True}
     out = {
         'planner': {'/planner_node': {'ros__parameters': {
@@ -32,11 +38,14 @@ def node_parameters(scenario: Scenario, method: str, trial: int,
             'max_waypoint_spacing_m': scenario.max_spacing_m}}},
         'sim': {'/sim_node': {'ros__parameters': {
             'scenario': scenario.source, 'method': method, 'trial': trial,
-            'seed': -1 if seed is None else seed}}},
+            'seed': -1 if seed is None else seed, 'family': bool(family)}}},
     }
     team = list(scenario.usv_ids)
     guidance = {k: (float(v) if isinstance(v, float) else v)
                 for k, v in asdict(scenario.guidance).items()}
+    guidance['guard'] = bool(scenario.guard if guard is None else guard)
+    guidance.update({f'guard.{k}': (float(v) if isinstance(v, float) else v)
+                     for k, v in asdict(scenario.guard_params).items()})
     for u in scenario.usvs:
         out[f'guidance_{u.usv_id}'] = {f'/usv_{u.usv_id}/guidance_node': {'ros__parameters': {
             **common, 'usv_id': u.usv_id, 'leader_id': scenario.leader_id, 'team': team,
@@ -53,6 +62,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--method', default=None, choices=METHODS)
     p.add_argument('--trial', type=int, default=0)
     p.add_argument('--seed', type=int, default=None)
+    p.add_argument('--family', action='store_true',
+                   help='trials >= 1 draw from the erratic family')
+    p.add_argument('--guard', action='store_true', help='turn the safety guard on')
     args = p.parse_args(argv)
     try:
         scenario = load_scenario(args.scenario)
@@ -62,7 +74,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         return 2
     method = args.method or scenario.method
     os.makedirs(args.out, exist_ok=True)
-    for stem, doc in node_parameters(scenario, method, args.trial, args.seed).items():
+    params = node_parameters(scenario, method, args.trial, args.seed, args.family,
+                             True if args.guard else None)
+    for stem, doc in params.items():
         with open(os.path.join(args.out, f'{stem}.yaml'), 'w', encoding='utf-8') as f:
             yaml.safe_dump(doc, f, sort_keys=False)
     for i in scenario.usv_ids:

@@ -12,6 +12,7 @@ import math
 from typing import Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+from usv_guidance.guard import GUARD_STATES
 from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
 from usv_guidance.metrics import run_metrics
@@ -87,10 +88,17 @@ def check_scenario(scenario: Scenario) -> WaypointPath:
 
 
 def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
-                  land: Optional[LandField]) -> Dict[int, UsvGuidance]:
-    """Return one guidance object per USV of the scenario."""
+                  land: Optional[LandField],
+                  guard: Optional[bool] = None) -> Dict[int, UsvGuidance]:
+    """
+    Return one guidance object per USV of the scenario.
+
+    :param guard: the safety guard on or off (None: the scenario's ``guard`` key).
+    """
+    use_guard = scenario.guard if guard is None else guard
+    guard_params = scenario.guard_params if use_guard else None
     return {u.usv_id: UsvGuidance(u.usv_id, scenario.leader_id, u.limits, method,
-                                  scenario.guidance, path, scenario.dt_s, land)
+                                  scenario.guidance, path, scenario.dt_s, land, guard_params)
             for u in scenario.usvs}
 
 
@@ -103,7 +111,8 @@ class RunTrace:
 
     Arrays: ``times_s`` (T,), ``positions`` (T, n, 2), ``yaws``/``speeds`` (T, n),
     ``obstacles`` (T, m, 2), and per USV ``w_s``, ``cross_track_m``, ``force_inter``,
-    ``force_moving`` (|F| [m/s^2]), ``cmd_speed``, ``cmd_yaw_rate`` (T, n).
+    ``force_moving`` (|F| [m/s^2]), ``cmd_speed``, ``cmd_yaw_rate``, ``guard`` (the index of
+    the guard's state in :data:`usv_guidance.guard.GUARD_STATES`) (T, n).
     """
 
     usv_ids: Tuple[int, ...]
@@ -119,7 +128,7 @@ class RunTrace:
     goal_time_s: Optional[float] = None
 
     DIAG = ('w_s', 'cross_track_m', 'force_inter', 'force_moving', 'cmd_speed',
-            'cmd_yaw_rate')
+            'cmd_yaw_rate', 'guard')
 
     def add(self, obs: Observation, outputs: Optional[Dict[int, GuidanceOutput]]) -> None:
         """Append the sample of one tick (plain tuples; arrays are built in :meth:`arrays`)."""
@@ -135,7 +144,8 @@ class RunTrace:
             rows.append(None)
         else:
             rows.append([(o.w_s, o.cross_track_m, math.hypot(*o.force_inter),
-                          math.hypot(*o.force_moving), o.command.speed, o.command.yaw_rate)
+                          math.hypot(*o.force_moving), o.command.speed, o.command.yaw_rate,
+                          GUARD_STATES.index(o.guard_state))
                          for o in (outputs[i] for i in ids)])
 
     def arrays(self) -> Dict[str, np.ndarray]:
@@ -157,7 +167,7 @@ class RunTrace:
         """Return the metrics of the shared metrics module."""
         a = self.arrays()
         return run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
-                           self.goal_time_s, collision_distance_m)
+                           self.goal_time_s, collision_distance_m, a['guard'])
 
 
 @dataclass(frozen=True)
@@ -174,7 +184,8 @@ class RunResult:
 
 def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = None,
         keep_predictions: bool = False,
-        on_tick: Optional[Callable[[World], None]] = None) -> RunResult:
+        on_tick: Optional[Callable[[World], None]] = None, family: bool = False,
+        guard: Optional[bool] = None) -> RunResult:
     """
     Run one scenario with one method and trial in-process.
 
@@ -182,11 +193,13 @@ def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = N
 
     :param seed: the batch seed S (trial t draws from S + t); defaults to the scenario's.
     :param keep_predictions: keep each tick's EAW points of the leader (for figures).
+    :param family: trials >= 1 draw from the obstacles' erratic families.
+    :param guard: the safety guard on or off (None: the scenario's ``guard`` key).
     """
     path = scenario_path(scenario)
     _, land = cached_map(scenario.map_yaml)
-    world = World(scenario, path, trial, seed)
-    guidance = make_guidance(scenario, method, path, land)
+    world = World(scenario, path, trial, seed, family)
+    guidance = make_guidance(scenario, method, path, land, guard)
     trace = RunTrace(scenario.usv_ids, tuple(o.obstacle_id for o in world.obstacles),
                      np.asarray(path.points, dtype=float))
     while True:

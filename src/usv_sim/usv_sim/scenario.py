@@ -26,7 +26,14 @@ Schema (defaults in brackets)::
         behavior: erratic | straight [erratic], turn_rad [0.8], hold_s [8],
         trigger_range_m [guidance.fov_radius_m],
         region: {center: [x, y], semi_axes_m: [a, b], angle_rad [0]}  lambda, for trials >= 1
+        family:                      the erratic family, for trials >= 1 of ``--family`` runs
+          behaviors: [erratic, swerve, zigzag]   drawn uniformly from this list
+          trigger_range_m: [lo, hi]  turn_rad: [lo, hi] (magnitude, >= 0)  hold_s: [lo, hi]
+          turn_direction: port | starboard | either [either]
+          lane_offset_m: [lo, hi] [0, 0]   start and goal shifted to port (+) of the course
     guidance: {any field of usv_guidance.params.GuidanceParams}
+    guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
+    guard_params: {any field of usv_guidance.guard.GuardParams}
     sensing: {noise_std_m [0], drop_probability [0]}
 
 Ids are 1..n. USV ids are positive integers; ``offset_m`` is relative to the leader's start in
@@ -39,6 +46,7 @@ import math
 import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
+from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.obstacle import BEHAVIORS, ObstacleConfig
@@ -47,6 +55,7 @@ import yaml
 
 SCENARIO_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'scenarios')
 FORMATIONS = ('wedge', 'line', 'column')
+TURN_DIRECTIONS = ('port', 'starboard', 'either')
 
 
 class ScenarioError(ValueError):
@@ -72,11 +81,34 @@ class UsvSpec:
 
 
 @dataclass(frozen=True)
+class Family:
+    """
+    The erratic family of one obstacle: ranges each family trial draws from (uniformly).
+
+    :ivar behaviors: the behaviours drawn from (``erratic``, ``swerve``, ``zigzag``).
+    :ivar trigger_range_m: (lo, hi) of the trigger range [m].
+    :ivar turn_rad: (lo, hi) of the turn's magnitude [rad].
+    :ivar turn_direction: ``port`` (counter-clockwise), ``starboard`` or ``either``.
+    :ivar hold_s: (lo, hi) of the hold time [s].
+    :ivar lane_offset_m: (lo, hi) of the lateral lane offset [m], positive to port of the
+        obstacle's course (start and goal shifted alike).
+    """
+
+    behaviors: Tuple[str, ...]
+    trigger_range_m: Tuple[float, float]
+    turn_rad: Tuple[float, float]
+    turn_direction: str
+    hold_s: Tuple[float, float]
+    lane_offset_m: Tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
 class ObstacleSpec:
-    """One moving obstacle: its nominal configuration and its region lambda (or None)."""
+    """One moving obstacle: its nominal configuration, region lambda and family (or None)."""
 
     config: ObstacleConfig
     region: Optional[Region]
+    family: Optional[Family] = None
 
 
 @dataclass(frozen=True)
@@ -101,6 +133,8 @@ class Scenario:
     guidance: GuidanceParams
     sensing: SensingConfig
     source: str = ''
+    guard: bool = False
+    guard_params: GuardParams = GuardParams()
 
     @property
     def usv_ids(self) -> Tuple[int, ...]:
@@ -186,12 +220,15 @@ class _Reader:
 
 
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
-        'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing')
+        'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
+        'guard_params')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m')
 _OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',
-             'turn_rad', 'hold_s', 'trigger_range_m', 'region')
+             'turn_rad', 'hold_s', 'trigger_range_m', 'region', 'family')
 _REGION = ('center', 'semi_axes_m', 'angle_rad')
+_FAMILY = ('behaviors', 'trigger_range_m', 'turn_rad', 'turn_direction', 'hold_s',
+           'lane_offset_m')
 
 
 def resolve_scenario(name_or_path: str) -> str:
@@ -242,21 +279,49 @@ def _formation(kind: str, n_followers: int, spacing: float) -> List[Tuple[float,
     return out
 
 
-def _guidance(path: str, reader: _Reader) -> GuidanceParams:
-    names = [f.name for f in fields(GuidanceParams)]
-    g = reader.sub('guidance', names)
+def _params(path: str, reader: _Reader, key: str, cls: type) -> Any:
+    """Read the mapping ``key`` into the frozen dataclass ``cls`` (its fields, typed)."""
+    g = reader.sub(key, [f.name for f in fields(cls)])
     values: Dict[str, Any] = {}
-    for f in fields(GuidanceParams):
+    for f in fields(cls):
         if g.has(f.name):
             if f.type in ('int', int):
                 values[f.name] = g.integer(f.name)
+            elif f.type in ('str', str):
+                values[f.name] = g.string(f.name)
             else:
                 values[f.name] = g.number(f.name)
     try:
-        return GuidanceParams(**values)
+        return cls(**values)
     except ValueError as exc:
         field = str(exc).split(' ', 1)[0]
-        raise ScenarioError(f"{path}: key 'guidance.{field}': {exc}") from None
+        raise ScenarioError(f"{path}: key '{key}.{field}': {exc}") from None
+
+
+def _range(reader: _Reader, name: str, default: Any = None, lo: float = -math.inf,
+           required: bool = False) -> Tuple[float, float]:
+    """Read ``[lo, hi]`` (lo <= hi, both >= ``lo``)."""
+    value = reader.point(name, default, required)
+    if value[0] > value[1] or value[0] < lo:
+        raise reader.error(name, f'expected [lo, hi] with {lo} <= lo <= hi, got {list(value)}')
+    return value
+
+
+def _family(path: str, reader: _Reader) -> Family:
+    f = reader.sub('family', _FAMILY)
+    behaviors = f.raw('behaviors', ['erratic'])
+    allowed = [b for b in BEHAVIORS if b != 'straight']
+    if (not isinstance(behaviors, list) or not behaviors
+            or any(b not in allowed for b in behaviors)):
+        raise f.error('behaviors', f'expected a non-empty list of {", ".join(allowed)}, '
+                      f'got {behaviors!r}')
+    return Family(
+        behaviors=tuple(behaviors),
+        trigger_range_m=_range(f, 'trigger_range_m', required=True, lo=0.0),
+        turn_rad=_range(f, 'turn_rad', required=True, lo=0.0),
+        turn_direction=f.string('turn_direction', 'either', TURN_DIRECTIONS),
+        hold_s=_range(f, 'hold_s', required=True, lo=0.0),
+        lane_offset_m=_range(f, 'lane_offset_m', [0.0, 0.0]))
 
 
 def load_scenario(name_or_path: str) -> Scenario:
@@ -274,7 +339,11 @@ def load_scenario(name_or_path: str) -> Scenario:
         raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
             from None
     top = _Reader(path, doc, '', _TOP)
-    guidance = _guidance(path, top)
+    guidance = _params(path, top, 'guidance', GuidanceParams)
+    guard_params = _params(path, top, 'guard_params', GuardParams)
+    guard = top.raw('guard', False)
+    if not isinstance(guard, bool):
+        raise top.error('guard', f'expected true or false, got {guard!r}')
     planner = top.sub('planner', ('safety_distance_m', 'max_spacing_m'))
     team = top.sub('team', _TEAM)
     n = team.integer('n', required=True, lo=1)
@@ -327,7 +396,11 @@ def load_scenario(name_or_path: str) -> Scenario:
             turn_rad=o.number('turn_rad', 0.8, lo=-math.pi, hi=math.pi),
             hold_s=o.number('hold_s', 8.0, lo=0.0),
             trigger_range_m=o.number('trigger_range_m', guidance.fov_radius_m, lo=0.0))
-        obstacles.append(ObstacleSpec(config, region))
+        family = _family(path, o) if o.has('family') else None
+        if family is not None and max(family.turn_rad) > math.pi:
+            raise ScenarioError(f"{path}: key 'obstacles[{j}].family.turn_rad': must be "
+                                f'<= pi, got {list(family.turn_rad)}')
+        obstacles.append(ObstacleSpec(config, region, family))
     oids = [o.config.obstacle_id for o in obstacles]
     if len(set(oids)) != len(oids):
         raise top.error('obstacles', f'obstacle ids must be unique, got {oids}')
@@ -355,7 +428,7 @@ def load_scenario(name_or_path: str) -> Scenario:
         sensing=SensingConfig(
             noise_std_m=sensing.number('noise_std_m', 0.0, lo=0.0),
             drop_probability=sensing.number('drop_probability', 0.0, lo=0.0, hi=0.999)),
-        source=os.path.abspath(path))
+        source=os.path.abspath(path), guard=guard, guard_params=guard_params)
 
 
 def load_path_file(path: str) -> List[Tuple[float, float]]:

@@ -63,6 +63,7 @@ class SimNode(Node):
         trial = declare(self, 'trial', 0, 'trial (0 = nominal; >= 1 draws from lambda)', 0,
                         100000)
         seed = declare(self, 'seed', -1, "batch seed S (-1: the scenario's)", -1, 2 ** 31 - 1)
+        family = declare(self, 'family', False, 'trials >= 1 draw from the erratic family')
         self.lockstep = declare(self, 'lockstep', True, 'wait for every command each tick')
         self.rtf = declare(self, 'real_time_factor', 1.0, 'paced mode: sim s per wall s',
                            0.001, 1000.0)
@@ -76,8 +77,9 @@ class SimNode(Node):
                                          'wait until a recorder subscribes to every topic')
         self.scenario = load_scenario(scenario)
         self.path = check_scenario(self.scenario)
-        self.world = World(self.scenario, self.path, trial, None if seed < 0 else seed)
+        self.world = World(self.scenario, self.path, trial, None if seed < 0 else seed, family)
         self.world_trial = trial
+        self.family = bool(family)
         self.ids = list(self.scenario.usv_ids)
 
         self.clock_pub = self.create_publisher(ClockMsg, names.TOPIC_CLOCK, qos.CLOCK)
@@ -251,7 +253,7 @@ class SimNode(Node):
             'ticks': self.world.tick + 1, 'stamp_ns': self.world.stamp_ns,
             'goal_reached': self.world.goal_reached, 'usv_ids': self.ids,
             'obstacle_ids': [o.obstacle_id for o in self.world.obstacles],
-            'trial': self.world_trial, 'seed': self.world.seed,
+            'trial': self.world_trial, 'seed': self.world.seed, 'family': self.family,
             'collision_distance_m': self.scenario.guidance.collision_distance_m,
             'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
             'failsafe_ticks': {str(k): v for k, v in self.failsafe_ticks.items()}})))

@@ -17,7 +17,7 @@ from usv_msgs_py.domain import Command, ObstacleObservation, UsvState, WaypointP
 from usv_msgs_py.geometry import wire_yaw
 from usv_sim import dynamics
 from usv_sim.obstacle import MovingObstacle, ObstacleConfig
-from usv_sim.scenario import Region, Scenario
+from usv_sim.scenario import Family, Region, Scenario
 from usv_sim.sensing import detect
 
 FAILSAFE = Command(speed=0.0, yaw_rate=0.0)
@@ -54,12 +54,40 @@ def sample_region(region: Region, rng: np.random.Generator) -> Tuple[float, floa
     return (region.center[0] + c * u - s * v, region.center[1] + s * u + c * v)
 
 
-def obstacle_configs(scenario: Scenario, trial: int, seed: int) -> List[ObstacleConfig]:
+def family_config(config: ObstacleConfig, family: Family,
+                  rng: np.random.Generator) -> ObstacleConfig:
+    """
+    Draw one member of an obstacle's erratic family.
+
+    Behaviour, trigger range, turn magnitude, direction and hold time are drawn uniformly from
+    the family's ranges; the lane offset shifts the start and goal alike, to port (+) of the
+    nominal course. Speed and turn-rate limit stay the nominal ones.
+    """
+    behavior = family.behaviors[int(rng.integers(len(family.behaviors)))]
+    trigger = float(rng.uniform(*family.trigger_range_m))
+    turn = float(rng.uniform(*family.turn_rad))
+    side = {'port': 1.0, 'starboard': -1.0}.get(family.turn_direction)
+    if side is None:
+        side = 1.0 if rng.random() < 0.5 else -1.0
+    hold = float(rng.uniform(*family.hold_s))
+    offset = float(rng.uniform(*family.lane_offset_m))
+    (x0, y0), (x1, y1) = config.start, config.goal
+    course = math.atan2(y1 - y0, x1 - x0)
+    ox, oy = -math.sin(course) * offset, math.cos(course) * offset
+    return ObstacleConfig(config.obstacle_id, (x0 + ox, y0 + oy), (x1 + ox, y1 + oy),
+                          config.speed_mps, config.max_turn_rate_radps, behavior, side * turn,
+                          hold, trigger)
+
+
+def obstacle_configs(scenario: Scenario, trial: int, seed: int,
+                     family: bool = False) -> List[ObstacleConfig]:
     """
     Return the obstacles of a trial.
 
-    Trial 0 is nominal; trials >= 1 draw each start from its region lambda with
-    ``numpy.random.default_rng(seed + trial)`` and run straight to G.
+    Trial 0 is nominal. Trials >= 1 draw from ``numpy.random.default_rng(seed + trial)``: by
+    default each start from its region lambda, run straight to G (Section 4.3); with
+    ``family``, each obstacle that has a family a member of it (:func:`family_config`).
+    Obstacles without a region (or family) keep their nominal configuration.
     """
     if trial == 0:
         return [o.config for o in scenario.obstacles]
@@ -67,6 +95,9 @@ def obstacle_configs(scenario: Scenario, trial: int, seed: int) -> List[Obstacle
     out = []
     for o in scenario.obstacles:
         c = o.config
+        if family:
+            out.append(family_config(c, o.family, rng) if o.family is not None else c)
+            continue
         if o.region is not None:
             c = ObstacleConfig(c.obstacle_id, sample_region(o.region, rng), c.goal,
                                c.speed_mps, c.max_turn_rate_radps, 'straight', c.turn_rad,
@@ -92,8 +123,12 @@ class World:
     """One run's world state; see the module docstring."""
 
     def __init__(self, scenario: Scenario, path: WaypointPath, trial: int = 0,
-                 seed: Optional[int] = None) -> None:
-        """Place the team and the obstacles of ``trial`` (seed defaults to the scenario's)."""
+                 seed: Optional[int] = None, family: bool = False) -> None:
+        """
+        Place the team and the obstacles of ``trial`` (seed defaults to the scenario's).
+
+        :param family: trials >= 1 draw from the obstacles' erratic families.
+        """
         self.scenario = scenario
         self.path = path
         self.seed = scenario.seed if seed is None else int(seed)
@@ -101,7 +136,7 @@ class World:
         self.dt_ns = dynamics.dt_ns(scenario.dt_s)
         self.states = start_states(scenario, path)
         self.obstacles = [MovingObstacle(c) for c in obstacle_configs(scenario, trial,
-                                                                      self.seed)]
+                                                                      self.seed, family)]
         # Sensing noise draws from its own stream, so turning it on leaves the obstacle
         # starts of a trial unchanged.
         self._sense_rng = np.random.default_rng([self.seed, trial, 1])

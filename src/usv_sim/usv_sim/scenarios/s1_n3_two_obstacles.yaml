@@ -27,6 +27,13 @@ obstacles:
     hold_s: 16.0
     trigger_range_m: 130.0
     region: {center: [1620.0, 3840.0], semi_axes_m: [40.0, 120.0], angle_rad: -0.21}
+    family:
+      behaviors: [erratic, swerve, zigzag]
+      trigger_range_m: [110.0, 170.0]
+      turn_rad: [0.5, 1.2]
+      turn_direction: either
+      hold_s: [4.0, 16.0]
+      lane_offset_m: [-25.0, 25.0]
   - id: 2
     start: [1880.0, 2150.0]
     goal: [1560.0, 3900.0]
