@@ -1,0 +1,1 @@
+"""Experiment machinery beyond single batches: parameter calibration and evaluation statistics."""
