@@ -1,8 +1,11 @@
 """
 ``usv-calibrate``: a seeded search for one guidance parameter set for every scenario.
 
-    usv-calibrate [--candidates 24] [--seed 1] [--trials 6] [--train-seed 1000]
+    usv-calibrate [--candidates 16] [--seed 1] [--trials 4] [--train-seed 1000]
                   [--family-seed 2000] [--jobs J] [--out DIR]
+                  [--around DIR/candidates.json [--top 2] [--spread 0.5]]
+                  [--bounds NAME=LO:HI ...]
+    usv-calibrate --rank DIR/candidates.json [DIR2/candidates.json ...]
 
 The paper names neither its eta's nor its lookahead, horizon or gains; this tool finds them
 on *training* trials only, so the figures reported on evaluation trials (other seeds, see
@@ -14,16 +17,25 @@ runs each on the four paper scenarios (s1_n3, s2_n3, s1_n6, s2_n6) with:
   t = 1 .. trials) and ``--trials`` erratic-family trials (``default_rng(family_seed + t)``);
 * the unweighted field: the nominal trial (for the paper's orderings),
 
-and scores it (lower is better):
+With ``--around`` (a second, local stage) the points are drawn instead in boxes about the
+``--top`` candidates of an earlier search that came within ``RELAX_M`` of the margin and
+reached every goal, ranked by mean XTE + 10 mean effort: +-``--spread`` in log space for the
+log-scaled fields, +-``--spread`` of half the range for the others, clipped to the space.
+
+Each candidate is scored (lower is better):
 
     score = 100 max(0, margin - d_min) + 100 (runs not at the goal)
-            + 5 (nominal orderings violated) + mean max XTE of AW and EAW [m]
+            + 20 (nominal orderings violated) + mean max XTE of AW and EAW [m]
             + 10 mean effort of AW and EAW [rad]
 
 with d_min the closest approach of AW and EAW over all training runs and ``margin`` = 20 m
 (twice the collision distance). The orderings are, per scenario, max XTE EAW < AW < unweighted
-and EAW's effort below both others. Writes ``DIR/candidates.json`` (every candidate, its
-parameters and its figures) and prints the best as a ``guidance:`` block; progress on stderr.
+and EAW's effort below both others, each by at least 1 % (the effort saturates at pi when a
+vessel turns right round, and a tie at pi is no ordering). ``--bounds NAME=LO:HI`` narrows
+the search space (repeatable). Writes ``DIR/candidates.json`` (every candidate, its
+parameters, its figures and every training run) and prints the best as a ``guidance:``
+block; progress on stderr. ``--rank`` runs nothing: it scores again, with the score above,
+every candidate of the files given (several stages of a search) and prints the ranking.
 """
 
 import argparse
@@ -44,6 +56,7 @@ from usv_sim.scenario import load_scenario, Scenario
 
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
 MARGIN_M = 20.0
+RELAX_M = 5.0
 SPACE: Dict[str, Tuple[float, float, str]] = {
     'eta_2': (0.003, 0.05, 'log'),
     'eta_3': (0.01, 0.08, 'log'),
@@ -55,21 +68,45 @@ SPACE: Dict[str, Tuple[float, float, str]] = {
 """The search space: field -> (low, high, scale)."""
 
 
-def candidates(n: int, seed: int) -> List[Dict[str, float]]:
+def candidates(n: int, seed: int,
+               space: Dict[str, Tuple[float, float, str]] = SPACE) -> List[Dict[str, float]]:
     """Return ``n`` parameter overrides: the defaults, then scrambled Sobol points."""
     base = GuidanceParams()
-    out = [{k: float(getattr(base, k)) for k in SPACE}]
+    out = [{k: float(getattr(base, k)) for k in space}]
     if n <= 1:
         return out[:n]
-    sampler = qmc.Sobol(len(SPACE), scramble=True, seed=seed)
+    sampler = qmc.Sobol(len(space), scramble=True, seed=seed)
     for u in sampler.random(n - 1):
         point = {}
-        for x, (name, (lo, hi, scale)) in zip(u, SPACE.items()):
+        for x, (name, (lo, hi, scale)) in zip(u, space.items()):
             if scale == 'log':
                 point[name] = float(math.exp(math.log(lo) + x * (math.log(hi) - math.log(lo))))
             else:
                 point[name] = float(lo + x * (hi - lo))
         out.append(point)
+    return out
+
+
+def local_candidates(previous: dict, top: int, per: int, spread: float,
+                     seed: int) -> List[Dict[str, float]]:
+    """Return ``per`` points about each of the ``top`` best near-feasible earlier candidates."""
+    near = [r for r in previous['results']
+            if r['d_min_m'] >= MARGIN_M - RELAX_M and r['missed_goal'] == 0]
+    near.sort(key=lambda r: r['mean_max_xte_m'] + 10.0 * r['mean_effort_rad'])
+    out = []
+    sampler = qmc.Sobol(len(SPACE), scramble=True, seed=seed)
+    for centre in near[:top]:
+        out.append(dict(centre['params']))
+        for u in sampler.random(per - 1):
+            point = {}
+            for x, (name, (lo, hi, scale)) in zip(u, SPACE.items()):
+                c = centre['params'][name]
+                if scale == 'log':
+                    v = math.exp(math.log(c) + (2.0 * x - 1.0) * spread)
+                else:
+                    v = c + (2.0 * x - 1.0) * spread * 0.5 * (hi - lo)
+                point[name] = float(min(max(v, lo), hi))
+            out.append(point)
     return out
 
 
@@ -120,11 +157,11 @@ def score(rows: Sequence[dict]) -> Dict[str, float]:
                    if r['scenario'] == name and r['trial'] == 0 and not r['family']}
         x = {m: nominal[m]['max_cross_track_m'] for m in nominal}
         e = {m: nominal[m]['max_heading_change_rad'] for m in nominal}
-        violated += not (x['eaw'] < x['aw'] < x['unweighted'])
-        violated += not (e['eaw'] < min(e['aw'], e['unweighted']))
+        violated += not (x['eaw'] < 0.99 * x['aw'] and x['aw'] < 0.99 * x['unweighted'])
+        violated += not (e['eaw'] < 0.99 * min(e['aw'], e['unweighted']))
     xte = float(np.mean([r['max_cross_track_m'] for r in ours]))
     effort = float(np.mean([r['max_heading_change_rad'] for r in ours]))
-    total = (100.0 * max(0.0, MARGIN_M - d_min) + 100.0 * missed + 5.0 * violated + xte
+    total = (100.0 * max(0.0, MARGIN_M - d_min) + 100.0 * missed + 20.0 * violated + xte
              + 10.0 * effort)
     return {'score': total, 'd_min_m': d_min, 'missed_goal': missed,
             'orderings_violated': violated, 'mean_max_xte_m': xte, 'mean_effort_rad': effort}
@@ -133,22 +170,52 @@ def score(rows: Sequence[dict]) -> Dict[str, float]:
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the search; print the best candidate's ``guidance:`` block."""
     p = argparse.ArgumentParser(prog='usv-calibrate', description=__doc__.split('\n\n')[1])
-    p.add_argument('--candidates', type=int, default=24)
+    p.add_argument('--candidates', type=int, default=16)
     p.add_argument('--seed', type=int, default=1, help='seed of the Sobol sequence')
-    p.add_argument('--trials', type=int, default=6,
+    p.add_argument('--trials', type=int, default=4,
                    help='lambda trials and family trials per scenario and method')
     p.add_argument('--train-seed', type=int, default=1000)
     p.add_argument('--family-seed', type=int, default=2000)
     p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
     p.add_argument('--out', default=os.path.join('out', 'calibrate'))
+    p.add_argument('--around', default=None,
+                   help="an earlier search's candidates.json: search locally about its best")
+    p.add_argument('--top', type=int, default=2, help='--around: how many centres')
+    p.add_argument('--spread', type=float, default=0.5, help='--around: half-width of a box')
+    p.add_argument('--bounds', action='append', default=[], metavar='NAME=LO:HI',
+                   help='narrow one field of the search space (repeatable)')
+    p.add_argument('--rank', nargs='+', default=None, metavar='FILE',
+                   help='score the candidates of these candidates.json files again; run nothing')
     args = p.parse_args(argv)
+    if args.rank:
+        return rank(args.rank)
+    space = dict(SPACE)
+    for item in args.bounds:
+        name, _, rng = item.partition('=')
+        lo, _, hi = rng.partition(':')
+        if name not in space:
+            print(f'usv-calibrate: error: --bounds: {name!r} is not searched (one of '
+                  f'{", ".join(SPACE)})', file=sys.stderr)
+            return 2
+        try:
+            space[name] = (float(lo), float(hi), space[name][2])
+        except ValueError:
+            print(f'usv-calibrate: error: --bounds {item!r}: expected NAME=LO:HI',
+                  file=sys.stderr)
+            return 2
     if args.candidates < 1 or args.trials < 0 or args.jobs < 1:
         print('usv-calibrate: error: --candidates and --jobs must be >= 1, --trials >= 0',
               file=sys.stderr)
         return 2
     for name in SCENARIOS:
         check_scenario(_scenario(name))
-    points = candidates(args.candidates, args.seed)
+    if args.around:
+        with open(args.around, encoding='utf-8') as f:
+            previous = json.load(f)
+        per = max(1, args.candidates // max(1, args.top))
+        points = local_candidates(previous, args.top, per, args.spread, args.seed)
+    else:
+        points = candidates(args.candidates, args.seed, space)
     tasks = [t for k, c in enumerate(points)
              for t in tasks_of(k, c, args.trials, args.train_seed, args.family_seed)]
     rows: List[dict] = []
@@ -167,18 +234,37 @@ def main(argv: Optional[List[str]] = None) -> int:
     results.sort(key=lambda r: r['score'])
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, 'candidates.json'), 'w', encoding='utf-8') as f:
-        json.dump({'args': vars(args), 'space': SPACE, 'results': results, 'runs': rows}, f,
+        json.dump({'args': vars(args), 'space': space, 'results': results, 'runs': rows}, f,
                   indent=1)
-    print(f'{"rank":>4} {"cand":>4} {"score":>8} {"d_min":>6} {"viol":>4} {"xte":>6} '
-          f'{"effort":>6}')
-    for rank, r in enumerate(results[:10], 1):
-        print(f'{rank:>4} {r["candidate"]:>4} {r["score"]:>8.1f} {r["d_min_m"]:>6.1f} '
-              f'{r["orderings_violated"]:>4} {r["mean_max_xte_m"]:>6.1f} '
+    _print_ranking(results)
+    return 0
+
+
+def _print_ranking(results: Sequence[dict]) -> None:
+    print(f'{"rank":>4} {"stage":>24} {"cand":>4} {"score":>8} {"d_min":>6} {"viol":>4} '
+          f'{"xte":>6} {"effort":>6}')
+    for k, r in enumerate(results[:10], 1):
+        print(f'{k:>4} {r.get("stage", "-"):>24} {r["candidate"]:>4} {r["score"]:>8.1f} '
+              f'{r["d_min_m"]:>6.1f} {r["orderings_violated"]:>4} {r["mean_max_xte_m"]:>6.1f} '
               f'{r["mean_effort_rad"]:>6.2f}')
-    best = results[0]
     print('guidance:')
-    for name, value in best['params'].items():
+    for name, value in results[0]['params'].items():
         print(f'  {name}: {value:.4g}')
+
+
+def rank(files: Sequence[str]) -> int:
+    """Score every candidate of earlier searches again and print the combined ranking."""
+    results = []
+    for path in files:
+        with open(path, encoding='utf-8') as f:
+            doc = json.load(f)
+        params = {r['candidate']: r['params'] for r in doc['results']}
+        for k, c in params.items():
+            s = score([r for r in doc['runs'] if r['candidate'] == k])
+            results.append({'stage': os.path.basename(os.path.dirname(os.path.abspath(path))),
+                            'candidate': k, 'params': c, **s})
+    results.sort(key=lambda r: r['score'])
+    _print_ranking(results)
     return 0
 
 
