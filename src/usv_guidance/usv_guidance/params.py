@@ -3,8 +3,11 @@ Tunables of layer 2, one frozen dataclass per group, with units in the names.
 
 Where the paper gives a value it is the default (K_w = 0.2, d_repel = 0.8 d, collision at
 10 m). The paper leaves the scaling constants eta, the FOV radius d, Z, the path distance
-Delta s, d_ij, d_io and the controller gains unnamed; the defaults below were tuned once, for
-all shipped scenarios together (see docs/RESULTS.md), and are not tuned per scenario or trial.
+Delta s, d_ij, d_io and the controller gains unnamed. eta_2, eta_3, los_lookahead_m,
+delta_s_m, prediction_reach and heading_authority_mps2 are the best of a seeded three-stage
+search on training trials only (``usv-calibrate``; stages and trials in docs/RESULTS.md,
+"Calibration"); the others were set by hand in the first version. All hold for every shipped
+scenario together and are not tuned per scenario or trial.
 """
 
 from dataclasses import dataclass, fields
@@ -66,22 +69,22 @@ class GuidanceParams:
     fov_radius_m: float = 150.0
     repel_ratio: float = 0.8
     z_points: int = 5
-    delta_s_m: float = 120.0
+    delta_s_m: float = 98.74
     eta_11: float = 2.0
     eta_12: float = 0.002
-    eta_2: float = 0.05
-    eta_3: float = 0.02
+    eta_2: float = 0.05844
+    eta_3: float = 0.06682
     eta_4: float = 2000.0
     d_ij_m: float = 50.0
     d_io_m: float = 60.0
     k_v: float = 0.3
     command_law: str = 'paper'
-    heading_authority_mps2: float = 0.3
+    heading_authority_mps2: float = 0.1616
     k_heading: float = 1.0
     force_horizon_s: float = 2.0
-    los_lookahead_m: float = 80.0
+    los_lookahead_m: float = 47.27
     prediction_model: str = 'cubic'
-    prediction_reach: float = 0.5
+    prediction_reach: float = 0.8279
     leader_speed_ratio: float = 0.8
     acceptance_radius_m: float = 40.0
     track_window: int = 20
