@@ -75,15 +75,16 @@ def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=2
     return proc, bag, logs
 
 
-def batch_row(scenario, method, trial=0, seed=None):
+def batch_row(scenario, method, trial=0, seed=None, family=False, guard=None):
     """Return the usv-batch row of one run (in-process, the same core objects)."""
     from usv_guidance.metrics import ROW_FIELDS
     from usv_sim.runner import run
     from usv_sim.scenario import load_scenario
 
     sc = load_scenario(scenario)
-    result = run(sc, method, trial, seed)
-    row = {'scenario': sc.name, 'method': method, 'trial': trial, 'seed': result.seed}
+    result = run(sc, method, trial, seed, family=family, guard=guard)
+    row = {'scenario': sc.name, 'method': method, 'trial': trial, 'seed': result.seed,
+           'family': family, 'guard': bool(sc.guard if guard is None else guard)}
     row.update({k: result.metrics[k] for k in ROW_FIELDS})
     return row
 

@@ -27,6 +27,8 @@ setup(
             'usv-batch = usv_sim.batch:main',
             'usv-analyze = usv_sim.analyze:main',
             'usv-params = usv_sim.node_params:main',
+            'usv-calibrate = usv_sim.experiments.calibrate:main',
+            'usv-prediction-study = usv_sim.experiments.prediction_study:main',
             'sim_node = usv_sim.sim_node:main',
             'recorder_node = usv_sim.recorder_node:main',
         ],

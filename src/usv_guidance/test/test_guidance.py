@@ -133,3 +133,22 @@ def test_no_finite_input_gives_nan_or_inf(me, peers, obstacles, method, leader):
         assert 0.0 <= out.command.speed <= LIMITS.v_max_mps
         assert abs(out.command.yaw_rate) <= LIMITS.w_max
         assert math.isfinite(out.w_s) and math.isfinite(out.cross_track_m)
+
+
+def test_eaw_points_never_fall_past_the_usv():
+    # An obstacle coming straight at the USV from 100 m: with Delta s = 120 m the uncut series
+    # would reach 20 m past the USV, where its push points toward the obstacle.
+    params = GuidanceParams(delta_s_m=120.0, prediction_reach=0.5)
+    g = make(1, 'eaw', leader=2, params=params)
+    for k in range(25):
+        t_ns = k * 100_000_000
+        y = 100.0 - 0.8 * k
+        team = {1: state(0.0, 0.0, t_ns=t_ns), 2: state(0.0, -50.0, t_ns=t_ns)}
+        out = g.step(team, [detection(0.0, y, t_ns)])
+    pts = out.obstacles[0].points
+    ahead = y  # the USV lies this far ahead of the obstacle along its course
+    along = y - pts[:, 1]  # each point's distance along the obstacle's course
+    assert np.all(along <= 0.5 * ahead + 1e-6) and along[-1] == pytest.approx(0.5 * ahead)
+    # Every point pushes the USV away from the obstacle (south, here).
+    assert out.force_moving[1] < 0.0
+    assert all(p[1] > 0.0 for p in pts)

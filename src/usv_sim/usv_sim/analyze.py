@@ -66,7 +66,9 @@ class Run:
                         goal, float(self.status.get('collision_distance_m', 10.0)),
                         a['guard'])
         row = {'scenario': self.scenario, 'method': self.method,
-               'trial': self.status.get('trial', 0), 'seed': self.status.get('seed', 0)}
+               'trial': self.status.get('trial', 0), 'seed': self.status.get('seed', 0),
+               'family': bool(self.status.get('family', False)),
+               'guard': bool(np.nanmax(a['guard'], initial=0.0) > 0.0)}
         row.update({k: m[k] for k in ROW_FIELDS})
         return row
 

@@ -1,0 +1,73 @@
+"""
+Collision-freedom on trials nobody tuned on (issue 11), as a system test.
+
+The default parameters were calibrated on training trials (usv-calibrate: lambda trials from
+default_rng(1001 ..), family trials from default_rng(2001 ..)); docs/RESULTS.md reports the
+evaluation sets (seeds 9001 and 7001). The trials here come from yet other seeds, so a change
+that only suits the reported trials still fails.
+"""
+
+import pytest
+from usv_sim.batch import run_batch
+from usv_sim.scenario import resolve_scenario
+
+SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
+HELD_OUT_SEED = 424_242
+FAMILY_SEED = 515_151
+TRIALS = 8
+
+
+def _rows(methods, seed, family, guard, first_trial=1, trials=TRIALS):
+    rows, _ = run_batch([resolve_scenario(s) for s in SCENARIOS], methods, trials, seed, 2,
+                        False, family, guard, first_trial)
+    return rows
+
+
+@pytest.fixture(scope='module')
+def held_out():
+    return _rows(['aw', 'eaw'], HELD_OUT_SEED, False, None)
+
+
+@pytest.fixture(scope='module')
+def family_guarded():
+    return _rows(['unweighted', 'aw', 'eaw'], FAMILY_SEED, True, True)
+
+
+@pytest.mark.parametrize('scenario', SCENARIOS)
+def test_aw_and_eaw_never_come_within_10_m_on_held_out_trials(held_out, scenario):
+    rows = [r for r in held_out if r['scenario'] == scenario]
+    assert len(rows) == 2 * TRIALS and {r['trial'] for r in rows} == set(range(1, TRIALS + 1))
+    worst = min(rows, key=lambda r: r['min_obstacle_distance_m'])
+    assert not any(r['collided'] for r in rows), worst
+    assert all(r['reached_goal'] for r in rows)
+
+
+@pytest.mark.parametrize('scenario', SCENARIOS)
+def test_with_the_guard_no_method_collides_over_the_erratic_family(family_guarded, scenario):
+    rows = [r for r in family_guarded if r['scenario'] == scenario]
+    assert len(rows) == 3 * TRIALS and all(r['guard'] and r['family'] for r in rows)
+    worst = min(rows, key=lambda r: r['min_obstacle_distance_m'])
+    assert not any(r['collided'] for r in rows), worst
+
+
+def test_the_guard_changes_nothing_when_no_obstacle_is_near(tmp_path):
+    from conftest import short_scenario
+    from usv_guidance.metrics import ROW_FIELDS
+    from usv_sim.runner import run
+    from usv_sim.scenario import load_scenario
+
+    # The S1 obstacle starts 1.4 km ahead and runs away from the team, faster than it: it is
+    # tracked by nobody, ever (the FOV is 150 m).
+    sc = load_scenario(short_scenario(tmp_path, obstacles=[{
+        'id': 1, 'start': [1620.0, 3840.0], 'goal': [1500.0, 4600.0], 'behavior': 'straight'}]))
+    off = run(sc, 'eaw', guard=False)
+    on = run(sc, 'eaw', guard=True)
+    assert on.metrics['guard_acted_ticks'] == 0
+    for k in ROW_FIELDS:
+        assert on.metrics[k] == off.metrics[k], k
+    assert on.trace.positions == off.trace.positions  # tick by tick, to the bit
+
+
+def test_the_guard_acted_in_the_family_where_the_field_alone_came_close(family_guarded):
+    # Not idle: somewhere in the family it had to replace commands.
+    assert sum(r['guard_acted_ticks'] for r in family_guarded) > 0
