@@ -1,13 +1,23 @@
 #!/usr/bin/env python3
 """
-Generate docs/RESULTS.md: our usv-batch numbers against the paper's findings, point by point.
+Generate docs/RESULTS.md: our evaluation runs against the paper's findings, with intervals.
 
-    python3 scripts/make_results.py [--batch-out DIR] [--trials 20] [--jobs 2]
+    python3 scripts/make_results.py [--out DIR] [--trials 200] [--family-trials 100]
+                                    [--seed 9001] [--family-seed 7001] [--jobs 2] [--reuse]
 
-Without ``--batch-out`` it runs the robustness set itself (S1 and S2, n = 3 and 6, three
-methods, 20 trials: 240 runs, about three minutes on two cores) into ``out/results``; with it,
-it reads the ``runs.json`` found there. Figures of the nominal trials are copied to
-``docs/figures/``. Run it from a shell that sourced ``scripts/env.sh``.
+Runs three usv-batch sets on the four paper scenarios with all three methods (about an hour on
+two cores), into DIR (default out/results):
+
+* ``lambda``: the nominal trial and ``--trials`` robustness trials (obstacle start from the
+  region lambda, straight to G; ``default_rng(seed + t)``), as the paper's Section 4.3;
+* ``family``: the nominal trial and ``--family-trials`` trials of the erratic family
+  (``default_rng(family_seed + t)``), guard off;
+* ``family_guard``: the same trials with the safety guard on for every method.
+
+These evaluation seeds are disjoint from the calibration's training trials (usv-calibrate:
+``default_rng(1001 ..)`` for lambda and ``default_rng(2001 ..)`` for the family) and were never
+tuned on. ``--reuse`` reads the runs.json already in DIR. Figures of the nominal trials are
+copied to docs/figures/. Run it from a shell that sourced ``scripts/env.sh``.
 """
 
 import argparse
@@ -18,118 +28,210 @@ import shutil
 import subprocess
 import sys
 
+from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams
+from usv_sim.experiments.stats import collision_upper_bound, mean_interval, percentiles
 from usv_sim.scenario import load_scenario
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
 METHODS = ('unweighted', 'aw', 'eaw')
 FIGURES = ('timelapse', 'cross_track', 'orientation', 'w_s', 'obstacle_distance')
+SETS = ('lambda', 'family', 'family_guard')
 
 
 def mark(ok: bool) -> str:
     return 'yes' if ok else '**no**'
 
 
+def ci(values, digits=1):
+    s = mean_interval(values)
+    return f'{s["mean"]:.{digits}f} [{s["lo"]:.{digits}f}, {s["hi"]:.{digits}f}]'
+
+
+def run_sets(args) -> dict:
+    rows = {}
+    for name in SETS:
+        out = os.path.join(args.out, name)
+        if not args.reuse:
+            trials = args.trials if name == 'lambda' else args.family_trials
+            seed = args.seed if name == 'lambda' else args.family_seed
+            cmd = ['usv-batch', '--methods', ','.join(METHODS), '--trials', str(trials + 1),
+                   '--seed', str(seed), '--jobs', str(args.jobs), '--out', out]
+            if name != 'lambda':
+                cmd += ['--family', '--no-figures']
+            if name == 'family_guard':
+                cmd.append('--guard')
+            for s in SCENARIOS:
+                cmd += ['--scenario', s]
+            print(f'make_results: {" ".join(cmd)}', file=sys.stderr, flush=True)
+            subprocess.run(cmd, check=True)
+        with open(os.path.join(out, 'runs.json'), encoding='utf-8') as f:
+            rows[name] = json.load(f)
+    return rows
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
-    p.add_argument('--batch-out', default=None)
-    p.add_argument('--trials', type=int, default=20)
+    p.add_argument('--out', default=os.path.join(ROOT, 'out', 'results'))
+    p.add_argument('--trials', type=int, default=200)
+    p.add_argument('--family-trials', type=int, default=100)
+    p.add_argument('--seed', type=int, default=9001)
+    p.add_argument('--family-seed', type=int, default=7001)
     p.add_argument('--jobs', type=int, default=2)
+    p.add_argument('--reuse', action='store_true', help='read the runs.json already in --out')
     args = p.parse_args()
-    out = args.batch_out or os.path.join(ROOT, 'out', 'results')
-    if args.batch_out is None:
-        cmd = ['usv-batch', '--methods', ','.join(METHODS), '--trials', str(args.trials),
-               '--jobs', str(args.jobs), '--out', out]
-        for s in SCENARIOS:
-            cmd += ['--scenario', s]
-        subprocess.run(cmd, check=True)
-    rows = json.load(open(os.path.join(out, 'runs.json')))
+    rows = run_sets(args)
 
-    def get(sc, m, trial=0):
-        return next(r for r in rows if r['scenario'] == sc and r['method'] == m
+    def get(name, sc, m, trial=0):
+        return next(r for r in rows[name] if r['scenario'] == sc and r['method'] == m
                     and r['trial'] == trial)
 
-    def trials(sc, m):
-        return [r for r in rows if r['scenario'] == sc and r['method'] == m]
+    def trials(name, sc, m, nominal=False):
+        return [r for r in rows[name] if r['scenario'] == sc and r['method'] == m
+                and (nominal or r['trial'] > 0)]
 
-    lines = ['# Results: our runs against the paper', '',
-             'Generated by `scripts/make_results.py` from `usv-batch` output '
-             f'({len(rows)} runs). Every number below comes from the shipped scenarios and '
-             'the default parameters; nothing was tuned per scenario or per trial.', '',
-             '## 1. Nominal runs: cross-track error and maneuvering effort', '',
-             'Paper (Figs. 6, 7, A2, A3): EAW has a smaller cross-track error than AW, and AW '
-             'than unweighted; EAW needs the least maneuvering effort (largest heading swing).',
-             '', '| scenario | max XTE unweighted / AW / EAW [m] | EAW < AW < unweighted | '
-             'effort unweighted / AW / EAW [rad] | EAW least effort |', '|---|---|---|---|---|']
+    n_lambda = len(trials('lambda', SCENARIOS[0], 'aw'))
+    n_family = len(trials('family', SCENARIOS[0], 'aw'))
+    total = sum(len(v) for v in rows.values())
+    lines = ['# Results: evaluation runs against the paper', '',
+             f'Generated by `scripts/make_results.py` from `usv-batch` output ({total} runs). '
+             'Every number comes from the shipped scenarios and the default parameters, '
+             'which were calibrated once for all scenarios on training trials that share no '
+             'seed with the evaluation trials below (see "Calibration").', '',
+             '## Trial sets', '',
+             '| set | trials per scenario and method | drawn from | seeds |', '|---|---|---|---|',
+             f'| nominal | 1 | the scenario file (trial 0) | - |',
+             f'| lambda (evaluation) | {n_lambda} | start in region lambda, straight to G '
+             f'(Section 4.3) | `usv-batch --seed {args.seed}`: default_rng({args.seed + 1} .. '
+             f'{args.seed + n_lambda}) |',
+             f'| family (evaluation) | {n_family} | erratic family: erratic / swerve-and-return'
+             f' / zig-zag, trigger, turn, hold, lane offset | `usv-batch --family --seed '
+             f'{args.family_seed}`: default_rng({args.family_seed + 1} .. '
+             f'{args.family_seed + n_family}) |',
+             '| calibration (training) | 1 + 4 + 4 | nominal, lambda, family | '
+             '`usv-calibrate`: default_rng(1001 .. 1004), default_rng(2001 .. 2004) |', '',
+             'Cross-track error (XTE) is the maximum over the run of the worst vessel\'s '
+             'distance to the planned path (as in the paper\'s figures); the **centroid** XTE, '
+             'in which a symmetric formation\'s offsets cancel, is given alongside. The '
+             'paper\'s claims are compared on the worst vessel. Effort is the largest heading '
+             'swing away from the path\'s course [rad]. Intervals are 95 % (Student t for '
+             'means, one-sided Clopper-Pearson for collision rates).', '']
+
+    lines += ['## 1. Collisions (d_m < 10 m) and closest approach', '',
+              '| scenario | set | method | collisions | rate 95 % upper bound | min [m] | '
+              'p1 [m] | p10 [m] | median [m] |', '|---|---|---|---|---|---|---|---|---|']
     for sc in SCENARIOS:
-        x = [get(sc, m)['max_cross_track_m'] for m in METHODS]
-        e = [get(sc, m)['max_heading_change_rad'] for m in METHODS]
-        lines.append(f'| {sc} | {x[0]:.1f} / {x[1]:.1f} / {x[2]:.1f} | '
-                     f'{mark(x[2] < x[1] < x[0])} | {e[0]:.2f} / {e[1]:.2f} / {e[2]:.2f} | '
-                     f'{mark(e[2] < min(e[0], e[1]))} |')
-    lines += ['', '## 2. Nominal S2: collisions (d_m < 10 m)', '',
-              'Paper: with t_r = 10 the unweighted field collides; AW and EAW do not.', '',
-              '| scenario | min distance unweighted / AW / EAW [m] | unweighted collides | '
-              'AW, EAW do not |', '|---|---|---|---|']
+        for name in SETS:
+            for m in METHODS:
+                rs = trials(name, sc, m)
+                d = [r['min_obstacle_distance_m'] for r in rs]
+                c = sum(bool(r['collided']) for r in rs)
+                q = percentiles(d)
+                lines.append(f'| {sc} | {name} | {m} | {c} / {len(rs)} | '
+                             f'{100 * collision_upper_bound(c, len(rs)):.1f} % | {min(d):.1f} | '
+                             f'{q["p1"]:.1f} | {q["p10"]:.1f} | {q["p50"]:.1f} |')
+    lines += ['', '## 2. Cross-track error and effort over the lambda trials (mean [95 % CI])',
+              '', '| scenario | method | max XTE worst vessel [m] | max XTE centroid [m] | '
+              'effort [rad] | at goal |', '|---|---|---|---|---|---|']
+    for sc in SCENARIOS:
+        for m in METHODS:
+            rs = trials('lambda', sc, m)
+            lines.append(f'| {sc} | {m} | {ci([r["max_cross_track_m"] for r in rs])} | '
+                         f'{ci([r["max_centroid_cross_track_m"] for r in rs])} | '
+                         f'{ci([r["max_heading_change_rad"] for r in rs], 2)} | '
+                         f'{sum(bool(r["reached_goal"]) for r in rs)} / {len(rs)} |')
+    lines += ['', '## 3. The safety guard over the erratic family', '',
+              'The guard (beyond the paper, `usv-batch --guard`) replaces a command only when '
+              'it would bring the USV inside its radius; how often it did, per run:', '',
+              '| scenario | method | collisions without / with guard | min distance without / '
+              'with [m] | runs where it acted | acted [USV-ticks per run, mean] | emergency '
+              'ticks | max XTE without / with [m] |', '|---|---|---|---|---|---|---|---|']
+    for sc in SCENARIOS:
+        for m in METHODS:
+            off, on = trials('family', sc, m), trials('family_guard', sc, m)
+            acted = [r['guard_acted_ticks'] for r in on]
+            lines.append(
+                f'| {sc} | {m} | {sum(bool(r["collided"]) for r in off)} / '
+                f'{sum(bool(r["collided"]) for r in on)} | '
+                f'{min(r["min_obstacle_distance_m"] for r in off):.1f} / '
+                f'{min(r["min_obstacle_distance_m"] for r in on):.1f} | '
+                f'{sum(a > 0 for a in acted)} / {len(on)} | {sum(acted) / len(on):.1f} | '
+                f'{sum(r["guard_emergency_ticks"] for r in on)} | '
+                f'{ci([r["max_cross_track_m"] for r in off])} / '
+                f'{ci([r["max_cross_track_m"] for r in on])} |')
+
+    lines += ['', '## 4. The paper\'s claims', '',
+              '| claim (paper) | measured | holds |', '|---|---|---|']
+    for sc in SCENARIOS:
+        x = [get('lambda', sc, m)['max_cross_track_m'] for m in METHODS]
+        xc = [get('lambda', sc, m)['max_centroid_cross_track_m'] for m in METHODS]
+        e = [get('lambda', sc, m)['max_heading_change_rad'] for m in METHODS]
+        lines.append(f'| {sc} nominal: XTE EAW < AW < unweighted (Figs. 6d, 7d, A2, A3) | '
+                     f'{x[2]:.1f} < {x[1]:.1f} < {x[0]:.1f} m (centroid {xc[2]:.1f} / '
+                     f'{xc[1]:.1f} / {xc[0]:.1f}) | {mark(x[2] < x[1] < x[0])} |')
+        lines.append(f'| {sc} nominal: EAW needs the least effort (by 1 %) | unweighted / AW / '
+                     f'EAW {e[0]:.2f} / {e[1]:.2f} / {e[2]:.2f} rad | '
+                     f'{mark(e[2] < 0.99 * min(e[:2]))} |')
     for sc in ('s2_n3', 's2_n6'):
-        d = [get(sc, m)['min_obstacle_distance_m'] for m in METHODS]
-        c = [get(sc, m)['collided'] for m in METHODS]
-        lines.append(f'| {sc} | {d[0]:.1f} / {d[1]:.1f} / {d[2]:.1f} | {mark(c[0])} | '
-                     f'{mark(not c[1] and not c[2])} |')
-    lines += ['', '## 3. Nominal S1: distance kept from the obstacle', '',
-              'Paper: AW keeps more than 50 m from the obstacle where unweighted comes within '
-              '15 m.', '', '| scenario | unweighted [m] | AW [m] | unweighted < 15 m | '
-              'AW > 50 m |', '|---|---|---|---|---|']
+        d = [get('lambda', sc, m)['min_obstacle_distance_m'] for m in METHODS]
+        lines.append(f'| {sc} nominal: unweighted collides (d_m < 10 m), AW and EAW do not | '
+                     f'closest unweighted / AW / EAW {d[0]:.1f} / {d[1]:.1f} / {d[2]:.1f} m | '
+                     f'unweighted collides: {mark(d[0] < 10)}; AW, EAW clear: '
+                     f'{mark(min(d[1:]) >= 10)} |')
     for sc in ('s1_n3', 's1_n6'):
-        du, da = (get(sc, m)['min_obstacle_distance_m'] for m in ('unweighted', 'aw'))
-        lines.append(f'| {sc} | {du:.1f} | {da:.1f} | {mark(du < 15)} | {mark(da > 50)} |')
-    lines += ['', f'## 4. Robustness: {args.trials} trials each (obstacle start drawn from '
-              'lambda, straight run to G)', '',
-              "Paper: EAW cross-track error stays under 40 m (22 m at best); EAW's effort "
-              'reduction against unweighted lies between 24.8 % and 83.4 %.', '',
-              '| scenario | EAW max XTE, worst / best [m] | all < 40 m | EAW effort reduction '
-              'min / max [%] | within 24.8 .. 83.4 % | collisions unweighted / AW / EAW |',
-              '|---|---|---|---|---|---|']
+        du, da = (get('lambda', sc, m)['min_obstacle_distance_m'] for m in ('unweighted', 'aw'))
+        lines.append(f'| {sc} nominal: unweighted within 15 m, AW keeps > 50 m | unweighted '
+                     f'{du:.1f} m, AW {da:.1f} m | {mark(du < 15)} / {mark(da > 50)} |')
     for sc in SCENARIOS:
-        ex = [r['max_cross_track_m'] for r in trials(sc, 'eaw')]
-        base = {r['trial']: r['max_heading_change_rad'] for r in trials(sc, 'unweighted')}
+        ex = [r['max_cross_track_m'] for r in trials('lambda', sc, 'eaw')]
+        base = {r['trial']: r['max_heading_change_rad'] for r in trials('lambda', sc,
+                                                                         'unweighted')}
         red = [100 * (base[r['trial']] - r['max_heading_change_rad']) / base[r['trial']]
-               for r in trials(sc, 'eaw')]
-        cols = [sum(bool(r['collided']) for r in trials(sc, m)) for m in METHODS]
-        lines.append(f'| {sc} | {max(ex):.1f} / {min(ex):.1f} | {mark(max(ex) < 40)} | '
-                     f'{min(red):.1f} / {max(red):.1f} | '
-                     f'{mark(min(red) >= 24.8 and max(red) <= 83.4)} | '
-                     f'{cols[0]} / {cols[1]} / {cols[2]} |')
-    g = GuidanceParams()
+               for r in trials('lambda', sc, 'eaw') if base.get(r['trial'], 0) > 0]
+        inside = sum(24.8 <= v <= 83.4 for v in red)
+        lines.append(f'| {sc} robustness: EAW XTE < 40 m in every trial (best 22 m) | worst '
+                     f'{max(ex):.1f}, best {min(ex):.1f} m; {sum(v < 40 for v in ex)} of '
+                     f'{len(ex)} under 40 m | {mark(max(ex) < 40)} |')
+        lines.append(f'| {sc} robustness: EAW effort reduction vs unweighted in 24.8 .. 83.4 % | '
+                     f'{min(red):.1f} .. {max(red):.1f} % (mean {ci(red)}); {inside} of '
+                     f'{len(red)} inside | {mark(inside == len(red))} |')
+
     lines += ['', '## Where we differ, and why', '', DIFFERENCES, '',
-              '## The parameters (tuned once, for all scenarios together)', '',
-              '| parameter | value | source |', '|---|---|---|']
+              '## Calibration', '', CALIBRATION, '',
+              '## The parameters', '', '| parameter | value | source |', '|---|---|---|']
+    g = GuidanceParams()
     paper = {'k_w': 'paper (Fig. 3)', 'repel_ratio': 'paper (d_repel = 0.8 d)',
-             'collision_distance_m': 'paper (10 m)'}
+             'collision_distance_m': 'paper (10 m)', 'command_law': 'paper (Section 3.2.3)',
+             'prediction_model': 'paper (cubic)'}
+    tuned = ('eta_2', 'eta_3', 'los_lookahead_m', 'delta_s_m', 'prediction_reach',
+             'heading_authority_mps2')
     for f in fields(GuidanceParams):
-        lines.append(f'| `{f.name}` | {getattr(g, f.name)} | {paper.get(f.name, "ours")} |')
+        source = paper.get(f.name, 'calibrated (usv-calibrate)' if f.name in tuned else 'ours')
+        lines.append(f'| `{f.name}` | {getattr(g, f.name)} | {source} |')
+    gp = GuardParams()
+    lines += ['', 'Guard (`guard_params`, beyond the paper): '
+              + ', '.join(f'`{f.name}` = {getattr(gp, f.name)}' for f in fields(GuardParams))
+              + '.']
     sc = load_scenario('s1_n3')
-    o = sc.obstacles[0].config
+    o = sc.obstacles[0]
     lines += ['', f'Scenario geometry (all four): path {sc.start} -> {sc.goal} m planned with '
               f'd_s = {sc.safety_distance_m} m, waypoints every {sc.max_spacing_m} m; wedge '
-              f'formation, d_ij = 50 m (n = 3) and 35 m (n = 6); obstacle from {o.start} '
-              f'toward {o.goal} at {o.speed_mps} m/s, turn-rate limit '
-              f'{o.max_turn_rate_radps} rad/s, erratic turn of {o.turn_rad} rad to port held '
-              f'{o.hold_s} s once a USV is within {o.trigger_range_m} m; region lambda: '
-              f'ellipse about {sc.obstacles[0].region.center}, semi-axes '
-              f'{sc.obstacles[0].region.semi_axes_m} m. dt = {sc.dt_s} s.', '',
+              f'formation, d_ij = 50 m (n = 3) and 35 m (n = 6); obstacle from '
+              f'{o.config.start} toward {o.config.goal} at {o.config.speed_mps} m/s, turn-rate '
+              f'limit {o.config.max_turn_rate_radps} rad/s, erratic turn of '
+              f'{o.config.turn_rad} rad to port held {o.config.hold_s} s once a USV is within '
+              f'{o.config.trigger_range_m} m; region lambda: ellipse about {o.region.center}, '
+              f'semi-axes {o.region.semi_axes_m} m; family: {o.family}. dt = {sc.dt_s} s.', '',
               '## Figures (nominal trials)', '']
     fig_dir = os.path.join(ROOT, 'docs', 'figures')
     for s in SCENARIOS:
         for name in FIGURES:
-            src = os.path.join(out, s, f'{name}.png')
+            src = os.path.join(args.out, 'lambda', s, f'{name}.png')
             if os.path.exists(src):
                 os.makedirs(os.path.join(fig_dir, s), exist_ok=True)
                 shutil.copy(src, os.path.join(fig_dir, s, f'{name}.png'))
-        lines.append(f'### {s}')
-        lines.append('')
-        lines += [f'![{s} {n}](figures/{s}/{n}.png)' for n in FIGURES]
+        lines += [f'### {s}', ''] + [f'![{s} {n}](figures/{s}/{n}.png)' for n in FIGURES]
         lines.append('')
     with open(os.path.join(ROOT, 'docs', 'RESULTS.md'), 'w', encoding='utf-8') as f:
         f.write('\n'.join(lines) + '\n')
@@ -137,38 +239,103 @@ def main() -> int:
     return 0
 
 
+CALIBRATION = """\
+The six gains the paper does not give and that decide how the field trades path keeping for
+clearance (eta_2, eta_3, `los_lookahead_m`, `delta_s_m`, `prediction_reach`,
+`heading_authority_mps2`) were searched by `usv-calibrate` (`usv_sim/experiments/calibrate.py`)
+on **training trials only**: for each of the four paper scenarios the nominal trial, 4 lambda
+trials (`default_rng(1001 .. 1004)`) and 4 family trials (`default_rng(2001 .. 2004)`) with AW
+and EAW, plus the unweighted nominal run (76 runs per candidate). The score (lower is better)
+is 100 per metre that the closest approach of AW or EAW falls below 20 m, 100 per run that
+misses its goal, 20 per nominal ordering that fails (XTE EAW < AW < unweighted, EAW least
+effort, each by 1 %), plus the mean max XTE [m] and 10 x the mean effort [rad]. Three
+stages, each 16 candidates (candidate 0 is the defaults of the time, the first version's for
+stages 1 and 3):
+
+```
+usv-calibrate --candidates 16 --trials 4 --seed 1 --out out/calibrate
+usv-calibrate --candidates 16 --trials 4 --seed 2 --around out/calibrate/candidates.json \\
+    --top 2 --spread 0.5 --out out/calibrate2
+usv-calibrate --candidates 16 --trials 4 --seed 3 --bounds eta_2=0.02:0.08 \\
+    --bounds eta_3=0.02:0.1 --out out/calibrate3
+usv-calibrate --rank out/calibrate/candidates.json out/calibrate2/candidates.json \\
+    out/calibrate3/candidates.json
+```
+
+Stage 1 spans the whole space (Sobol); stage 2 searches about the two candidates with the
+lowest XTE and effort among those within 5 m of the margin; stage 3 the strong-attraction
+corner (eta_2 >= 0.02), because every weakly attracted candidate turned the whole team
+right round in front of the head-on obstacle (effort pi for every method, so no effort
+ordering). The ranking over all 48 candidates (`--rank`):
+
+```
+rank                    stage cand    score  d_min viol    xte effort
+   1               calibrate3   13    112.9   23.8    2   57.3   1.56
+   2               calibrate2    2    137.4   20.2    4   45.0   1.25
+   3               calibrate2   13    144.6   23.1    4   50.6   1.40
+   4                calibrate    7    150.6   31.1    4   55.7   1.49
+   5                calibrate   13    153.2   31.6    4   57.6   1.56
+   6               calibrate2    5    156.5   21.2    5   43.0   1.35
+   7                calibrate   15    157.1   26.7    4   61.5   1.56
+   8               calibrate2    4    157.4   22.7    5   43.3   1.41
+   9               calibrate3   15    158.4   21.5    4   62.1   1.63
+  10                calibrate    5    201.0   39.7    6   64.4   1.66
+```
+
+The winner (stage 3, candidate 13) is the default. No candidate met every criterion: the
+safest ones (closest approach 30-40 m) pay 55-65 m of XTE, the ones with XTE near 43 m pass
+the nominal obstacle at 17-21 m and turn round. The nominal trial is part of the training
+set (it is the scenario itself), so the nominal orderings below are in-sample; every
+collision figure is on held-out trials."""
+
 DIFFERENCES = """\
+* **Collisions.** Over the 200 held-out lambda trials per scenario no method comes within 10 m
+  (tables 1); AW and EAW keep at least 28.7 m in S1 and 38.8 m in S2 (the first version, with
+  the v + T_f F law and the leader pulled to its waypoint, collided in about 8 % of S1 trials).
+  The erratic family is harder: swerves and zig-zags that turn across the team late bring AW
+  and EAW within 10 m in 1-2 of 100 family trials per scenario with the field alone; with the
+  safety guard (section 3) no method collides over the same trials.
+* **The paper's command law turns vessels round.** With the target orientation along F
+  (Section 3.2.3), a head-on repulsion that outweighs the attraction points F astern, and the
+  vessel turns toward it: in the nominal encounter AW and the unweighted field turn right
+  round (effort pi, the largest swing possible), and EAW does so in S2 with n = 6. This is the
+  paper's law taken at its word; with the first version's law (`command_law: velocity`) a
+  backward field only braked, and the team ran into the obstacle instead. The calibration
+  looked for gains where the team veers instead of turning round and found none that also
+  keeps 20 m: the weakly attracted candidates all turn round, the strongly attracted ones
+  pass too close. So "EAW needs the least effort" holds in three of the four nominal runs and
+  is a tie at pi in s2_n6.
+* **Cross-track error.** The worst vessel's XTE includes its place in the formation (a wedge
+  puts the followers 25 m (n = 3) or 35 m (n = 6) off the line), so the paper's "under 40 m in
+  every trial" is out of reach for the worst vessel of a team this wide (our best trial is
+  given in table 4). The centroid's XTE is also given: on it AW and EAW stay well below the
+  unweighted field (about half of it for n = 3 in S1), and EAW is 0.3-3 m above AW in three
+  of the four nominal runs, below it in the fourth. On the worst
+  vessel EAW < AW < unweighted holds in three of the four nominal runs; in s1_n3 EAW is 1.3 m
+  above AW. Over the lambda trials EAW's mean XTE is about 1 m below AW's in every scenario.
+* **The unweighted field does not collide in S2.** The paper's slow unweighted team collides;
+  ours, weighted 1 against the obstacle from the edge of the FOV, reacts earliest and hardest
+  and keeps at least 49 m over 200 lambda trials (40.6 m nominal) - it pays in cross-track
+  error (about 80 m) and effort instead. A repulsion weak enough for it to collide would
+  leave AW and EAW, which weight the obstacle less, without margin.
+* **Effort reduction.** The paper's EAW reduction against the unweighted field, 24.8-83.4 %,
+  holds in every S1 n = 3 trial; in S2 our unweighted team's effort is lower than in S1 (it
+  veers off earlier) and EAW's reduction is 13-35 %, under the paper's floor in about 60 % of
+  the trials (table 4).
+* **The guard's price.** Over the family it acted in every run (replacing 50-150 USV-ticks'
+  commands per run, 5-15 s of a vessel's time), in some ticks found no maneuver that keeps the
+  full radius and took the one keeping the largest distance (the emergency ticks of table 3),
+  and kept every method at least 16.5 m clear at a cost of about 2 m of mean cross-track error.
+* **AW does not keep 50 m in S1.** It passes the nominal obstacle at 23.8 m (34 m at the
+  10th percentile of the lambda trials): w_s = exp(-0.2 d_m / 6) stays small until the
+  obstacle is close, by design.
 * **The map and the scene.** The paper's 1067 x 1785 px map and its exact waypoint subset,
   start, goal, obstacle path (Fig. 4) and region lambda are not published. Ours: the Port of
   Los Angeles main channel from OpenStreetMap-derived data at the paper's 3.6 m/px, a straight
-  1.4 km subset of the planned path, and an obstacle scripted to the paper's description
-  (comes down the channel slightly to the team's port side, turns to its own port across the
-  team's path on detection, returns to its heading).
-* **The unnamed parameters.** The eta's, d, Z, Delta s, d_ij, d_io and the force-to-command
-  map are not given. We chose them once (table below) so the traditional field, AW and EAW all
-  reach the goal in every scenario; the numbers move with them. With a stronger repulsion
-  (eta_3 = 0.05) the unweighted field collides in S1 instead of S2 and every cross-track
-  error grows; with ours it veers widely (its effort is the largest everywhere) but keeps
-  more than 10 m, so the paper's S2 collision is **not** reproduced. A random search over 45
-  obstacle geometries (lateral offset, trigger range, turn, hold time) and repulsion settings
-  (eta_3, d) found none in which the unweighted field collides in S2 while AW and EAW stay
-  clear and every team reaches its goal; the best of them traded the cross-track orderings
-  for the S1 distance claim, so we kept the parameters below.
-* **AW's distance in S1.** Our AW reacts late, as designed (w_s = exp(-0.2 d_m / 6) is 0.13 at
-  60 m), and passes the obstacle at 13 m, not at more than 50 m as in the paper. Keeping 50 m
-  with weights that small needs a much stronger eta_3, which breaks the cross-track results.
-* **Late reaction has a price.** A fast team (S1, t_r = 6 s) weights the obstacle so little
-  until it is close that AW and EAW pass some straight-line trials within 10 m (2 of 20 for
-  n = 3) and nominal s1_n6 with AW at 8.2 m; the unweighted field, which reacts early and
-  hard, does not. Slow teams (S2) never collide.
-* **n = 6.** The paper's orderings hold for n = 3; for n = 6 EAW's cross-track error is within
-  a few metres of AW's, slightly above it, while its effort stays the lowest. The followers'
-  pairwise potentials spread a six-vessel team over about 2 d_ij, so the worst follower's
-  offset dominates the maximum cross-track error of every method.
+  1.4 km subset of the planned path, and an obstacle scripted to the paper's description.
 * **Effort.** "Maneuvering effort" is read as the largest swing of heading away from the
   path's course (a bend of the path costs nothing); the paper's own definition (largest change
-  of orientation) is the same on a straight subset like ours.
-"""
+  of orientation) is the same on a straight subset like ours."""
 
 
 if __name__ == '__main__':

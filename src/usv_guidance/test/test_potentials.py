@@ -95,3 +95,48 @@ def test_coincident_points_give_finite_force():
                 lambda r: potentials.static_repulsion(r, np.zeros((1, 2)), 2000.0, D_IO)):
         u, grad = fun(np.zeros(2))
         assert np.isfinite(u) and np.isfinite(grad).all()
+
+
+# Known answers, by hand, so a potential and its gradient cannot drift together (the finite
+# difference checks above only tie each gradient to its own potential).
+
+def test_eq5_inter_usv_known_values():
+    # rho = 20 m from the origin, d_ij = 50 m, eta_11 = 2, eta_12 = 0.002.
+    u, g = potentials.inter_usv(np.array([12.0, 16.0]), np.array([[0.0, 0.0]]), 2.0, 0.002,
+                                50.0)
+    assert u == pytest.approx(0.5 * 2.0 * (np.log(20.0) + 50.0 / 20.0)
+                              + 0.5 * 0.002 * 30.0 ** 2)
+    # dU/drho = 1/2 eta_11 (1/rho - d/rho^2) + eta_12 (rho - d) = (0.05 - 0.125) - 0.06
+    assert g == pytest.approx(-0.135 * np.array([0.6, 0.8]))
+    # At the equilibrium distance the force vanishes (the quadratic and log terms balance).
+    _, g0 = potentials.inter_usv(np.array([50.0, 0.0]), np.array([[0.0, 0.0]]), 2.0, 0.002,
+                                 50.0)
+    assert np.linalg.norm(g0) < 1e-15
+
+
+def test_eq6_waypoint_known_values():
+    u, g = potentials.waypoint_attraction(np.array([3.0, 4.0]), np.array([0.0, 0.0]), 0.1)
+    assert u == pytest.approx(0.5 * 0.1 * 25.0) and g == pytest.approx([0.3, 0.4])
+
+
+def test_eq7_moving_known_values_and_the_series():
+    # Two points at 30 m and 100 m, d_repel = 120 m, eta_3 = 0.02, weights 0.4 and 0.1.
+    r = np.array([0.0, 0.0])
+    pts = np.array([[30.0, 0.0], [0.0, 100.0]])
+    u, g = potentials.moving_repulsion(r, pts, np.array([0.4, 0.1]), 0.02, 120.0)
+    assert u == pytest.approx(0.5 * 0.4 * 0.02 * 90.0 ** 2 + 0.5 * 0.1 * 0.02 * 20.0 ** 2)
+    # grad = -w eta_3 (d_repel - rho) (r - m) / rho: the USV is pushed away from each point.
+    assert g == pytest.approx([0.4 * 0.02 * 90.0, 0.1 * 0.02 * 20.0])
+    # Beyond d_repel: nothing.
+    u, g = potentials.moving_repulsion(r, np.array([[121.0, 0.0]]), np.array([1.0]), 0.02,
+                                       120.0)
+    assert u == 0.0 and np.all(g == 0.0)
+
+
+def test_eq8_static_known_values():
+    # rho = 10 m, d_io = 20 m, eta_4 = 1000: U = 1/2 1000 (0.1 - 0.05)^2 = 1.25.
+    u, g = potentials.static_repulsion(np.array([10.0, 0.0]), np.array([[0.0, 0.0]]), 1000.0,
+                                       20.0)
+    assert u == pytest.approx(1.25)
+    # grad = -eta_4 (1/rho - 1/d_io) / rho^2 (r - o)/rho = -1000 0.05 / 100 = -0.5 (x).
+    assert g == pytest.approx([-0.5, 0.0])
