@@ -78,6 +78,8 @@ class ObstacleTrack:
         self._xy = np.zeros((2 * self._window, 2))
         self._start = 0
         self._end = 0
+        self._fitted: Optional[Tuple[int, np.ndarray, float]] = None
+        self._added = 0
 
     def __len__(self) -> int:
         """Return the number of detections held."""
@@ -108,19 +110,25 @@ class ObstacleTrack:
         self._t[self._end] = t_s
         self._xy[self._end] = (x, y)
         self._end += 1
+        self._added += 1
         if self._end - self._start > self._window:
             self._start += 1
         return True
 
     def _fit(self) -> Tuple[np.ndarray, float]:
         """Return the cubic's coefficients (4, 2) in normalized time and the window span [s]."""
+        # One fit per detection: the prediction, the cut of Delta s and the guard share it.
+        if self._fitted is not None and self._fitted[0] == self._added:
+            return self._fitted[1], self._fitted[2]
         t = self._t[self._start:self._end]
         t_last = t[-1]
         span = t_last - t[0]
         # Lockstep detections are evenly spaced, so the normalized times repeat and the
         # least-squares operator is computed once (rounding keeps the cache key stable).
         tau = tuple(np.round((t - t_last) / span, 12).tolist())
-        return _fit_operator(tau) @ self._xy[self._start:self._end], span
+        coef = _fit_operator(tau) @ self._xy[self._start:self._end]
+        self._fitted = (self._added, coef, span)
+        return coef, span
 
     def motion(self) -> Optional[Motion]:
         """
