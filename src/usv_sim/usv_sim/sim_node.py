@@ -160,6 +160,8 @@ class SimNode(Node):
                     self.get_logger().warning('graph incomplete after startup_timeout_s: '
                                               'starting anyway')
                 self.state = 'running'
+                self.get_logger().info(f'graph complete: run started at tick 0 '
+                                       f'({len(self.ids)} USVs, lockstep {self.lockstep})')
                 self._publish_tick(self.world.observe())
             return
         if self.state != 'running' or not self.lockstep:
