@@ -13,7 +13,7 @@ PARAMS = GuardParams()
 
 
 def guard(**kw):
-    return SafetyGuard(GuardParams(**kw), LIMITS, 1.0, kw.pop('land', None))
+    return SafetyGuard(GuardParams(**kw), LIMITS, 1.0)
 
 
 def me(x=0.0, y=0.0, yaw=NORTH, speed=5.0):
@@ -98,10 +98,8 @@ def test_the_first_replacement_is_the_cheapest_safe_maneuver_and_starboard_when_
 
 
 def test_with_land_to_starboard_it_turns_to_port():
-    def land(x, y):
-        return max(0.0, 15.0 - x)  # land begins 15 m to starboard (east)
+    # Land begins 15 m to starboard (east).
     g = SafetyGuard(GuardParams(), LIMITS, 1.0, land_distance=lambda x, y: max(0.0, 15.0 - x))
-    del land
     verdict = g.check(me(), STRAIGHT, 0.0, [Motion(0.0, 120.0, 0.0, -8.0, 0.0)])
     assert verdict.state == 'safe' and verdict.command.yaw_rate > 0.0
 

@@ -39,7 +39,7 @@ import math
 from typing import Callable, Optional, Sequence, Tuple
 
 import numpy as np
-from usv_guidance.prediction import Motion
+from usv_guidance.prediction import arc_points, Motion
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
 
 GUARD_STATES = ('off', 'pass', 'safe', 'emergency')
@@ -182,12 +182,9 @@ class SafetyGuard:
             speed = math.hypot(m.vx, m.vy)
             if abs(m.turn_rate) > 1e-6 and speed > 1e-6:
                 course = math.atan2(m.vy, m.vx)
-                th = course + m.turn_rate * t
-                k = m.turn_rate
-                paths.append(np.stack([m.x + speed * (np.sin(th) - math.sin(course)) / k,
-                                       m.y - speed * (np.cos(th) - math.cos(course)) / k],
-                                      axis=1))
-                final.append((speed * math.cos(th[-1]), speed * math.sin(th[-1])))
+                paths.append(arc_points(m.x, m.y, course, m.turn_rate, speed, speed * t))
+                end = course + m.turn_rate * t[-1]
+                final.append((speed * math.cos(end), speed * math.sin(end)))
                 owner.append(j)
         return (np.asarray(paths).reshape(-1, len(t), 2), np.asarray(final).reshape(-1, 2),
                 np.asarray(owner, dtype=int))
