@@ -41,9 +41,10 @@ from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import declare
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
+from usv_sim.lockstep import Lockstep
 from usv_sim.runner import check_scenario
 from usv_sim.scenario import load_scenario, ScenarioError
-from usv_sim.world import FAILSAFE, Observation, World
+from usv_sim.world import Observation, World
 from visualization_msgs.msg import MarkerArray
 
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
@@ -105,11 +106,9 @@ class SimNode(Node):
             self.create_subscription(TwistStamped, names.usv_topic(i, names.TOPIC_CMD_VEL),
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
 
-        self._commands: Dict[int, Command] = {}
-        self._latest: Dict[int, tuple] = {}
-        self.live = dict.fromkeys(self.ids, True)
+        self.steps = Lockstep(self.ids, self.command_timeout_s,
+                              max(self.startup_timeout_s, self.command_timeout_s))
         self._warned = set()
-        self.failsafe_ticks = dict.fromkeys(self.ids, 0)
         self.state = 'startup'
         self._t_start = time.monotonic()
         self._t_tick = None
@@ -128,11 +127,7 @@ class SimNode(Node):
             self.get_logger().warning(f'non-finite command from usv_{usv_id} dropped',
                                       throttle_duration_sec=5.0)
             return
-        self._latest[usv_id] = (cmd, time.monotonic())
-        if cmd.stamp_ns == self.world.stamp_ns:
-            self._commands[usv_id] = cmd
-        if not self.live[usv_id]:
-            self.live[usv_id] = True
+        if self.steps.offer(usv_id, cmd, time.monotonic()):
             self.get_logger().info(f'usv_{usv_id} answers again: rejoined')
         self._try_advance()
 
@@ -166,45 +161,29 @@ class SimNode(Node):
             return
         if self.state != 'running' or not self.lockstep:
             return
-        timeout = self.startup_timeout_s if self.world.tick == 0 else self.command_timeout_s
-        if now - self._t_tick > timeout:
-            for i in self.ids:
-                if self.live[i] and i not in self._commands:
-                    self.live[i] = False
-                    if i not in self._warned:
-                        self.get_logger().warning(
-                            f'usv_{i} silent for {timeout:.2f} s at tick {self.world.tick}: '
-                            'failsafe command (stop, hold course) until it answers')
-                        self._warned.add(i)
-            self._try_advance()
+        for i in self.steps.silence(now):
+            if i not in self._warned:
+                self.get_logger().warning(
+                    f'usv_{i} silent for {self.steps.timeout_s():.2f} s at tick '
+                    f'{self.world.tick}: failsafe command (stop, hold course) until it answers')
+                self._warned.add(i)
+        self._try_advance()
 
     def _try_advance(self) -> None:
         if self.state != 'running' or not self.lockstep:
             return
-        if any(self.live[i] and i not in self._commands for i in self.ids):
-            return
-        self._step_world(self._commands)
+        if self.steps.ready():
+            self._step_world(self.steps.take())
 
     def _paced_step(self) -> None:
         if self.state != 'running':
             return
-        now = time.monotonic()
-        fresh = {i: c for i, (c, t) in self._latest.items() if now - t <= self.command_timeout_s}
-        self._step_world(fresh)
+        self._step_world(self.steps.take_paced(time.monotonic()))
 
-    def _step_world(self, commands: Dict[int, Command]) -> None:
-        stamp = self.world.stamp_ns
-        applied = {}
-        for i in self.ids:
-            cmd = commands.get(i)
-            if cmd is None:
-                self.failsafe_ticks[i] += 1
-                cmd = FAILSAFE
-            applied[i] = Command(cmd.speed, cmd.yaw_rate, stamp)
+    def _step_world(self, applied: Dict[int, Command]) -> None:
         for i in self.ids:
             self.applied_pub[i].publish(convert.command_to_twist(applied[i], i))
         self.world.step(applied)
-        self._commands = {}
         self._publish_tick(self.world.observe())
 
     def _publish_tick(self, obs: Observation) -> None:
@@ -226,6 +205,7 @@ class SimNode(Node):
             markers.append(convert.obstacle_marker(oid, state, stamp))
         self.obstacle_marker_pub.publish(convert.marker_array(markers))
         self._t_tick = time.monotonic()
+        self.steps.start_tick(self.world.tick, stamp, self._t_tick)
         if self.world.tick == 0:
             self._t_first_tick = self._t_tick
         if self.world.done:
@@ -237,7 +217,7 @@ class SimNode(Node):
                 f'run over at t = {self.world.time_s:.1f} s ({self.world.tick + 1} ticks, '
                 f'goal {"reached" if self.world.goal_reached else "not reached"}) after '
                 f'{self.loop_wall_s:.2f} s of wall time (real-time factor {rtf:.2f}); '
-                f'failsafe ticks: {self.failsafe_ticks}')
+                f'failsafe ticks: {self.steps.failsafe_ticks}')
             self.finished = True
 
     def _publish_trails(self, obs: Observation) -> None:
@@ -258,7 +238,7 @@ class SimNode(Node):
             'trial': self.world_trial, 'seed': self.world.seed, 'family': self.family,
             'collision_distance_m': self.scenario.guidance.collision_distance_m,
             'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
-            'failsafe_ticks': {str(k): v for k, v in self.failsafe_ticks.items()}})))
+            'failsafe_ticks': {str(k): v for k, v in self.steps.failsafe_ticks.items()}})))
 
 
 def main(args: Optional[List[str]] = None) -> int:

@@ -1,0 +1,120 @@
+"""
+The simulator's lockstep bookkeeping (ROS-free): which command answers the tick, who is silent.
+
+``sim_node`` owns the clock. Tick k + 1 is computed only once every *live* USV's guidance has
+answered tick k, i.e. sent a command stamped exactly t_k (the stamp check: a command for another
+tick is never applied, whatever its contents). A USV that has not answered within
+``command_timeout_s`` of wall time since the tick was published (``startup_timeout_s`` for tick
+0) is marked silent: lockstep stops waiting for it and it gets :data:`usv_sim.world.FAILSAFE`
+each tick. Any finite command from a silent USV, whatever its stamp, re-admits it at once
+(chosen so: a node that fell behind answers a past tick, and requiring the current stamp of a
+node the clock no longer waits for would never let it catch up); from then on lockstep waits
+for it again, and its next answer stamped with the current tick is applied.
+
+Paced mode (no lockstep) applies each USV's latest command while it is at most
+``command_timeout_s`` old (wall time), the failsafe otherwise.
+
+All times are wall-clock seconds from one monotonic clock; nothing here reads a clock itself,
+so the rules are unit-tested with plain numbers.
+"""
+
+from typing import Dict, Iterable, List, Optional, Tuple
+
+from usv_msgs_py.domain import Command
+from usv_sim.world import FAILSAFE
+
+
+class Lockstep:
+    """
+    Commands of the current tick, liveness and failsafe counts of a team.
+
+    :ivar live: by USV id, False while the USV is silent (failsafed).
+    :ivar failsafe_ticks: by USV id, how many ticks got the failsafe command.
+    :ivar stamp_ns: the stamp of the current tick t_k [ns].
+    :ivar tick: the current tick k.
+    """
+
+    def __init__(self, usv_ids: Iterable[int], command_timeout_s: float,
+                 startup_timeout_s: float) -> None:
+        """
+        Start before tick 0, every USV live.
+
+        :param usv_ids: the team's ids.
+        :param command_timeout_s: wall time a live USV may take to answer a tick k >= 1 [s].
+        :param startup_timeout_s: the same for tick 0 (nodes may still be starting) [s].
+        :raises ValueError: no USV, a repeated id, or a timeout <= 0.
+        """
+        self.ids: List[int] = list(usv_ids)
+        if not self.ids or len(set(self.ids)) != len(self.ids):
+            raise ValueError(f'lockstep needs distinct USV ids, got {self.ids}')
+        if not command_timeout_s > 0.0 or not startup_timeout_s > 0.0:
+            raise ValueError('lockstep timeouts must be > 0 s')
+        self.command_timeout_s = float(command_timeout_s)
+        self.startup_timeout_s = float(startup_timeout_s)
+        self.live: Dict[int, bool] = dict.fromkeys(self.ids, True)
+        self.failsafe_ticks: Dict[int, int] = dict.fromkeys(self.ids, 0)
+        self.tick = 0
+        self.stamp_ns = 0
+        self._tick_wall: Optional[float] = None
+        self._commands: Dict[int, Command] = {}
+        self._latest: Dict[int, Tuple[Command, float]] = {}
+
+    def start_tick(self, tick: int, stamp_ns: int, now: float) -> None:
+        """Record that tick ``tick`` (stamp t_k [ns]) was published at wall time ``now`` [s]."""
+        self.tick, self.stamp_ns, self._tick_wall = tick, stamp_ns, now
+        self._commands = {}
+
+    def offer(self, usv_id: int, cmd: Command, now: float) -> bool:
+        """
+        Take one command received at wall time ``now`` [s]; return True if it re-admitted its USV.
+
+        :raises KeyError: ``usv_id`` is not in the team.
+        """
+        was_live = self.live[usv_id]
+        self._latest[usv_id] = (cmd, now)
+        if cmd.stamp_ns == self.stamp_ns:
+            self._commands[usv_id] = cmd
+        self.live[usv_id] = True
+        return not was_live
+
+    def ready(self) -> bool:
+        """Return True once every live USV has answered the current tick."""
+        return all(i in self._commands for i in self.ids if self.live[i])
+
+    def timeout_s(self) -> float:
+        """Return the wall time the current tick waits for an answer [s]."""
+        return self.startup_timeout_s if self.tick == 0 else self.command_timeout_s
+
+    def silence(self, now: float) -> List[int]:
+        """Mark silent every live USV that has not answered in time; return their ids."""
+        if self._tick_wall is None or now - self._tick_wall <= self.timeout_s():
+            return []
+        silent = [i for i in self.ids if self.live[i] and i not in self._commands]
+        for i in silent:
+            self.live[i] = False
+        return silent
+
+    def take(self) -> Dict[int, Command]:
+        """
+        Return the commands to apply at the current tick (lockstep), failsafe where missing.
+
+        Every command carries the current stamp; each failsafe is counted.
+        """
+        return self._applied(self._commands)
+
+    def take_paced(self, now: float) -> Dict[int, Command]:
+        """Return each USV's latest command if at most ``command_timeout_s`` old, else failsafe."""
+        fresh = {i: c for i, (c, t) in self._latest.items()
+                 if now - t <= self.command_timeout_s}
+        return self._applied(fresh)
+
+    def _applied(self, commands: Dict[int, Command]) -> Dict[int, Command]:
+        applied = {}
+        for i in self.ids:
+            cmd = commands.get(i)
+            if cmd is None:
+                self.failsafe_ticks[i] += 1
+                cmd = FAILSAFE
+            applied[i] = Command(cmd.speed, cmd.yaw_rate, self.stamp_ns)
+        self._commands = {}
+        return applied
