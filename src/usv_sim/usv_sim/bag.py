@@ -14,13 +14,15 @@ from dataclasses import dataclass
 import os
 import struct
 import time
-from typing import Dict, Iterator, Optional, Sequence, Tuple
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
 from rosbags.typesys import get_typestore, Stores
+from usv_msgs_py.cdr import odometry_frames, odometry_state
+from usv_msgs_py.geometry import yaw_to_quaternion
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -131,6 +133,58 @@ def tf_message(frames: Sequence[Tuple[str, str, int, float, float, float, float]
                 rotation=t['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=qz, w=qw))))
     return serialize(t['tf2_msgs/msg/TFMessage'](transforms=transforms),
                      'tf2_msgs/msg/TFMessage')
+
+
+TfFrame = Tuple[str, str, int, float, float, float, float]
+"""One planar transform: (parent, child, stamp_ns, x [m], y [m], qz, qw)."""
+
+
+def odometry_tf_frame(data: bytes) -> TfFrame:
+    """
+    Return the transform parent -> child that a CDR ``nav_msgs/Odometry`` pose gives.
+
+    Yaw psi (counter-clockwise from east, the ROS convention) becomes the quaternion
+    (0, 0, sin(psi / 2), cos(psi / 2)), stamped with the odometry's own stamp.
+    """
+    state = odometry_state(data)
+    parent, child = odometry_frames(data)
+    _, _, qz, qw = yaw_to_quaternion(state.yaw)
+    return (parent, child, state.stamp_ns, state.x, state.y, qz, qw)
+
+
+class TfBatcher:
+    """
+    Gathers every transform of one tick into one ``/tf`` message.
+
+    A viewer that seeks restores only the latest message of each topic: with one message per
+    tick holding every frame, the whole tree is there after any seek. A tick's batch is
+    complete when a transform of a later tick arrives (or at :meth:`flush`); a transform older
+    than the current tick (a late message) goes out alone, at its own stamp. A second
+    transform of the same child in one tick replaces the first.
+    """
+
+    def __init__(self) -> None:
+        """Start empty."""
+        self._stamp: Optional[int] = None
+        self._frames: Dict[str, TfFrame] = {}
+
+    def add(self, frame: TfFrame) -> List[Tuple[int, List[TfFrame]]]:
+        """Take one transform; return the batches now complete, as (stamp_ns, frames)."""
+        stamp = frame[2]
+        if self._stamp is not None and stamp < self._stamp:
+            return [(stamp, [frame])]
+        out = self.flush() if self._stamp is not None and stamp > self._stamp else []
+        self._stamp = stamp
+        self._frames[frame[1]] = frame
+        return out
+
+    def flush(self) -> List[Tuple[int, List[TfFrame]]]:
+        """Return the pending batch, if any, and start empty."""
+        if self._stamp is None:
+            return []
+        out = [(self._stamp, sorted(self._frames.values(), key=lambda f: f[1]))]
+        self._stamp, self._frames = None, {}
+        return out
 
 
 @dataclass

@@ -5,10 +5,11 @@ It discovers topics as they appear (every ``discovery_period_s``), subscribes to
 serialized messages (``raw=True``: the CDR bytes, no decoding) with a QoS matched to the
 publishers' (transient local for the latched map and path), and writes them through
 :class:`usv_sim.bag.BagWriter`. Log and publish times are sim-time nanoseconds: a message's own
-header stamp where it has one, else the latest ``/clock``. From each odometry it adds a
-``/tf`` (tf2_msgs/TFMessage, map -> usv_<i>/base_link or obstacle_<k>, encoded with rosbags'
-Jazzy typestore since tf2_msgs does not install here for rclpy), so the bag replays with
-frames on any Jazzy machine.
+header stamp where it has one, else the latest ``/clock``. From the odometry of each tick it adds
+one ``/tf`` message (tf2_msgs/TFMessage holding every transform of the tick, map ->
+usv_<i>/base_link and obstacle_<k>, encoded with rosbags' Jazzy typestore since tf2_msgs does
+not install here for rclpy; see :class:`usv_sim.bag.TfBatcher`), so the bag replays with the
+whole frame tree on any Jazzy machine, after any seek.
 
 It closes the bag properly (last chunk, summary, index, metadata) when the simulator reports
 ``done`` on ``sim/status`` and every tick's odometry is in, and on SIGINT or SIGTERM; chunks are
@@ -29,12 +30,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from usv_msgs_py import names
-from usv_msgs_py.cdr import odometry_frames, odometry_state
-from usv_msgs_py.geometry import yaw_to_quaternion
 from usv_msgs_py.ros import qos
 from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import declare
-from usv_sim.bag import BagWriter, header_stamp_ns, qos_of, tf_message, TYPESTORE
+from usv_sim.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, tf_message,
+                         TfBatcher, TYPESTORE)
 
 _EXCLUDED = ('/rosout', '/parameter_events')
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
@@ -62,6 +62,7 @@ class RecorderNode(Node):
         parent = os.path.dirname(os.path.abspath(self.output))
         os.makedirs(parent, exist_ok=True)
         self.bag = BagWriter(self.output, flush)
+        self._tf = TfBatcher()
         self._pending: List[Tuple[str, bytes]] = []
         self._subs: Dict[str, object] = {}
         self._clock_ns = 0
@@ -135,11 +136,11 @@ class RecorderNode(Node):
         if names.TOPIC_TF not in self.bag.connections:
             self.bag.add_topic(names.TOPIC_TF, 'tf2_msgs/msg/TFMessage',
                                [qos_of(True, False, qos.LOCKSTEP_DEPTH)])
-        state = odometry_state(data)
-        parent, child = odometry_frames(data)
-        _, _, qz, qw = yaw_to_quaternion(state.yaw)
-        self.bag.write(names.TOPIC_TF, stamp, tf_message(
-            [(parent, child, stamp, state.x, state.y, qz, qw)]))
+        self._write_tf_batches(self._tf.add(odometry_tf_frame(data)))
+
+    def _write_tf_batches(self, batches: list) -> None:
+        for stamp, frames in batches:
+            self.bag.write(names.TOPIC_TF, stamp, tf_message(frames))
 
     def _maybe_finish(self) -> None:
         ticks = int(self._done.get('ticks', 0))
@@ -155,6 +156,7 @@ class RecorderNode(Node):
     def close(self) -> None:
         """Write what is pending and finish the bag."""
         self._drain_all()
+        self._write_tf_batches(self._tf.flush())
         self.bag.close()
         self.get_logger().info(f'bag closed: {self.bag.count} messages in '
                                f'{self.bag.mcap_path}')

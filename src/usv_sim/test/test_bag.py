@@ -1,0 +1,107 @@
+"""The bag writer and reader without ROS: /tf from odometry, one /tf per tick, round trips."""
+
+import math
+import shutil
+
+import pytest
+from usv_sim.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, read_bag,
+                         serialize, tf_message, TfBatcher, TYPESTORE)
+
+T = TYPESTORE.types
+
+
+def odometry(x, y, yaw, stamp_ns, child='usv_1/base_link', speed=2.0):
+    """Return the CDR bytes of a nav_msgs/Odometry (built with rosbags, not our converter)."""
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    cov = [0.0] * 36
+    msg = T['nav_msgs/msg/Odometry'](
+        header=T['std_msgs/msg/Header'](stamp=T['builtin_interfaces/msg/Time'](
+            sec=sec, nanosec=nsec), frame_id='map'),
+        child_frame_id=child,
+        pose=T['geometry_msgs/msg/PoseWithCovariance'](
+            pose=T['geometry_msgs/msg/Pose'](
+                position=T['geometry_msgs/msg/Point'](x=x, y=y, z=0.0),
+                orientation=T['geometry_msgs/msg/Quaternion'](
+                    x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))),
+            covariance=__import__('numpy').array(cov)),
+        twist=T['geometry_msgs/msg/TwistWithCovariance'](
+            twist=T['geometry_msgs/msg/Twist'](
+                linear=T['geometry_msgs/msg/Vector3'](x=speed, y=0.0, z=0.0),
+                angular=T['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.1)),
+            covariance=__import__('numpy').array(cov)))
+    return serialize(msg, 'nav_msgs/msg/Odometry')
+
+
+@pytest.mark.parametrize('yaw', [0.0, 0.7, 2.0, -2.5, math.pi / 2])
+def test_tf_frame_of_an_odometry_keeps_position_yaw_sign_and_stamp(yaw):
+    parent, child, stamp, x, y, qz, qw = odometry_tf_frame(
+        odometry(1961.5, -24.25, yaw, 3_200_000_000, 'obstacle_7'))
+    assert (parent, child, stamp, x, y) == ('map', 'obstacle_7', 3_200_000_000, 1961.5, -24.25)
+    # Counter-clockwise yaw: qz has the sign of sin(yaw / 2); the angle comes back exactly.
+    assert 2.0 * math.atan2(qz, qw) == pytest.approx(yaw, abs=1e-12)
+    assert qz * math.sin(yaw / 2) >= 0.0 and qz ** 2 + qw ** 2 == pytest.approx(1.0)
+
+
+def test_header_stamp_of_stamped_types_only():
+    data = odometry(0.0, 0.0, 0.0, 5_123_456_789)
+    assert header_stamp_ns('nav_msgs/msg/Odometry', data) == 5_123_456_789
+    assert header_stamp_ns('std_msgs/msg/String', data) is None
+    assert header_stamp_ns('nav_msgs/msg/Odometry', data[:8]) is None
+
+
+def frame(child, stamp, x=0.0):
+    return ('map', child, stamp, x, 0.0, 0.0, 1.0)
+
+
+def test_tf_batcher_gives_one_message_per_tick_with_every_frame():
+    batcher = TfBatcher()
+    assert batcher.add(frame('usv_2/base_link', 0)) == []
+    assert batcher.add(frame('usv_1/base_link', 0)) == []
+    assert batcher.add(frame('usv_1/base_link', 0, x=5.0)) == []   # same child: replaced
+    out = batcher.add(frame('obstacle_1', 100))
+    assert out == [(0, [frame('usv_1/base_link', 0, x=5.0), frame('usv_2/base_link', 0)])]
+    late = batcher.add(frame('usv_3/base_link', 0))               # a late frame of tick 0
+    assert late == [(0, [frame('usv_3/base_link', 0)])]
+    assert batcher.add(frame('usv_1/base_link', 100)) == []
+    assert batcher.flush() == [(100, [frame('obstacle_1', 100), frame('usv_1/base_link', 100)])]
+    assert batcher.flush() == []
+
+
+def test_bag_round_trip_with_tf_qos_and_log_times(tmp_path):
+    path = str(tmp_path / 'bag')
+    bag = BagWriter(path, flush_period_s=0.0)
+    bag.add_topic('/usv_1/odom', 'nav_msgs/msg/Odometry', [qos_of(True, False, 100)])
+    bag.add_topic('/tf', 'tf2_msgs/msg/TFMessage', [qos_of(True, False, 100)])
+    bag.add_topic('/usv_1/odom', 'nav_msgs/msg/Odometry')  # again: ignored
+    for k in range(3):
+        data = odometry(10.0 * k, 1.0, 0.3 * k, k * 100_000_000)
+        bag.write('/usv_1/odom', k * 100_000_000, data)
+        bag.write('/tf', k * 100_000_000, tf_message([odometry_tf_frame(data)]))
+    bag.close()
+    bag.close()  # twice: harmless
+    assert bag.count == 6 and bag.mcap_path.endswith('bag/bag.mcap')
+    got = list(read_bag(path))
+    assert [m.topic for m in got] == ['/usv_1/odom', '/tf'] * 3
+    assert [m.log_time_ns for m in got] == [0, 0, 1e8, 1e8, 2e8, 2e8]
+    tf = [m.msg.transforms[0] for m in got if m.topic == '/tf']
+    assert [t.transform.translation.x for t in tf] == [0.0, 10.0, 20.0]
+    assert [2 * math.atan2(t.transform.rotation.z, t.transform.rotation.w) for t in tf] == \
+        pytest.approx([0.0, 0.3, 0.6])
+    assert {t.child_frame_id for t in tf} == {'usv_1/base_link'}
+    assert [m.msg.pose.pose.position.x for m in read_bag(path, ['/usv_1/odom'])] == \
+        [0.0, 10.0, 20.0]
+    with pytest.raises(FileExistsError):
+        BagWriter(path)
+
+
+def test_a_bag_without_summary_is_read_as_far_as_it_goes(tmp_path):
+    path = str(tmp_path / 'bag')
+    bag = BagWriter(path, flush_period_s=0.0)
+    bag.add_topic('/usv_1/odom', 'nav_msgs/msg/Odometry')
+    for k in range(5):
+        bag.write('/usv_1/odom', k, odometry(float(k), 0.0, 0.0, k))
+    bag.flush()
+    cut = str(tmp_path / 'cut.mcap')
+    shutil.copy(bag.mcap_path, cut)  # the file as a SIGKILL leaves it: no summary
+    bag.close()
+    assert [m.msg.pose.pose.position.x for m in read_bag(cut)] == [0.0, 1.0, 2.0, 3.0, 4.0]
