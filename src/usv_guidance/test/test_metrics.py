@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from usv_guidance.metrics import effort_reduction_percent, ROW_FIELDS, run_metrics
+from usv_guidance.metrics import effort_reduction_percent, ROW_FIELDS, run_metrics, summarize
 from usv_guidance.path_geometry import cross_track_error
 
 PATH = np.array([[0.0, 0.0], [0.0, 100.0], [100.0, 100.0]])
@@ -46,7 +46,65 @@ def test_run_metrics_fields_and_values():
 
 def test_effort_reduction():
     assert effort_reduction_percent(0.25, 1.0) == pytest.approx(75.0)
-    assert math.isnan(effort_reduction_percent(0.25, 0.0))
+    assert effort_reduction_percent(1.5, 2.0) == pytest.approx(25.0)
+    assert effort_reduction_percent(3.0, 2.0) == pytest.approx(-50.0)  # more effort: negative
+    for baseline in (0.0, -1.0, math.inf, math.nan):
+        assert math.isnan(effort_reduction_percent(0.25, baseline))
+
+
+def test_summarize_ignores_missing_and_non_finite_values():
+    got = summarize([3.0, None, math.nan, 1.0, math.inf, 8.0, -math.inf])
+    assert got == {'mean': 4.0, 'min': 1.0, 'max': 8.0}
+    for empty in ([], [None, math.nan, math.inf]):
+        got = summarize(empty)
+        assert set(got) == {'mean', 'min', 'max'} and all(math.isnan(v) for v in got.values())
+
+
+def test_time_to_goal_counts_from_the_first_sample():
+    t, pos, yaw = _still_team([[0.0, 50.0]])
+    m = run_metrics(t + 100.0, pos, yaw, np.zeros((2, 0, 2)), PATH, goal_time_s=100.75)
+    assert m['time_to_goal_s'] == pytest.approx(0.75)
+
+
+def test_heading_change_wraps_and_swing_is_against_the_local_course():
+    # A USV on the second (eastbound) leg: heading east is no swing at all; yaw steps across
+    # +-pi count as the short way round.
+    t = np.array([0.0, 1.0, 2.0])
+    pos = np.array([[[40.0, 100.0]], [[50.0, 100.0]], [[60.0, 100.0]]])
+    yaw = np.array([[0.0], [0.25], [-0.1]])
+    m = run_metrics(t, pos, yaw, np.zeros((3, 0, 2)), PATH, None)
+    assert m['max_heading_change_rad'] == pytest.approx(0.25)
+    assert m['total_heading_change_rad'] == pytest.approx(0.6)
+    assert m['distance_travelled_m'] == pytest.approx(20.0)
+    yaw = np.array([[3.1], [-3.1], [3.1]])
+    m = run_metrics(t, pos, yaw, np.zeros((3, 0, 2)), PATH, None)
+    assert m['total_heading_change_rad'] == pytest.approx(4 * math.pi - 12.4)
+    assert m['max_heading_change_rad'] == pytest.approx(3.1)
+
+
+def test_closest_approach_is_at_the_same_instant_and_over_every_obstacle():
+    t = np.array([0.0, 1.0])
+    pos = np.array([[[0.0, 0.0]], [[0.0, 30.0]]])
+    yaw = np.full((2, 1), math.pi / 2)
+    # Obstacle 1 is at t = 0 where the USV will be at t = 1 (gone by then): no collision.
+    # Obstacle 2 (the second column) passes 15 m off at t = 1; NaN where not yet present.
+    obs = np.array([[[0.0, 30.0], [math.nan, math.nan]], [[0.0, 90.0], [15.0, 30.0]]])
+    m = run_metrics(t, pos, yaw, obs, PATH, None)
+    assert m['min_obstacle_distance_m'] == pytest.approx(15.0)
+    assert m['collided'] is False
+    absent = np.full((2, 1, 2), math.nan)
+    assert run_metrics(t, pos, yaw, absent, PATH, None)['min_obstacle_distance_m'] == math.inf
+
+
+def test_inter_usv_distance_is_the_closest_pair_at_one_instant():
+    t = np.array([0.0, 1.0])
+    pos = np.array([[[0.0, 0.0], [30.0, 40.0], [100.0, 0.0]],
+                    [[0.0, 10.0], [0.0, 60.0], [6.0, 18.0]]])
+    yaw = np.full((2, 3), math.pi / 2)
+    m = run_metrics(t, pos, yaw, np.zeros((2, 0, 2)), PATH, None)
+    assert m['min_inter_usv_distance_m'] == pytest.approx(10.0)  # USVs 1 and 3 at t = 1
+    alone = run_metrics(t, pos[:, :1], yaw[:, :1], np.zeros((2, 0, 2)), PATH, None)
+    assert alone['min_inter_usv_distance_m'] == math.inf
 
 
 def _still_team(points):

@@ -51,14 +51,12 @@ def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
     """
     xte, course = project_to_polyline(positions, path)
     swing = np.abs(_wrap_array(yaws - course))
-    turns = np.abs(_wrap_array(np.diff(yaws))) if len(yaws) > 1 else np.zeros(0)
-    steps = np.hypot(*np.diff(positions, axis=0).T) if len(positions) > 1 else np.zeros(0)
-    if obstacles.size:
-        d = np.hypot(obstacles[..., 0] - positions[:, None, 0],
-                     obstacles[..., 1] - positions[:, None, 1])
-        d_min = float(np.nanmin(d)) if np.isfinite(d).any() else math.inf
-    else:
-        d_min = math.inf
+    turns = np.abs(_wrap_array(np.diff(yaws)))
+    steps = np.hypot(*np.diff(positions, axis=0).T)
+    d = np.hypot(obstacles[..., 0] - positions[:, None, 0],
+                 obstacles[..., 1] - positions[:, None, 1])
+    seen = d[np.isfinite(d)]
+    d_min = float(seen.min()) if seen.size else math.inf
     return {
         'max_cross_track_m': float(xte.max()),
         'mean_cross_track_m': float(xte.mean()),
@@ -100,8 +98,8 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
     d_obs = min(u['min_obstacle_distance_m'] for u in per)
     centroid_xte, _ = project_to_polyline(positions.mean(axis=1), path)
     t0 = float(times_s[0])
-    g = np.asarray(guard, dtype=float) if guard is not None else np.zeros((0,))
-    g = np.where(np.isfinite(g), g, 0.0)
+    # NaN (no guard output at that tick) compares False: not counted.
+    g = np.asarray([] if guard is None else guard, dtype=float)
     return {
         'max_cross_track_m': max(u['max_cross_track_m'] for u in per),
         'mean_cross_track_m': float(np.mean([u['mean_cross_track_m'] for u in per])),
