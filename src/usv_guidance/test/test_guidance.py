@@ -8,7 +8,7 @@ import pytest
 from usv_guidance.guidance import UsvGuidance
 from usv_guidance.params import GuidanceParams
 from usv_guidance.weights import series_weights
-from usv_msgs_py.domain import ObstacleObservation, UsvLimits, UsvState, WaypointPath
+from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState, WaypointPath
 
 PATH = WaypointPath.from_points([(0.0, 0.0), (0.0, 500.0), (0.0, 1000.0)])
 PARAMS = GuidanceParams()
@@ -113,26 +113,81 @@ def test_params_refuse_bad_values_by_name():
 
 coord = st.floats(-1e6, 1e6, allow_nan=False)
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+# Any float at all, NaN and both infinities included, one draw in four.
+anything = st.one_of(st.floats(), finite, finite, finite)
+# An obstacle within 190 m of the USV (inside the 150 m FOV most of the time), moving at
+# up to 12 m/s, so that tracks fill and EAW predicts; or anywhere at all.
+near = st.builds(lambda o, r, b, v, a: (o, r * math.cos(b), r * math.sin(b),
+                                        v * math.cos(a), v * math.sin(a)),
+                 st.integers(0, 3), st.floats(0.0, 190.0), st.floats(-math.pi, math.pi),
+                 st.floats(0.1, 1.2), st.floats(-math.pi, math.pi))
 
 
-@settings(max_examples=300, deadline=None)
-@given(me=st.tuples(coord, coord, finite, st.floats(-50, 50)),
-       peers=st.lists(st.tuples(coord, coord, finite, st.floats(-50, 50)), max_size=4),
-       obstacles=st.lists(st.tuples(st.integers(0, 5), coord, coord), max_size=4),
-       method=st.sampled_from(['unweighted', 'aw', 'eaw']), leader=st.booleans())
-def test_no_finite_input_gives_nan_or_inf(me, peers, obstacles, method, leader):
-    g = make(1, method, leader=1 if leader else 2)
-    for k in range(6):
-        t_ns = k * 100_000_000
-        team = {1: UsvState(me[0], me[1] + k, me[2], me[3], 0.0, t_ns)}
-        for j, p in enumerate(peers, start=2):
-            team[j] = UsvState(p[0], p[1], p[2], p[3], 0.0, t_ns)
-        dets = [ObstacleObservation(o, x + k, y, t_ns) for o, x, y in obstacles]
-        out = g.step(team, dets)
-        assert math.isfinite(out.command.speed) and math.isfinite(out.command.yaw_rate)
-        assert 0.0 <= out.command.speed <= LIMITS.v_max_mps
-        assert abs(out.command.yaw_rate) <= LIMITS.w_max
-        assert math.isfinite(out.w_s) and math.isfinite(out.cross_track_m)
+def test_no_input_gives_a_nan_command_and_the_strategy_reaches_every_branch():
+    """
+    Commands stay finite and within the limits whatever the inputs, NaN and inf included.
+
+    With and without the safety guard. The strategy is checked too: of the examples, at
+    least a quarter have an obstacle inside the FOV, one in fifty an EAW step that used a
+    prediction, a fifth a non-finite state of the USV itself and a fifth a non-finite
+    detection (``--hypothesis-show-statistics`` prints
+    the shares as events).
+    """
+    from hypothesis import event
+
+    seen = dict.fromkeys(('examples', 'in_fov', 'predicted', 'bad_me', 'bad_detection'), 0)
+
+    @settings(max_examples=300, deadline=None)
+    @given(me=st.tuples(st.one_of(coord, anything), coord, anything, anything),
+           peers=st.lists(st.tuples(coord, coord, anything, st.floats(-50, 50)), max_size=3),
+           obstacles=st.lists(st.one_of(near, st.tuples(
+               st.integers(0, 3), anything, anything, st.floats(-1, 1), st.floats(-1, 1))),
+               min_size=1, max_size=3),
+           method=st.sampled_from(['unweighted', 'aw', 'eaw', 'eaw']), leader=st.booleans(),
+           guard=st.booleans(), bad=st.sampled_from([None, None, 0, 1, 2, 3]),
+           bad_value=st.sampled_from([math.nan, math.inf, -math.inf]),
+           bad_detection=st.sampled_from([False, False, True]))
+    def check(me, peers, obstacles, method, leader, guard, bad, bad_value, bad_detection):
+        if bad is not None:  # one field of the USV's own state not finite
+            me = tuple(bad_value if j == bad else v for j, v in enumerate(me))
+        from usv_guidance.guard import GuardParams
+
+        g = UsvGuidance(1, 1 if leader else 2, LIMITS, method, PARAMS, PATH, 0.1,
+                        guard=GuardParams() if guard else None)
+        flags = set()
+        for k in range(6):
+            t_ns = k * 100_000_000
+            team = {1: UsvState(me[0], me[1] + k, me[2], me[3], 0.0, t_ns)}
+            for j, p in enumerate(peers, start=2):
+                team[j] = UsvState(p[0], p[1], p[2], p[3], 0.0, t_ns)
+            dets = [ObstacleObservation(o, me[0] + dx + vx * k, me[1] + dy + vy * k, t_ns)
+                    if math.isfinite(me[0]) and abs(me[0]) < 1e7 else
+                    ObstacleObservation(o, dx, dy, t_ns) for o, dx, dy, vx, vy in obstacles]
+            if bad_detection and k >= 2:
+                dets[0] = ObstacleObservation(dets[0].obstacle_id, bad_value, dets[0].y, t_ns)
+            out = g.step(team, dets)
+            assert math.isfinite(out.command.speed) and math.isfinite(out.command.yaw_rate)
+            assert 0.0 <= out.command.speed <= LIMITS.v_max_mps
+            assert abs(out.command.yaw_rate) <= LIMITS.w_max
+            assert math.isfinite(out.w_s)
+            if out.obstacles:
+                flags.add('in_fov')
+            if any(len(t.points) > 1 for t in out.obstacles):
+                flags.add('predicted')
+            if not team[1].is_finite():
+                flags.add('bad_me')
+            if any(not d.is_finite() for d in dets):
+                flags.add('bad_detection')
+        seen['examples'] += 1
+        for f in flags:
+            seen[f] += 1
+            event(f)
+
+    check()
+    n = seen['examples']
+    assert n >= 100, seen
+    assert seen['in_fov'] >= 0.25 * n and seen['predicted'] >= 0.02 * n, seen
+    assert seen['bad_me'] >= 0.2 * n and seen['bad_detection'] >= 0.2 * n, seen
 
 
 def test_eaw_points_never_fall_past_the_usv():
@@ -152,3 +207,157 @@ def test_eaw_points_never_fall_past_the_usv():
     # Every point pushes the USV away from the obstacle (south, here).
     assert out.force_moving[1] < 0.0
     assert all(p[1] > 0.0 for p in pts)
+
+
+def _eq7_force(x, y, points, weights, eta_3, d_repel):
+    """Eq. (7)'s force at (x, y), by hand: w eta_3 (d_repel - rho) away from each point."""
+    fx = fy = 0.0
+    for (px, py), w in zip(points, weights):
+        rho = math.hypot(x - px, y - py)
+        if rho < d_repel:
+            fx += w * eta_3 * (d_repel - rho) * (x - px) / rho
+            fy += w * eta_3 * (d_repel - rho) * (y - py) / rho
+    return fx, fy
+
+
+def test_eaw_series_runs_from_the_actual_position_along_the_predicted_course():
+    # An obstacle crossing west at 8 m/s, ahead and right of a follower heading north.
+    eaw = make(1, 'eaw', leader=2)
+    for k in range(10):
+        t_ns = k * 100_000_000
+        team = {1: state(0.0, 0.0, t_ns=t_ns), 2: state(0.0, 50.0, t_ns=t_ns)}
+        out = eaw.step(team, [detection(40.0 - 0.8 * k, 30.0, t_ns)])
+    term = out.obstacles[0]
+    # m_{k,0} is the actual (latest detected) position and carries the largest weight.
+    assert term.points[0].tolist() == [40.0 - 0.8 * 9, 30.0]
+    assert np.all(np.diff(term.weights) < 0.0)
+    # m_{k,1} .. m_{k,Z} lie ever farther west along the course (a straight track: y stays).
+    assert np.all(np.diff(term.points[:, 0]) < 0.0)
+    assert term.points[:, 1] == pytest.approx(np.full(PARAMS.z_points + 1, 30.0), abs=1e-6)
+    # Delta s is cut to prediction_reach x how far the USV lies ahead along the course.
+    span = term.points[0, 0] - term.points[-1, 0]
+    assert span == pytest.approx(PARAMS.prediction_reach * (40.0 - 0.8 * 9), rel=1e-6)
+    d_repel = PARAMS.repel_ratio * PARAMS.fov_radius_m
+    expected = _eq7_force(0.0, 0.0, term.points, term.weights, PARAMS.eta_3, d_repel)
+    assert out.force_moving == pytest.approx(expected, rel=1e-12)
+
+
+def test_several_obstacles_each_repel_and_the_nearest_sets_one_minus_w_s():
+    methods = {m: make(1, m, leader=2) for m in ('aw', 'unweighted')}
+    team = {1: state(0.0, 0.0), 2: state(0.0, 60.0, yaw=NORTH + 0.3, speed=5.0)}
+    near, far = detection(30.0, 20.0, 0, oid=3), detection(-70.0, 60.0, 0, oid=9)
+    out = {m: g.step(team, [far, near]) for m, g in methods.items()}
+    d_near, d_far = math.hypot(30.0, 20.0), math.hypot(70.0, 60.0)
+    w_near = math.exp(-PARAMS.k_w * d_near / LIMITS.t_r_s)
+    w_far = math.exp(-PARAMS.k_w * d_far / LIMITS.t_r_s)
+    aw = out['aw']
+    assert [t.obstacle_id for t in aw.obstacles] == [3, 9]
+    assert [t.w_s for t in aw.obstacles] == pytest.approx([w_near, w_far])
+    assert aw.w_s == pytest.approx(w_near)  # the largest w_s,k, not the smallest
+    for got, base in ((aw.force_inter, out['unweighted'].force_inter),
+                      (aw.force_consensus, out['unweighted'].force_consensus)):
+        assert got == pytest.approx(((1 - w_near) * base[0], (1 - w_near) * base[1]),
+                                    rel=1e-12, abs=1e-15)
+    d_repel = PARAMS.repel_ratio * PARAMS.fov_radius_m
+    expected = _eq7_force(0.0, 0.0, [(30.0, 20.0), (-70.0, 60.0)], [w_near, w_far],
+                          PARAMS.eta_3, d_repel)
+    assert aw.force_moving == pytest.approx(expected, rel=1e-12)
+    # The unweighted field: weight 1 on each obstacle and nothing on the cooperative terms.
+    assert out['unweighted'].force_moving == pytest.approx(
+        _eq7_force(0.0, 0.0, [(30.0, 20.0), (-70.0, 60.0)], [1.0, 1.0], PARAMS.eta_3,
+                   d_repel), rel=1e-12)
+
+
+def _land_east_of(x_land):
+    """Return the land of a 1 m grid over [-100, 100]^2, land from x = ``x_land`` east."""
+    from usv_guidance.land import LandField
+    from usv_planner.map_io import HarborMap
+
+    occ = np.zeros((200, 200), dtype=np.int8)
+    occ[:, int(x_land) + 100:] = 100
+    return LandField(HarborMap(occ, 1.0, (-100.0, -100.0, 0.0)))
+
+
+def _eq5_gradient(r, others, p):
+    """Eq. (5)'s gradient by hand: sum_j dU/drho (r - r_j) / rho_j."""
+    g = np.zeros(2)
+    for o in others:
+        off = np.asarray(r) - np.asarray(o)
+        rho = np.hypot(*off)
+        du = 0.5 * p.eta_11 * (1 / rho - p.d_ij_m / rho ** 2) + p.eta_12 * (rho - p.d_ij_m)
+        g += du * off / rho
+    return g
+
+
+@pytest.mark.parametrize('method', ['aw', 'unweighted'])
+def test_a_follower_step_by_hand_every_term_and_its_sign(method):
+    p = PARAMS
+    land = _land_east_of(30)
+    g = UsvGuidance(1, 2, LIMITS, method, p, PATH, 0.1, land=land)
+    me = UsvState(x=5.0, y=3.0, yaw=NORTH + 0.1, speed=4.0, stamp_ns=0)
+    lead = UsvState(x=-20.0, y=50.0, yaw=NORTH - 0.2, speed=5.0, stamp_ns=0)
+    mate = UsvState(x=40.0, y=-20.0, yaw=NORTH, speed=3.0, stamp_ns=0)
+    out = g.step({1: me, 2: lead, 3: mate}, [detection(-30.0, 40.0, 0, oid=4)])
+    d_obs = math.hypot(35.0, 37.0)
+    w_s = math.exp(-p.k_w * d_obs / LIMITS.t_r_s)
+    outer = 1.0 if method == 'unweighted' else 1.0 - w_s
+    r = np.array([5.0, 3.0])
+    # Eq. (5), both team mates, scaled by (1 - w_s) (AW) or not (unweighted).
+    f_inter = -outer * _eq5_gradient(r, [(-20.0, 50.0), (40.0, -20.0)], p)
+    # Eq. (13)'s damping toward the mates' mean velocity.
+    v_me = 4.0 * np.array([math.cos(NORTH + 0.1), math.sin(NORTH + 0.1)])
+    v_mean = (5.0 * np.array([math.cos(NORTH - 0.2), math.sin(NORTH - 0.2)])
+              + 3.0 * np.array([0.0, 1.0])) / 2
+    f_cons = outer * -p.k_v * (v_me - v_mean)
+    # Eq. (7) at the obstacle, weight w_s (AW) or 1 (unweighted): away from it.
+    f_moving = _eq7_force(5.0, 3.0, [(-30.0, 40.0)], [w_s if method == 'aw' else 1.0],
+                          p.eta_3, p.repel_ratio * p.fov_radius_m)
+    # Eq. (8) at the nearest land cell centre (30.5, 3.5): away from the land, i.e. west.
+    off = r - np.array([30.5, 3.5])
+    rho = np.hypot(*off)
+    f_static = p.eta_4 * (1 / rho - 1 / p.d_io_m) / rho ** 2 * off / rho
+    assert f_static[0] < 0.0 and f_moving[0] > 0.0 and f_moving[1] < 0.0
+    assert out.force_waypoint == (0.0, 0.0)  # a follower has no waypoint term
+    for got, want in ((out.force_inter, f_inter), (out.force_consensus, f_cons),
+                      (out.force_moving, f_moving), (out.force_static, f_static),
+                      (out.force_total, f_inter + f_cons + f_moving + f_static)):
+        assert got == pytest.approx(tuple(want), rel=1e-9, abs=1e-15)
+    assert out.w_s == pytest.approx(w_s)
+    term, = out.obstacles
+    assert (term.obstacle_id, term.distance_m) == (4, pytest.approx(d_obs))
+    assert out.nominal_command == out.command and out.guard_state == 'off'
+
+
+def test_the_guard_gets_this_steps_state_command_heading_error_and_obstacle_motion():
+    from usv_guidance.guard import GuardParams, SafetyGuard
+
+    p = PARAMS
+    guarded = UsvGuidance(1, 1, LIMITS, 'eaw', p, PATH, 0.1, guard=GuardParams())
+    bare = make(1, 'eaw')
+    # An obstacle coming head-on down the path at 6 m/s: the guard must act.
+    for k in range(12):
+        t_ns = k * 100_000_000
+        team = {1: state(0.0, 100.0 + 0.4 * k, t_ns=t_ns)}
+        det = [detection(0.5, 160.0 - 0.6 * k, t_ns, oid=5)]
+        out, ref = guarded.step(team, det), bare.step(team, det)
+    assert out.nominal_command == ref.command and out.force_total == ref.force_total
+    me = team[1]
+    fx, fy = ref.force_total
+    error = min(1.0, math.hypot(fx, fy) / p.heading_authority_mps2) * (
+        (math.atan2(fy, fx) - me.yaw + math.pi) % (2 * math.pi) - math.pi)
+    motion = bare._tracks[5].motion()
+    verdict = SafetyGuard(GuardParams(), LIMITS, p.k_heading, None).check(
+        me, ref.command, error, [motion])
+    assert verdict.state in ('safe', 'emergency')
+    assert (out.command, out.guard_state) == (verdict.command, verdict.state)
+
+
+def test_a_field_that_is_not_finite_gives_a_gentle_stop_not_a_nan():
+    g = make(1, 'aw')
+    out = g.step({1: UsvState(0.0, 100.0, math.nan, 4.0, stamp_ns=700)}, [])
+    assert out.command == Command(4.0 - LIMITS.a_max * 0.1, 0.0, 700)
+    out = make(1, 'aw').step({1: UsvState(0.0, 100.0, math.nan, 0.1, stamp_ns=700)}, [])
+    assert out.command == Command(0.0, 0.0, 700)
+    out = make(1, 'aw').step({1: UsvState(0.0, 100.0, NORTH, math.nan, stamp_ns=700)}, [])
+    # Unknown speed counts as standing still: the step accelerates from 0.
+    assert 0.0 < out.command.speed <= LIMITS.a_max * 0.1 + 1e-12

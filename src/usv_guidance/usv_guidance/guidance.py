@@ -194,7 +194,7 @@ class UsvGuidance:
             det = latest[oid]
             m = np.array([det.x, det.y])
             d_k = math.hypot(x - det.x, y - det.y)
-            if d_k > p.fov_radius_m:
+            if not d_k <= p.fov_radius_m:  # (NaN too: a position of its own not finite)
                 continue
             w_k = adaptive_weight(d_k, self.limits.t_r_s, p.k_w)
             points, weights = m[None, :], np.array([w_k])
@@ -252,7 +252,10 @@ class UsvGuidance:
                 _, gix, giy = potentials.inter_usv_terms(
                     x, y, [(s.x, s.y) for s in peers], p.eta_11, p.eta_12, p.d_ij_m)
                 gi = (gix, giy)
-                # Eq. (13)'s Laplacian damping: match the team mates' mean velocity.
+            if peers and math.isfinite(me.yaw + me.speed):
+                # Eq. (13)'s Laplacian damping: match the team mates' mean velocity (not
+                # with a heading or speed of its own that is not finite: no velocity to match;
+                # the command law then stops gently).
                 mvx = sum(s.speed * math.cos(s.yaw) for s in peers) / len(peers)
                 mvy = sum(s.speed * math.sin(s.yaw) for s in peers) / len(peers)
                 cons = (-p.k_v * (me.speed * math.cos(me.yaw) - mvx),
@@ -279,7 +282,9 @@ class UsvGuidance:
                  f_inter[1] + f_wp[1] + f_cons[1] + f_moving[1] + f_static[1])
         nominal, error = self._command(me, total)
         command, state = nominal, 'off'
-        if self.guard is not None:
+        if self.guard is not None and me.is_finite():
+            # (A state of its own that is not finite has the gentle stop already; the guard
+            # cannot roll out from an unknown state.)
             motions = [self._tracks[t.obstacle_id].motion() for t in terms]
             verdict = self.guard.check(me, nominal, error, motions)
             command, state = verdict.command, verdict.state
