@@ -140,3 +140,34 @@ def test_eq8_static_known_values():
     assert u == pytest.approx(1.25)
     # grad = -eta_4 (1/rho - 1/d_io) / rho^2 (r - o)/rho = -1000 0.05 / 100 = -0.5 (x).
     assert g == pytest.approx([-0.5, 0.0])
+
+
+def test_every_point_counts_whatever_the_order_of_those_out_of_range():
+    # Points beyond their range are skipped, not the end of the sum: out-of-range first.
+    r = np.array([0.0, 0.0])
+    u, g = potentials.moving_repulsion(r, np.array([[500.0, 0.0], [0.0, 60.0]]),
+                                       np.array([1.0, 0.5]), 0.02, 120.0)
+    assert u == pytest.approx(0.5 * 0.5 * 0.02 * 60.0 ** 2)
+    assert g == pytest.approx([0.0, 0.5 * 0.02 * 60.0])
+    # Eq. (8) sums over every land point in range, too.
+    pts = np.array([[500.0, 0.0], [10.0, 0.0], [0.0, -10.0]])
+    u, g = potentials.static_repulsion(r, pts, 1000.0, 20.0)
+    assert u == pytest.approx(2 * 1.25)
+    assert g == pytest.approx([0.5, -0.5])
+
+
+def test_coincident_points_push_east_and_the_cut_off_is_at_rho_min():
+    # Closer than RHO_MIN_M the offset is taken as RHO_MIN_M due east (a fixed, finite push).
+    _, g = potentials.moving_repulsion(np.array([5.0, 5.0]), np.array([[5.0, 5.0]]),
+                                       np.array([1.0]), 0.02, 120.0)
+    assert g[0] < 0.0 and g[1] == 0.0
+    # Exactly at RHO_MIN_M the true direction is kept (here due north).
+    rho = potentials.RHO_MIN_M
+    _, g = potentials.moving_repulsion(np.array([0.0, rho]), np.array([[0.0, 0.0]]),
+                                       np.array([1.0]), 0.02, 120.0)
+    assert g[0] == 0.0 and g[1] < 0.0
+
+
+def test_eq6_pulls_toward_a_waypoint_off_both_axes():
+    u, g = potentials.waypoint_attraction(np.array([1.0, 2.0]), np.array([7.0, -6.0]), 0.5)
+    assert u == pytest.approx(0.5 * 0.5 * 100.0) and g == pytest.approx([-3.0, 4.0])

@@ -120,3 +120,100 @@ def test_motion_of_short_tracks():
     assert track.motion() == (1.0, 2.0, 0.0, 0.0, 0.0)
     track.add(0.5, 2.0, 2.0)
     assert track.motion() == pytest.approx((2.0, 2.0, 2.0, 0.0, 0.0))
+
+
+def _turning(track, n, t0=0.0, dt=0.1, v=8.0, radius=60.0):
+    w = v / radius
+    for k in range(n):
+        t = t0 + dt * k
+        track.add(t, 100.0 + radius * math.sin(w * t), -50.0 + radius * (1 - math.cos(w * t)))
+    return track
+
+
+def test_window_of_four_is_enough_and_three_is_refused_saying_why():
+    assert _turning(ObstacleTrack(3, window=4), 4).predict(30.0, 3) is not None
+    with pytest.raises(ValueError, match='window of >= 4 detections, got 3'):
+        ObstacleTrack(1, window=3)
+    assert ObstacleTrack(42).obstacle_id == 42
+
+
+def test_a_full_window_slides_and_predicts_as_a_fresh_track_of_its_last_detections():
+    long = _turning(ObstacleTrack(1, window=6), 40)
+    assert len(long) == 6
+    fresh = ObstacleTrack(1, window=6)
+    for k in range(34, 40):
+        t = 0.1 * k
+        w = 8.0 / 60.0
+        fresh.add(t, 100.0 + 60.0 * math.sin(w * t), -50.0 + 60.0 * (1 - math.cos(w * t)))
+    for model in ('cubic', 'ctr'):
+        assert np.array_equal(long.predict(40.0, 4, model), fresh.predict(40.0, 4, model))
+    assert long.motion() == fresh.motion()
+
+
+def test_the_cached_fit_is_renewed_by_each_new_detection():
+    track = _turning(ObstacleTrack(1, window=20), 8)
+    first = track.predict(40.0, 4)
+    again = _turning(ObstacleTrack(1, window=20), 9)
+    track.add(0.8, *again._xy[again._end - 1])
+    assert not np.array_equal(track.predict(40.0, 4), first)
+    assert np.array_equal(track.predict(40.0, 4), again.predict(40.0, 4))
+
+
+def test_uneven_detection_times_fit_the_same_path():
+    # Detections at uneven times on one straight line: the prediction stays on it.
+    track = ObstacleTrack(1)
+    for t in (0.0, 0.3, 0.35, 0.9, 1.0, 1.6):
+        track.add(t, 10.0 + 3.0 * t, 20.0 - 4.0 * t)
+    for z, (x, y) in enumerate(track.predict(50.0, 5), start=1):
+        assert (x, y) == pytest.approx((10.0 + 4.8 + 0.6 * 10 * z, 20.0 - 6.4 - 0.8 * 10 * z),
+                                       abs=1e-6)
+
+
+def test_motion_of_four_detections_reads_the_turn_from_the_fit():
+    track = _turning(ObstacleTrack(1), 4, dt=0.5)
+    m = track.motion()
+    assert m.turn_rate == pytest.approx(8.0 / 60.0, rel=0.05)
+    assert math.hypot(m.vx, m.vy) == pytest.approx(8.0, rel=0.01)
+
+
+def test_a_slow_obstacle_is_predicted_and_one_at_rest_has_no_turn_rate():
+    slow = ObstacleTrack(1)
+    for k in range(6):
+        slow.add(0.1 * k, 0.05 * k, 0.0)  # 0.5 m/s east
+    pts = slow.predict(10.0, 2)
+    assert pts == pytest.approx(np.array([[5.25, 0.0], [10.25, 0.0]]), abs=1e-6)
+    still = ObstacleTrack(2)
+    for k in range(6):
+        still.add(0.1 * k, 5.0, 5.0)
+    assert still.motion().turn_rate == 0.0
+    # A slow turn (0.5 m/s, speed^2 < 1) still has its turn rate.
+    turn = _turning(ObstacleTrack(3), 10, v=0.5, radius=5.0)
+    assert turn.motion().turn_rate == pytest.approx(0.1, rel=0.05)
+
+
+def test_the_default_model_is_the_papers_cubic():
+    track = _turning(ObstacleTrack(1), 12)
+    assert np.array_equal(track.predict(40.0, 4), track.predict(40.0, 4, 'cubic'))
+    assert not np.array_equal(track.predict(40.0, 4), track.predict(40.0, 4, 'ctr'))
+
+
+def test_cubic_points_are_equidistant_in_arc_length_from_the_newest_detection():
+    track = _turning(ObstacleTrack(1), 20)
+    m = track.motion()
+    pts = np.vstack([[m.x, m.y], track.predict(60.0, 6)])
+    chords = np.hypot(*np.diff(pts, axis=0).T)
+    # 10 m of arc between stations on a 60 m radius: chords 2 R sin(5 / R), within a few mm.
+    assert chords == pytest.approx(np.full(6, 120.0 * math.sin(5.0 / 60.0)), abs=0.005)
+
+
+def test_arc_points_on_slow_and_zero_speeds():
+    from usv_guidance.prediction import arc_points
+
+    s = np.array([1.0, 2.0])
+    # 0.5 m/s turning at 0.1 rad/s: curvature 0.2 /m, a real arc.
+    pts = arc_points(0.0, 0.0, 0.0, 0.1, 0.5, s)
+    assert pts == pytest.approx(np.array([[math.sin(0.2) / 0.2, (1 - math.cos(0.2)) / 0.2],
+                                          [math.sin(0.4) / 0.2, (1 - math.cos(0.4)) / 0.2]]))
+    # At rest no curvature can be told: a straight line along the course.
+    pts = arc_points(1.0, 2.0, math.pi / 2, 0.3, 0.0, s)
+    assert pts == pytest.approx(np.array([[1.0, 3.0], [1.0, 4.0]]))

@@ -43,16 +43,41 @@ def dijkstra_cost(mask, start, goal, res):
     return dist[idx[goal]]
 
 
-def random_harbor(rng, rows=60, cols=80):
-    occ = np.where(rng.random((rows, cols)) < 0.25, 100, 0).astype(np.int8)
+def random_harbor(rng, rows=60, cols=80, land=0.25):
+    occ = np.where(rng.random((rows, cols)) < land, 100, 0).astype(np.int8)
     return HarborMap(occupancy=occ, resolution=2.5)
+
+
+def brute_force_mask(harbor, d_s):
+    """Water cells whose centre is at least d_s [m] from every land cell centre."""
+    land = np.argwhere(~harbor.water)
+    mask = harbor.water.copy()
+    for r, c in np.argwhere(harbor.water):
+        d = harbor.resolution * np.hypot(*(land - (r, c)).T).min() if len(land) else np.inf
+        mask[r, c] = d >= d_s
+    return mask
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_the_safety_distance_mask_equals_a_brute_force_one(seed):
+    rng = np.random.default_rng(100 + seed)
+    harbor = random_harbor(rng, 30, 40, land=0.03)
+    for d_s in (0.0, 2.5, 4.0, 7.5, 12.5):
+        expected = brute_force_mask(harbor, d_s)
+        assert np.array_equal(traversable_mask(harbor, d_s), expected), d_s
+    # The distance bites: at 7.5 m (three cells) a sizeable share of the water is refused.
+    assert traversable_mask(harbor, 7.5).sum() < 0.8 * harbor.water.sum()
 
 
 @pytest.mark.parametrize('seed', range(12))
 def test_optimal_on_random_maps(seed):
     rng = np.random.default_rng(seed)
-    harbor = random_harbor(rng)
-    d_s = float(rng.choice([0.0, 2.5]))
+    # Dense land with d_s up to one cell, or sparse land with d_s of two to three cells, so
+    # the safety distance closes passages as well as narrowing them.
+    if seed % 2:
+        harbor, d_s = random_harbor(rng), float(rng.choice([0.0, 2.5]))
+    else:
+        harbor, d_s = random_harbor(rng, land=0.04), float(rng.choice([5.0, 7.5]))
     mask = traversable_mask(harbor, d_s)
     free = np.argwhere(mask)
     s, g = free[rng.integers(len(free))], free[rng.integers(len(free))]
@@ -153,3 +178,37 @@ def test_cli_bad_input_is_one_line_and_exit_2(args):
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith('usv-plan: error:'), proc.stderr
+
+
+def test_segment_clear_on_the_edge_cells_and_off_the_map():
+    from usv_planner.planner import segment_clear
+
+    harbor = HarborMap(np.zeros((10, 20), dtype=np.int8), 1.0, (0.0, 0.0, 0.0))
+    mask = harbor.water
+    # Along the first and last row and column: every cell on the map and water.
+    for a, b in (((0.5, 0.5), (19.5, 0.5)), ((0.5, 0.5), (0.5, 9.5)),
+                 ((0.5, 9.5), (19.5, 9.5)), ((19.5, 0.5), (19.5, 9.5))):
+        assert segment_clear(harbor, mask, a, b), (a, b)
+    # Leaving the map on any side is not clear.
+    for b in ((-0.5, 5.0), (5.0, -0.5), (20.5, 5.0), (5.0, 10.5)):
+        assert not segment_clear(harbor, mask, (5.5, 5.5), b), b
+    blocked = mask.copy()
+    blocked[5, 10] = False
+    assert not segment_clear(harbor, blocked, (0.5, 5.5), (19.5, 5.5))
+    assert segment_clear(harbor, blocked, (0.5, 4.5), (19.5, 4.5))
+
+
+def test_simplify_keeps_only_the_corners_line_of_sight_allows():
+    from usv_planner.planner import simplify
+
+    harbor = HarborMap(np.zeros((30, 30), dtype=np.int8), 1.0, (0.0, 0.0, 0.0))
+    mask = harbor.water.copy()
+    straight = [(0.5 + k, 2.5) for k in range(25)]
+    assert simplify(harbor, mask, straight) == [straight[0], straight[-1]]
+    # An L around a block of land: the corner must stay, nothing else.
+    mask[5:30, 5:30] = False
+    ell = [(2.5, 28.5 - k) for k in range(27)] + [(3.5 + k, 1.5) for k in range(26)]
+    out = simplify(harbor, mask, ell)
+    assert out[0] == ell[0] and out[-1] == ell[-1] and len(out) == 3
+    from usv_planner.planner import segment_clear
+    assert all(segment_clear(harbor, mask, a, b) for a, b in zip(out, out[1:]))

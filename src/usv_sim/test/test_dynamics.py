@@ -5,6 +5,7 @@ import math
 from hypothesis import given, settings, strategies as st
 import pytest
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
+from usv_sim import dynamics
 from usv_sim.dynamics import step
 
 LIM = UsvLimits(t_r_s=6.0, v_max_mps=7.0)  # a_max = 3.33 m/s^2, w_max = 1.67 rad/s
@@ -66,3 +67,25 @@ def test_non_finite_command_holds():
     s = UsvState(0.0, 0.0, 0.0, 3.0, 0.0, 0)
     s1 = step(s, Command(math.nan, math.inf), LIM, 0.1)
     assert s1.speed == 3.0 and s1.yaw_rate == 0.0
+
+
+def test_stamps_advance_by_dt_in_exact_nanoseconds():
+    assert dynamics.dt_ns(0.1) == 100_000_000
+    assert dynamics.dt_ns(3.0) == 3_000_000_000
+    assert dynamics.dt_ns(0.05) == 50_000_000
+
+
+def test_a_slow_speed_command_is_followed_not_raised():
+    limits = UsvLimits(t_r_s=6.0, v_max_mps=7.0)
+    s = dynamics.step(UsvState(0.0, 0.0, 0.0, 0.5), Command(0.5, 0.0), limits, 0.1)
+    assert s.speed == 0.5 and s.x == pytest.approx(0.05)
+
+
+def test_a_turn_too_small_for_the_arc_formula_uses_the_mid_step_heading():
+    # |omega dt| = 5e-7 < 1e-6: straight line at the mid-step heading th0 + omega dt / 2.
+    limits = UsvLimits(t_r_s=6.0, v_max_mps=20.0)
+    s = dynamics.step(UsvState(0.0, 0.0, 0.3, 10.0), Command(10.0, 1e-6), limits, 0.5)
+    mid = 0.3 + 0.5 * 1e-6 * 0.5
+    assert s.x == pytest.approx(5.0 * math.cos(mid), rel=0, abs=1e-13)
+    assert s.y == pytest.approx(5.0 * math.sin(mid), rel=0, abs=1e-13)
+    assert s.yaw == pytest.approx(0.3 + 5e-7, rel=0, abs=1e-15)

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from usv_msgs_py.domain import UsvState
 from usv_sim.obstacle import MovingObstacle, ObstacleConfig
 from usv_sim.scenario import load_scenario, Region
@@ -69,3 +70,128 @@ def test_trials_draw_obstacle_starts_from_lambda_by_seed():
         a, b = region.semi_axes_m
         assert ((c * u + s * v) / a) ** 2 + ((-s * u + c * v) / b) ** 2 <= 1 + 1e-9
     assert isinstance(region, Region)
+
+
+def _quadrants(points, region):
+    u = points[:, 0] - region.center[0]
+    v = points[:, 1] - region.center[1]
+    c, s = math.cos(region.angle_rad), math.sin(region.angle_rad)
+    a, b = region.semi_axes_m
+    p, q = (c * u + s * v) / a, (-s * u + c * v) / b  # the ellipse's own unit frame
+    return p, q
+
+
+def test_region_draws_are_uniform_over_a_rotated_ellipse():
+    region = Region((300.0, -200.0), (40.0, 120.0), 0.6)
+    rng = np.random.default_rng(11)
+    pts = np.array([sample_region(region, rng) for _ in range(4000)])
+    p, q = _quadrants(pts, region)
+    r2 = p ** 2 + q ** 2
+    assert r2.max() <= 1 + 1e-9 and r2.max() > 0.99
+    # Uniform in area: a quarter inside half the radius, a quarter in each quadrant.
+    assert np.mean(r2 <= 0.25) == pytest.approx(0.25, abs=0.03)
+    for sp, sq in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+        assert np.mean((sp * p > 0) & (sq * q > 0)) == pytest.approx(0.25, abs=0.03)
+
+
+def test_family_lane_shift_and_turn_side_follow_the_course():
+    from usv_sim.scenario import Family
+    from usv_sim.world import family_config
+
+    rng = np.random.default_rng(0)
+    # Heading east from (100, 50): port is north, so the lane moves by +offset in y.
+    base = ObstacleConfig(9, (100.0, 50.0), (900.0, 50.0), speed_mps=6.0)
+    fam = Family(('swerve',), (120.0, 120.0), (0.7, 0.7), 'starboard', (5.0, 5.0),
+                 lane_offset_m=(12.0, 12.0))
+    c = family_config(base, fam, rng)
+    assert c.obstacle_id == 9 and c.turn_rad == -0.7 and c.hold_s == 5.0
+    assert c.start == pytest.approx((100.0, 62.0)) and c.goal == pytest.approx((900.0, 62.0))
+    # Heading north-east from (10, 20): port is north-west.
+    base = ObstacleConfig(3, (10.0, 20.0), (110.0, 120.0))
+    fam = Family(('zigzag',), (120.0, 120.0), (0.5, 0.5), 'port', (5.0, 5.0),
+                 lane_offset_m=(-10.0, -10.0))
+    c = family_config(base, fam, rng)
+    k = 10.0 / math.sqrt(2.0)
+    assert c.turn_rad == 0.5 and c.behavior == 'zigzag'
+    assert c.start == pytest.approx((10.0 + k, 20.0 - k))
+    assert c.goal == pytest.approx((110.0 + k, 120.0 - k))
+
+
+def test_trials_draw_from_seed_plus_trial_and_keep_every_obstacle():
+    sc = load_scenario('s1_n3_two_obstacles')
+    assert obstacle_configs(sc, 2, 7) == obstacle_configs(sc, 1, 8)
+    assert obstacle_configs(sc, 2, 7) != obstacle_configs(sc, 3, 7)
+    for family in (False, True):
+        drawn = obstacle_configs(sc, 3, 7, family)
+        assert [c.obstacle_id for c in drawn] == [o.config.obstacle_id for o in sc.obstacles]
+    # A lambda draw moves the start only; the scalar keys stay the nominal ones.
+    nominal, drawn = sc.obstacles[0].config, obstacle_configs(sc, 3, 7)[0]
+    assert (drawn.turn_rad, drawn.hold_s, drawn.trigger_range_m) == (
+        nominal.turn_rad, nominal.hold_s, nominal.trigger_range_m)
+
+
+def test_the_team_starts_in_formation_facing_the_first_leg_at_rest():
+    from usv_msgs_py.domain import WaypointPath
+    from usv_sim.world import start_states
+
+    sc = load_scenario('s1_n3')
+    path = WaypointPath.from_points([(100.0, 200.0), (130.0, 240.0), (0.0, 500.0)])
+    states = start_states(sc, path)
+    course = math.atan2(40.0, 30.0)
+    c, s = 0.6, 0.8
+    for u in sc.usvs:
+        along, across = u.offset_m
+        st = states[u.usv_id]
+        assert (st.x, st.y) == pytest.approx((100.0 + c * along - s * across,
+                                              200.0 + s * along + c * across))
+        assert st.yaw == pytest.approx(course)
+        assert (st.speed, st.yaw_rate, st.stamp_ns) == (0.0, 0.0, 0)
+    assert (states[sc.leader_id].x, states[sc.leader_id].y) == (100.0, 200.0)
+    assert len({(round(st.x, 6), round(st.y, 6)) for st in states.values()}) == 3
+
+
+def test_world_ticks_observes_the_true_state_and_failsafes_a_usv_without_command():
+    from usv_msgs_py.domain import Command, WaypointPath
+    from usv_sim.world import World
+
+    sc = load_scenario('s1_n3')
+    path = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
+    world = World(sc, path, trial=1)
+    assert world.obstacles[0].config == obstacle_configs(sc, 1, sc.seed)[0]  # not the family
+    assert (world.tick, world.stamp_ns) == (0, 0)
+    for _ in range(20):
+        world.step({i: Command(5.0, 0.01) for i in sc.usv_ids})
+    obs = world.observe()
+    assert world.tick == 20 and obs.stamp_ns == 20 * 100_000_000
+    assert world.goal_time_s is None
+    for i in sc.usv_ids:
+        true, seen = obs.truth[i], obs.team[i]
+        assert true == world.states[i] and true.speed > 0.0
+        assert (seen.x, seen.y, seen.speed, seen.yaw_rate, seen.stamp_ns) == (
+            true.x, true.y, true.speed, true.yaw_rate, true.stamp_ns)
+        assert seen.yaw == pytest.approx(true.yaw, abs=1e-15)
+    before = {i: s.speed for i, s in world.states.items()}
+    world.step({1: Command(5.0, 0.0)})          # 2 and 3 have no command: failsafe
+    assert world.states[1].speed == 5.0
+    for i in (2, 3):
+        assert world.states[i].speed < before[i] and world.states[i].yaw_rate == 0.0
+
+
+def test_sensing_noise_is_reproducible_per_seed_and_trial():
+    import dataclasses
+
+    from usv_msgs_py.domain import WaypointPath
+    from usv_sim.world import World
+
+    sc = load_scenario('s1_n3')
+    sc = dataclasses.replace(sc, sensing=SensingConfig(noise_std_m=3.0))
+    path = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
+
+    def seen(trial):
+        world = World(sc, path, trial=trial)
+        world.states = {i: dataclasses.replace(s, x=1620.0, y=3700.0)
+                        for i, s in world.states.items()}
+        return world.observe().detections[1]
+
+    a, b = seen(0), seen(0)
+    assert a and a == b and a != seen(1)
