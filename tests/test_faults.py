@@ -9,7 +9,7 @@ import time
 import pytest
 from usv_sim.bag import read_bag
 
-from conftest import record_fault, ROOT, short_scenario
+from conftest import processes_of, record_fault, ROOT, short_scenario
 
 
 def start_demo(env, tmp_path, scenario, tag, extra=None):
@@ -55,6 +55,19 @@ def bag_summary(bag):
     return status, applied
 
 
+def sent_commands(bag, topic='/usv_2/cmd_vel'):
+    """Return {stamp [ns]: (speed, yaw rate)} of the commands a guidance node sent."""
+    return {m.log_time_ns: (m.msg.twist.linear.x, m.msg.twist.angular.z)
+            for m in read_bag(bag, [topic])}
+
+
+def failsafe_block(applied, sent):
+    """Return (first, last) index of the ticks whose applied command is not the one sent."""
+    replaced = [k for k, (stamp, v, w) in enumerate(applied) if sent.get(stamp) != (v, w)]
+    assert replaced, 'no tick was failsafed'
+    return replaced[0], replaced[-1], replaced
+
+
 def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, tmp_path):
     scenario = short_scenario(tmp_path, duration_s=100.0)
     proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'kill')
@@ -68,10 +81,14 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
     assert status['state'] == 'done' and status['ticks'] == 1001
     assert status['failsafe_ticks']['2'] > 0
     assert status['failsafe_ticks']['1'] == status['failsafe_ticks']['3'] == 0
-    # The bag records the failsafe: from the kill on, usv_2 was commanded to stop.
+    # The bag records the failsafe: every tick up to the kill applied what usv_2 sent, every
+    # tick from the kill on the failsafe (stop, hold course), and the count says so.
     assert len(applied) == 1000
-    tail = applied[-status['failsafe_ticks']['2']:]
-    assert all(v == 0.0 and w == 0.0 for _, v, w in tail)
+    first, last, replaced = failsafe_block(applied, sent_commands(bag))
+    assert replaced == list(range(first, 1000)) and first > 0
+    assert len(replaced) == status['failsafe_ticks']['2']
+    assert all(v == 0.0 and w == 0.0 for _, v, w in applied[first:])
+    assert processes_of(logs) == []
     sim_log = open(os.path.join(logs, 'sim.log')).read()
     assert 'usv_2 silent' in sim_log
     record_fault('guidance node SIGKILL, not restarted',
@@ -90,18 +107,36 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     assert 'guidance_2 restarted' in err
     status, applied = bag_summary(bag)
     assert status['state'] == 'done' and status['ticks'] == 2001
-    # Failsafe only while it was down and starting again. Lockstep does not wait for a dead
-    # node, so the others tick fast meanwhile: a second of restart is hundreds of ticks.
+    # Failsafe only while it was down and starting again: one block of ticks, and from the
+    # rejoin to the end of the run every tick applies exactly the command the restarted node
+    # sent for it (re-admitted to lockstep, not failsafed nor run past). Lockstep does not wait
+    # for a dead node, so the others tick fast meanwhile: a second of restart is hundreds of
+    # ticks.
     lost = status['failsafe_ticks']['2']
-    assert 0 < lost < 1500
+    sent = sent_commands(bag)
+    stopped = [k for k, (stamp, v, w) in enumerate(applied)
+               if (v, w) == (0.0, 0.0) and sent.get(stamp) != (0.0, 0.0)]
+    first, last = stopped[0], stopped[-1]
+    assert stopped == list(range(first, last + 1)) and len(stopped) == lost
+    assert last < len(applied) - 100, 'rejoined too late to tell'
+    after = applied[last + 1:]
+    assert all(sent[stamp] == (v, w) for stamp, v, w in after if stamp in sent)
+    # The recorder matches the restarted node's new publisher a little after the simulator
+    # does: its first commands are applied but missing from the bag (a few hundred ms).
+    unrecorded = sum(stamp not in sent for stamp, _, _ in after)
+    assert all(stamp in sent for stamp, _, _ in after[unrecorded:])
     sim_log = open(os.path.join(logs, 'sim.log')).read()
     assert 'rejoined' in sim_log
     stamps = [float(line.split('[')[2].split(']')[0]) for line in sim_log.splitlines()
               if 'usv_2 silent' in line or 'rejoined' in line]
+    # Kill to rejoin: command_timeout_s (1 s) before the silence is noticed, then the
+    # respawn and a cold start of the node (rclpy, the map, discovery). 15 s is the bound.
+    recover = stamps[-1] - stamps[0] + 1.0
+    assert recover < 15.0
     record_fault('guidance node SIGKILL, restarted', failsafe_ticks=lost, cmd_vel_lost=lost,
-                 recover_wall_s=round(stamps[-1] - stamps[0] + 1.0, 2))
-    # After rejoining, its commands move the vessel again.
-    assert any(v > 0.0 for _, v, _ in applied[-100:])
+                 recover_wall_s=round(recover, 2), unrecorded_after_rejoin=unrecorded)
+    assert any(v > 0.0 for _, v, _ in applied[last + 1:])
+    assert processes_of(logs) == []
 
 
 def test_two_demos_at_once(tmp_path):
@@ -109,10 +144,11 @@ def test_two_demos_at_once(tmp_path):
     # Each demo picks its own domain (scripts/domain.sh): no ROS_DOMAIN_ID is given.
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
     runs = [start_demo(env, tmp_path, scenario, f'twin{k}') for k in range(2)]
-    for proc, bag, _ in runs:
+    for proc, bag, logs in runs:
         out, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err[-2000:]
         assert f'bag: {bag}' in out
+        assert processes_of(logs) == []
     assert runs[0][1] != runs[1][1]
     for _, bag, _ in runs:
         status, applied = bag_summary(bag)

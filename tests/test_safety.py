@@ -71,3 +71,35 @@ def test_the_guard_changes_nothing_when_no_obstacle_is_near(tmp_path):
 def test_the_guard_acted_in_the_family_where_the_field_alone_came_close(family_guarded):
     # Not idle: somewhere in the family it had to replace commands.
     assert sum(r['guard_acted_ticks'] for r in family_guarded) > 0
+
+
+BEYOND = ('s1_n3_two_obstacles', 'hetero_n4')
+
+
+@pytest.mark.parametrize('scenario', BEYOND)
+def test_the_beyond_paper_scenarios_run_collision_free_to_the_goal(scenario):
+    """Two obstacles, and a team of mixed t_r: AW and EAW, nominal and held-out trials."""
+    rows, _ = run_batch([resolve_scenario(scenario)], ['aw', 'eaw'], 4, HELD_OUT_SEED, 2,
+                        False, False, None, 0)
+    assert len(rows) == 8
+    worst = min(rows, key=lambda r: r['min_obstacle_distance_m'])
+    assert not any(r['collided'] for r in rows), worst
+    assert all(r['reached_goal'] for r in rows)
+
+
+def test_each_vessel_of_a_mixed_team_keeps_its_own_limits():
+    """hetero_n4: every command and every state respect that USV's own t_r and v_max."""
+    import numpy as np
+    from usv_sim.runner import run
+    from usv_sim.scenario import load_scenario
+
+    sc = load_scenario('hetero_n4')
+    a = run(sc, 'eaw').trace.arrays()
+    rates = {u.limits.t_r_s for u in sc.usvs}
+    assert len(rates) > 1  # really mixed
+    for k, u in enumerate(sc.usvs):
+        lim = u.limits
+        assert np.nanmax(a['speeds'][:, k]) <= lim.v_max_mps + 1e-12
+        assert np.nanmax(np.abs(a['cmd_yaw_rate'][:, k])) <= lim.w_max + 1e-12
+        dv = np.diff(a['speeds'][:, k]) / sc.dt_s
+        assert np.max(np.abs(dv)) <= lim.a_max + 1e-9

@@ -105,3 +105,101 @@ def test_a_bag_without_summary_is_read_as_far_as_it_goes(tmp_path):
     shutil.copy(bag.mcap_path, cut)  # the file as a SIGKILL leaves it: no summary
     bag.close()
     assert [m.msg.pose.pose.position.x for m in read_bag(cut)] == [0.0, 1.0, 2.0, 3.0, 4.0]
+
+
+def test_header_stamps_of_either_byte_order_and_negative_seconds():
+    import struct
+
+    little = b'\x00\x01\x00\x00' + struct.pack('<iI', -5, 7)
+    big = b'\x00\x00\x00\x00' + struct.pack('>iI', 3, 999_999_999)
+    assert header_stamp_ns('rosgraph_msgs/msg/Clock', little) == -5 * 10 ** 9 + 7
+    assert header_stamp_ns('rosgraph_msgs/msg/Clock', big) == 3_999_999_999
+    assert header_stamp_ns('rosgraph_msgs/msg/Clock', big[:11]) is None
+
+
+def test_qos_records_say_what_was_offered():
+    from rosbags.interfaces import QosDurability, QosHistory, QosReliability
+
+    latched, lossy = qos_of(True, True, 1), qos_of(False, False, 100)
+    assert (latched.reliability, latched.durability, latched.depth) == (
+        QosReliability.RELIABLE, QosDurability.TRANSIENT_LOCAL, 1)
+    assert (lossy.reliability, lossy.durability, lossy.depth) == (
+        QosReliability.BEST_EFFORT, QosDurability.VOLATILE, 100)
+    for q in (latched, lossy):
+        assert q.history == QosHistory.KEEP_LAST and q.avoid_ros_namespace_conventions is False
+        for t in (q.deadline, q.lifespan, q.liveliness_lease_duration):
+            assert (t.sec, t.nsec) == (2147483647, 4294967295)  # rosbag2's "infinite"
+
+
+def test_writer_registers_types_closes_once_and_writes_a_summary(tmp_path):
+    from mcap.reader import make_reader
+
+    path = str(tmp_path / 'bag')
+    bag = BagWriter(path, flush_period_s=3600.0)
+    bag.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+    assert bag.types == {'/clock': 'rosgraph_msgs/msg/Clock'} and bag.closed is False
+    clock = serialize(T['rosgraph_msgs/msg/Clock'](clock=T['builtin_interfaces/msg/Time'](
+        sec=1, nanosec=5)), 'rosgraph_msgs/msg/Clock')
+    bag.write('/clock', 1_000_000_005, clock)
+    bag.close()
+    assert bag.closed is True
+    with open(bag.mcap_path, 'rb') as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None and summary.statistics.message_count == 1
+    assert [c.metadata['offered_qos_profiles'] for c in summary.channels.values()] == ['[]']
+    with pytest.raises(FileExistsError, match='exists already'):
+        BagWriter(path)
+
+
+def test_chunks_are_flushed_every_flush_period_only(tmp_path):
+    import os
+    import time
+
+    path = str(tmp_path / 'bag')
+    bag = BagWriter(path, flush_period_s=0.2)
+    bag.add_topic('/usv_1/odom', 'nav_msgs/msg/Odometry')
+    data = odometry(0.0, 0.0, 0.0, 0)
+    size0 = os.path.getsize(bag.mcap_path)
+    bag.write('/usv_1/odom', 0, data)
+    assert os.path.getsize(bag.mcap_path) == size0  # pending in the open chunk
+    time.sleep(0.25)
+    bag.write('/usv_1/odom', 1, data)
+    assert os.path.getsize(bag.mcap_path) > size0   # the period passed: chunk written
+    bag.close()
+
+
+def test_tf_message_is_planar_with_split_stamps_and_frames_sorted_by_child():
+    frames = [('b', 'z_child', 3_200_000_001, 1.0, 2.0, 0.6, 0.8),
+              ('a', 'a_child', 3_200_000_001, 3.0, 4.0, 0.0, 1.0)]
+    msg = TYPESTORE.deserialize_cdr(tf_message(frames), 'tf2_msgs/msg/TFMessage')
+    t = msg.transforms[0]
+    assert (t.header.stamp.sec, t.header.stamp.nanosec) == (3, 200_000_001)
+    assert (t.header.frame_id, t.child_frame_id) == ('b', 'z_child')
+    assert (t.transform.translation.z, t.transform.rotation.x, t.transform.rotation.y) == (
+        0.0, 0.0, 0.0)
+    assert (t.transform.rotation.z, t.transform.rotation.w) == (0.6, 0.8)
+    batcher = TfBatcher()
+    for f in frames:
+        batcher.add(f)
+    assert [f[1] for f in batcher.flush()[0][1]] == ['a_child', 'z_child']
+
+
+def test_reading_a_folder_without_mcap_or_a_file_without_summary_by_topic(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        list(read_bag(str(tmp_path)))
+    path = str(tmp_path / 'bag')
+    bag = BagWriter(path, flush_period_s=0.0)
+    bag.add_topic('/usv_1/odom', 'nav_msgs/msg/Odometry')
+    bag.add_topic('/usv_2/odom', 'nav_msgs/msg/Odometry')
+    for k in range(3):
+        bag.write('/usv_1/odom', k, odometry(float(k), 0.0, 0.0, k))
+        bag.write('/usv_2/odom', k, odometry(-float(k), 0.0, 0.0, k, 'usv_2/base_link'))
+    bag.flush()
+    cut = str(tmp_path / 'cut.mcap')
+    shutil.copy(bag.mcap_path, cut)
+    bag.close()
+    for source in (cut, path):
+        got = list(read_bag(source, ['/usv_2/odom']))
+        assert [(m.topic, m.msgtype, m.log_time_ns) for m in got] == [
+            ('/usv_2/odom', 'nav_msgs/msg/Odometry', k) for k in range(3)]
+        assert [m.msg.pose.pose.position.x for m in got] == [0.0, -1.0, -2.0]

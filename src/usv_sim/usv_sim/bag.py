@@ -201,8 +201,12 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> Iterator[BagM
     """
     Yield the messages of a rosbag2 bag (folder or .mcap file) in log-time order.
 
-    rosbags' AnyReader needs the summary; a file without one (a recorder killed with SIGKILL)
-    is read by a streaming pass with the ``mcap`` library instead, as far as it goes.
+    A finished bag (its folder has ``metadata.yaml`` and the file its summary) is read with
+    rosbags' AnyReader. A file without a summary (a recorder killed with SIGKILL), or a bare
+    .mcap file, is read by a streaming pass with the ``mcap`` library instead, as far as it
+    goes.
+
+    :raises FileNotFoundError: no .mcap file at ``path``.
     """
     from pathlib import Path
 
@@ -210,17 +214,29 @@ def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> Iterator[BagM
 
     p = Path(path)
     mcap_files = [p] if p.suffix == '.mcap' else sorted(p.glob('*.mcap'))
-    try:
-        with AnyReader([p if p.is_dir() else p.parent], default_typestore=TYPESTORE) as reader:
+    if not mcap_files or not mcap_files[0].is_file():
+        raise FileNotFoundError(f'{path}: no .mcap file there')
+    folder = mcap_files[0].parent
+    if (folder / 'metadata.yaml').is_file() and _has_summary(str(mcap_files[0])):
+        with AnyReader([folder], default_typestore=TYPESTORE) as reader:
             conns = [c for c in reader.connections if topics is None or c.topic in topics]
             for conn, stamp, raw in reader.messages(connections=conns):
                 yield BagMessage(conn.topic, conn.msgtype, stamp,
                                  reader.deserialize(raw, conn.msgtype))
         return
-    except Exception:  # noqa: B902 - any reader failure falls back to the streaming pass
-        if not mcap_files:
-            raise
     yield from _stream_mcap(str(mcap_files[0]), topics)
+
+
+def _has_summary(file: str) -> bool:
+    """Return True when the MCAP file ends with a footer that points to a summary."""
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+
+    try:
+        with open(file, 'rb') as f:
+            return make_reader(f).get_summary() is not None
+    except (McapError, EOFError, struct.error, ValueError, OSError):
+        return False
 
 
 def _stream_mcap(file: str, topics: Optional[Sequence[str]]) -> Iterator[BagMessage]:
