@@ -8,6 +8,11 @@ cd "$ROOT"
 bash scripts/setup.sh
 set +u; source scripts/env.sh; set -u
 source scripts/domain.sh
+# The Foxglove decode test's Node packages (pinned in tests/foxglove/package-lock.json).
+if command -v npm >/dev/null && [ ! -d tests/foxglove/node_modules/@foxglove/rosmsg ]; then
+  echo "== npm ci (tests/foxglove: Foxglove's MCAP and ROS 2 message libraries)"
+  (cd tests/foxglove && npm ci --no-audit --no-fund --silent)
+fi
 echo "== colcon test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
 rm -rf build/*/test_results
 colcon --log-base log test --base-paths src --event-handlers console_cohesion- summary+ \

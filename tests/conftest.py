@@ -75,6 +75,29 @@ def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=2
     return proc, bag, logs
 
 
+@pytest.fixture(scope='session')
+def fresh_demo(tmp_path_factory):
+    """
+    One full ``scripts/demo.sh s1_n3 eaw`` run of the current code, shared by every test of
+    the session that needs a fresh bag: (process, bag folder, log folder, environment).
+    """
+    env, handle = acquire_domain()
+    proc, bag, logs = run_demo(env, tmp_path_factory.mktemp('demo'), 's1_n3', 'eaw')
+    yield proc, bag, logs, env
+    handle.close()
+
+
+def bag_mcap(bag):
+    """Return the .mcap file of a bag folder."""
+    return os.path.join(bag, os.path.basename(os.path.normpath(bag)) + '.mcap')
+
+
+def processes_of(logs):
+    """Return the ``pgrep -af`` lines of processes whose command line names ``logs``."""
+    out = subprocess.run(['pgrep', '-af', str(logs)], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if line.strip()]
+
+
 def batch_row(scenario, method, trial=0, seed=None, family=False, guard=None):
     """Return the usv-batch row of one run (in-process, the same core objects)."""
     from usv_guidance.metrics import ROW_FIELDS

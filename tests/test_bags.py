@@ -12,7 +12,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import pytest
 
-from conftest import ROOT
+from conftest import bag_mcap, ROOT
 
 SAMPLE = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s')
 MCAP = os.path.join(SAMPLE, 's1_n3_eaw_125s.mcap')
@@ -20,9 +20,19 @@ VISUAL = ('nav_msgs/msg/OccupancyGrid', 'nav_msgs/msg/Path', 'geometry_msgs/msg/
           'visualization_msgs/msg/MarkerArray', 'sensor_msgs/msg/PointCloud2')
 
 
-def test_every_message_decodes_with_mcap_ros2_and_visuals_are_in_map():
+@pytest.fixture(params=['sample', 'fresh'])
+def bag(request):
+    """The committed sample bag and a bag the current recorder has just written."""
+    if request.param == 'sample':
+        return SAMPLE
+    proc, fresh, _, _ = request.getfixturevalue('fresh_demo')
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return fresh
+
+
+def test_every_message_decodes_with_mcap_ros2_and_visuals_are_in_map(bag):
     seen, frames = {}, set()
-    with open(MCAP, 'rb') as f:
+    with open(bag_mcap(bag), 'rb') as f:
         reader = make_reader(f, decoder_factories=[DecoderFactory()])
         header = reader.get_header()
         assert header.profile == 'ros2'
@@ -48,11 +58,11 @@ def test_every_message_decodes_with_mcap_ros2_and_visuals_are_in_map():
         assert seen.get(topic, 0) > 0, topic
 
 
-def test_every_message_decodes_with_rosbags():
+def test_every_message_decodes_with_rosbags(bag):
     from rosbags.highlevel import AnyReader
     from pathlib import Path
 
-    with AnyReader([Path(SAMPLE)]) as reader:
+    with AnyReader([Path(bag)]) as reader:
         n = 0
         for conn, _, raw in reader.messages():
             reader.deserialize(raw, conn.msgtype)

@@ -7,23 +7,13 @@ import numpy as np
 import pytest
 from usv_sim.bag import read_bag
 
-from conftest import acquire_domain, analyze_json, batch_row, run_demo
+from conftest import analyze_json, batch_row, processes_of, run_demo
 
 
-def _close(a, b):
-    if isinstance(a, float) and isinstance(b, float):
-        return (math.isnan(a) and math.isnan(b)) or a == b or abs(a - b) <= 1e-9 * max(
-            1.0, abs(b))
-    return a == b
-
-
-@pytest.fixture(scope='module')
-def demo(tmp_path_factory):
-    """One full ``scripts/demo.sh s1_n3 eaw`` run, shared by the tests of this module."""
-    env, handle = acquire_domain()
-    proc, bag, logs = run_demo(env, tmp_path_factory.mktemp('demo'), 's1_n3', 'eaw')
-    yield proc, bag, logs, env
-    handle.close()
+@pytest.fixture
+def demo(fresh_demo):
+    """The session's one full ``scripts/demo.sh s1_n3 eaw`` run (conftest.fresh_demo)."""
+    return fresh_demo
 
 
 def test_demo_succeeds_and_prints_bag_and_metrics(demo):
@@ -58,12 +48,66 @@ def test_bag_has_every_topic_with_the_expected_counts(demo):
         assert ticks - 1 <= counts[f'/usv_{i}/guidance/diagnostics'] <= ticks
         assert counts[f'/usv_{i}/markers'] > 0
     assert counts['/obstacles/odom'] == ticks
-    assert counts['/tf'] == 4 * ticks
+    assert counts['/tf'] == ticks  # one message per tick holding all four transforms
     assert counts['/planner/path'] == 1 and counts['/map'] == 1
     # Sim time strictly increases, tick by tick, by dt.
     assert np.all(np.diff(clock) == 100_000_000)
     for stamps in odom_stamps.values():
         assert np.all(np.diff(stamps) > 0)
+
+
+def test_no_process_is_left_after_the_demo(demo):
+    _, _, logs, _ = demo
+    assert processes_of(logs) == []
+
+
+def test_tf_of_each_tick_holds_every_frame_with_the_odometry_pose(demo):
+    _, bag, _, _ = demo
+    odom, tf = {}, []
+    for m in read_bag(bag):
+        if m.topic.endswith('/odom'):
+            for_frame = m.msg.child_frame_id
+            q = m.msg.pose.pose.orientation
+            odom[(m.log_time_ns, for_frame)] = (m.msg.pose.pose.position.x,
+                                               m.msg.pose.pose.position.y,
+                                               math.atan2(q.z, q.w) * 2.0)
+        elif m.topic == '/tf':
+            tf.append(m)
+    frames = ['obstacle_1', 'usv_1/base_link', 'usv_2/base_link', 'usv_3/base_link']
+    for m in tf:
+        assert sorted(t.child_frame_id for t in m.msg.transforms) == frames
+        for t in m.msg.transforms:
+            stamp = t.header.stamp.sec * 10 ** 9 + t.header.stamp.nanosec
+            assert stamp == m.log_time_ns and t.header.frame_id == 'map'
+            x, y, yaw = odom[(stamp, t.child_frame_id)]
+            r = t.transform.rotation
+            assert (t.transform.translation.x, t.transform.translation.y) == (x, y)
+            # The same yaw, with its sign: counter-clockwise from east in both.
+            assert math.atan2(r.z, r.w) * 2.0 == pytest.approx(yaw, abs=1e-12)
+
+
+def test_bag_trace_equals_the_batch_trace_bit_for_bit(demo):
+    """Every tick's pose and every command of the ROS run equal the in-process run's exactly."""
+    from usv_sim.runner import run
+    from usv_sim.scenario import load_scenario
+
+    _, bag, _, _ = demo
+    trace = run(load_scenario('s1_n3'), 'eaw').trace.arrays()
+    pos, cmd = {}, {}
+    for m in read_bag(bag):
+        if m.topic.startswith('/usv_') and m.topic.endswith('/odom'):
+            i = int(m.topic.split('/')[1][4:])
+            pos.setdefault(i, []).append((m.msg.pose.pose.position.x,
+                                          m.msg.pose.pose.position.y))
+        elif m.topic.startswith('/usv_') and m.topic.endswith('/cmd_vel'):
+            i = int(m.topic.split('/')[1][4:])
+            cmd.setdefault(i, []).append((m.msg.twist.linear.x, m.msg.twist.angular.z))
+    for k, i in enumerate((1, 2, 3)):
+        assert np.array_equal(np.array(pos[i]), trace['positions'][:, k, :]), i
+        ticks = len(trace['times_s']) - 1  # the final state is not answered by the run
+        assert np.array_equal(np.array(cmd[i][:ticks]),
+                              np.stack([trace['cmd_speed'][:ticks, k],
+                                        trace['cmd_yaw_rate'][:ticks, k]], axis=1)), i
 
 
 def test_bag_metrics_equal_the_batch_run(demo):
@@ -72,7 +116,7 @@ def test_bag_metrics_equal_the_batch_run(demo):
     expected = batch_row('s1_n3', 'eaw')
     for k, v in expected.items():
         got = row[k] if row[k] is not None else math.nan
-        assert _close(got, v), (k, got, v)
+        assert got == v or (got != got and v != v), (k, got, v)  # exactly equal (NaN: both)
 
 
 def test_paced_mode_runs_at_the_asked_real_time_factor(ros_env, tmp_path):
@@ -84,5 +128,7 @@ def test_paced_mode_runs_at_the_asked_real_time_factor(ros_env, tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     status = [json.loads(m.msg.data) for m in read_bag(bag) if m.topic == '/sim/status'][-1]
     assert status['state'] == 'done' and status['ticks'] == 201 and not status['lockstep']
-    # 20 s of sim time at 10x: about 2 s of wall time for the run loop.
-    assert 1.5 < status['loop_wall_s'] < 4.0
+    # The pacing timer fires every dt / RTF of wall time: (ticks - 1) steps take at least that
+    # (5 % for timer jitter); a loaded machine may be slower, but not by half as much again.
+    nominal = (status['ticks'] - 1) * 0.1 / 10.0
+    assert 0.95 * nominal <= status['loop_wall_s'] <= 2.0 * nominal, status['loop_wall_s']

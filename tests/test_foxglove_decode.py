@@ -2,8 +2,9 @@
 The bag decodes with Foxglove's own libraries (@mcap/core, @foxglove/rosmsg,
 @foxglove/rosmsg2-serialization), the code Foxglove itself opens files with.
 
-Needs Node.js and npm (the pinned packages of tests/foxglove/package.json are installed into
-tests/foxglove/node_modules on first use); skipped, saying why, where they are missing.
+Needs Node.js and npm: ``scripts/test.sh`` installs the pinned packages of
+tests/foxglove/package.json into tests/foxglove/node_modules as part of its set-up. Outside CI a
+missing Node.js or a failed install skips, saying why; in CI (``CI`` set) it fails.
 """
 
 import json
@@ -13,22 +14,38 @@ import subprocess
 
 import pytest
 
-from conftest import ROOT
+from conftest import bag_mcap, ROOT
 
 HERE = os.path.join(ROOT, 'tests', 'foxglove')
 SAMPLE = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s', 's1_n3_eaw_125s.mcap')
 
 
+def _unavailable(reason):
+    if os.environ.get('CI'):
+        pytest.fail(f'{reason} (in CI the Foxglove decode must run)')
+    pytest.skip(reason)
+
+
 @pytest.fixture(scope='module')
 def decoder():
     if shutil.which('node') is None or shutil.which('npm') is None:
-        pytest.skip('Node.js and npm are not installed')
+        _unavailable('Node.js and npm are not installed')
     if not os.path.isdir(os.path.join(HERE, 'node_modules', '@foxglove', 'rosmsg')):
-        proc = subprocess.run(['npm', 'install', '--no-audit', '--no-fund', '--silent'],
+        proc = subprocess.run(['npm', 'ci', '--no-audit', '--no-fund', '--silent'],
                               cwd=HERE, capture_output=True, text=True, timeout=600)
         if proc.returncode != 0:
-            pytest.skip(f'npm install failed: {proc.stderr.strip()[-300:]}')
+            _unavailable(f'npm ci failed: {proc.stderr.strip()[-300:]}')
     return os.path.join(HERE, 'decode.js')
+
+
+@pytest.fixture(params=['sample', 'fresh'])
+def bag(request):
+    """The committed sample bag and a bag the current recorder has just written."""
+    if request.param == 'sample':
+        return SAMPLE
+    proc, fresh, _, _ = request.getfixturevalue('fresh_demo')
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return bag_mcap(fresh)
 
 
 def decode(decoder, mcap):
@@ -37,13 +54,13 @@ def decode(decoder, mcap):
     return json.loads(proc.stdout)
 
 
-def test_sample_bag_decodes_with_foxglove_libraries(decoder):
+def test_bag_decodes_with_foxglove_libraries(decoder, bag):
     from mcap.reader import make_reader
 
-    result = decode(decoder, SAMPLE)
+    result = decode(decoder, bag)
     assert result['profile'] == 'ros2' and result['footer'] and result['done']
     assert 'rosbag2' in result['metadata']
-    with open(SAMPLE, 'rb') as f:
+    with open(bag, 'rb') as f:
         summary = make_reader(f).get_summary()
     assert sum(result['counts'].values()) == summary.statistics.message_count
     visual = ('/map', '/planner/path', '/usv_1/pose', '/usv_1/markers', '/obstacles/markers',

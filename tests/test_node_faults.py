@@ -15,11 +15,11 @@ from rcl_interfaces.srv import GetParameters, SetParameters
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import JointState, PointCloud2
 from usv_msgs_py.domain import ObstacleObservation, UsvState, WaypointPath
 from usv_msgs_py.ros import convert, qos
 
-from conftest import record_fault, ROOT, short_scenario
+from conftest import processes_of, record_fault, ROOT, short_scenario
 
 GUIDANCE = ['guidance_node', '--ros-args', '-r', '__ns:=/usv_1', '-p', 'team:=[1]',
             '-p', 'usv_id:=1', '-p', 'leader_id:=1']
@@ -112,6 +112,11 @@ def test_guidance_node_survives_bad_messages_and_never_commands_nan(ros, tmp_pat
     got = []
     try:
         node.create_subscription(TwistStamped, '/usv_1/cmd_vel', got.append, qos.LOCKSTEP)
+        diag = {}
+        node.create_subscription(
+            JointState, '/usv_1/guidance/diagnostics',
+            lambda m: diag.__setitem__(convert.time_to_ns(m.header.stamp),
+                                       dict(zip(m.name, m.position))), qos.LOCKSTEP)
         path_pub = node.create_publisher(Path, '/planner/path', qos.LATCHED)
         odom_pub = node.create_publisher(Odometry, '/usv_1/odom', qos.LOCKSTEP)
         det_pub = node.create_publisher(PointCloud2, '/usv_1/detections', qos.LOCKSTEP)
@@ -146,6 +151,13 @@ def test_guidance_node_survives_bad_messages_and_never_commands_nan(ros, tmp_pat
         assert proc.poll() is None  # still alive
         log = open(tmp_path / 'guidance.log').read()
         assert 'path refused' in log and 'non-finite odometry' in log
+        assert 'non-finite detections dropped' in log
+        assert spin_for(executor, 5, lambda: {200_000_000, 300_000_000} <= set(diag))
+        # The inf detection was dropped: no obstacle that tick.
+        assert diag[200_000_000]['w_s'] == 0.0
+        # An id never seen before is a new vessel in view: tracked and repelled from at once.
+        assert diag[300_000_000]['nearest_obstacle_m'] == pytest.approx(math.hypot(9.0, 70.0))
+        assert diag[300_000_000]['w_s'] > 0.0
     finally:
         assert stop(proc) == 0
 
@@ -170,10 +182,13 @@ def test_guidance_nodes_stop_their_usv_when_the_simulator_dies(ros, tmp_path):
     after = [m for t, m in got if t > killed]
     assert after and after[-1].twist.linear.x == 0.0 and after[-1].twist.angular.z == 0.0
     first_zero = min(t for t, m in got if t > killed and m.twist.linear.x == 0.0)
-    assert first_zero - killed < 2.0 + 1.0  # input_timeout_s plus the watchdog period
+    # input_timeout_s (2 s) after the last input, noticed by the watchdog (every 0.2 s), plus
+    # 0.3 s for the message to arrive on a loaded machine.
+    assert first_zero - killed <= 2.0 + 0.2 + 0.3
     record_fault('simulator SIGKILL', zero_command_after_s=round(first_zero - killed, 2))
     out, err = demo.communicate(timeout=60)
     assert demo.returncode == 1 and 'sim (exit' in err
+    assert processes_of(logs) == []
     for i in (1, 2, 3):
         log = open(logs / f'guidance_{i}.log').read()
         assert 'publishing a zero command' in log and 'Traceback' not in log
@@ -222,9 +237,13 @@ def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
     kept = [m.msg.pose.position.x for m in read_bag(str(bag / 'bag-kill.mcap'))
             if m.topic == '/usv_1/pose']
     assert kept, 'nothing survived the kill'
+    # What survives is exactly the first messages sent, none missing in between ...
+    assert kept == list(range(1, len(kept) + 1))
     newest_kept = max(kept)
     lost_wall = killed - next(t for t, k in sent if k == newest_kept)
-    assert lost_wall <= 1.2, f'{lost_wall:.2f} s of messages lost'
+    # ... up to at most flush_period_s (0.5 s) of wall time before the kill, plus the drain
+    # timer's period (0.02 s) and 0.2 s for delivery on a loaded machine.
+    assert lost_wall <= 0.5 + 0.02 + 0.2, f'{lost_wall:.2f} s of messages lost'
     record_fault('recorder SIGKILL', messages_lost=len(sent) - len(kept), sent=len(sent),
                  lost_wall_s=round(lost_wall, 2))
 
@@ -244,9 +263,9 @@ def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path)
     t0 = time.monotonic()
     demo.communicate(timeout=30)
     assert demo.returncode == 130
-    left = subprocess.run(['pgrep', '-f', str(logs)], capture_output=True, text=True).stdout
-    assert not left.strip(), f'processes left behind: {left}'
-    assert time.monotonic() - t0 < 10.0
+    assert processes_of(logs) == []
+    # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most.
+    assert time.monotonic() - t0 < 6.5
     record_fault('demo.sh Ctrl-C', all_stopped_after_s=round(time.monotonic() - t0, 2))
     with open(bag / 'bag.mcap', 'rb') as f:
         assert make_reader(f).get_summary() is not None  # finalized, not truncated
