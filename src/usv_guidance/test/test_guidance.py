@@ -220,25 +220,27 @@ def _eq7_force(x, y, points, weights, eta_3, d_repel):
     return fx, fy
 
 
-def test_eaw_series_runs_from_the_actual_position_along_the_predicted_course():
-    # An obstacle crossing west at 8 m/s, ahead and right of a follower heading north.
+@pytest.mark.parametrize('step_m', [0.8, 0.05])
+def test_eaw_series_runs_from_the_actual_position_along_the_predicted_course(step_m):
+    # An obstacle crossing west at 8 m/s (or 0.5 m/s), ahead and right of a follower heading
+    # north; the USV stands 5 m east of the origin.
     eaw = make(1, 'eaw', leader=2)
     for k in range(10):
         t_ns = k * 100_000_000
-        team = {1: state(0.0, 0.0, t_ns=t_ns), 2: state(0.0, 50.0, t_ns=t_ns)}
-        out = eaw.step(team, [detection(40.0 - 0.8 * k, 30.0, t_ns)])
+        team = {1: state(5.0, 0.0, t_ns=t_ns), 2: state(5.0, 50.0, t_ns=t_ns)}
+        out = eaw.step(team, [detection(40.0 - step_m * k, 30.0, t_ns)])
     term = out.obstacles[0]
     # m_{k,0} is the actual (latest detected) position and carries the largest weight.
-    assert term.points[0].tolist() == [40.0 - 0.8 * 9, 30.0]
+    assert term.points[0].tolist() == [40.0 - step_m * 9, 30.0]
     assert np.all(np.diff(term.weights) < 0.0)
     # m_{k,1} .. m_{k,Z} lie ever farther west along the course (a straight track: y stays).
     assert np.all(np.diff(term.points[:, 0]) < 0.0)
     assert term.points[:, 1] == pytest.approx(np.full(PARAMS.z_points + 1, 30.0), abs=1e-6)
     # Delta s is cut to prediction_reach x how far the USV lies ahead along the course.
     span = term.points[0, 0] - term.points[-1, 0]
-    assert span == pytest.approx(PARAMS.prediction_reach * (40.0 - 0.8 * 9), rel=1e-6)
+    assert span == pytest.approx(PARAMS.prediction_reach * (35.0 - step_m * 9), rel=1e-6)
     d_repel = PARAMS.repel_ratio * PARAMS.fov_radius_m
-    expected = _eq7_force(0.0, 0.0, term.points, term.weights, PARAMS.eta_3, d_repel)
+    expected = _eq7_force(5.0, 0.0, term.points, term.weights, PARAMS.eta_3, d_repel)
     assert out.force_moving == pytest.approx(expected, rel=1e-12)
 
 

@@ -116,10 +116,12 @@ def test_ctr_model_is_exact_on_a_straight_run_and_motion_reads_the_fit():
 def test_motion_of_short_tracks():
     track = ObstacleTrack(1)
     assert track.motion() is None
-    track.add(0.0, 1.0, 2.0)
+    track.add(30.0, 1.0, 2.0)
     assert track.motion() == (1.0, 2.0, 0.0, 0.0, 0.0)
-    track.add(0.5, 2.0, 2.0)
+    track.add(30.5, 2.0, 2.0)
     assert track.motion() == pytest.approx((2.0, 2.0, 2.0, 0.0, 0.0))
+    track.add(31.5, 2.0, 5.0)  # the newest two only: 3 m north in 1 s
+    assert track.motion() == pytest.approx((2.0, 5.0, 0.0, 3.0, 0.0))
 
 
 def _turning(track, n, t0=0.0, dt=0.1, v=8.0, radius=60.0):
@@ -163,7 +165,7 @@ def test_uneven_detection_times_fit_the_same_path():
     # Detections at uneven times on one straight line: the prediction stays on it.
     track = ObstacleTrack(1)
     for t in (0.0, 0.3, 0.35, 0.9, 1.0, 1.6):
-        track.add(t, 10.0 + 3.0 * t, 20.0 - 4.0 * t)
+        track.add(t + 40.0, 10.0 + 3.0 * t, 20.0 - 4.0 * t)
     for z, (x, y) in enumerate(track.predict(50.0, 5), start=1):
         assert (x, y) == pytest.approx((10.0 + 4.8 + 0.6 * 10 * z, 20.0 - 6.4 - 0.8 * 10 * z),
                                        abs=1e-6)
@@ -191,10 +193,12 @@ def test_a_slow_obstacle_is_predicted_and_one_at_rest_has_no_turn_rate():
     assert turn.motion().turn_rate == pytest.approx(0.1, rel=0.05)
 
 
-def test_the_default_model_is_the_papers_cubic():
+def test_the_default_model_is_the_papers_cubic_and_others_are_refused():
     track = _turning(ObstacleTrack(1), 12)
     assert np.array_equal(track.predict(40.0, 4), track.predict(40.0, 4, 'cubic'))
     assert not np.array_equal(track.predict(40.0, 4), track.predict(40.0, 4, 'ctr'))
+    with pytest.raises(ValueError, match="got 'spline'"):
+        track.predict(40.0, 4, 'spline')
 
 
 def test_cubic_points_are_equidistant_in_arc_length_from_the_newest_detection():

@@ -13,9 +13,10 @@ scenario together and are not tuned per scenario or trial.
 from dataclasses import dataclass, fields
 import math
 
+from usv_guidance.prediction import PREDICTION_MODELS
+
 METHODS = ('unweighted', 'aw', 'eaw')
 COMMAND_LAWS = ('paper', 'velocity')
-PREDICTION_MODELS = ('cubic', 'ctr')
 _CHOICES = {'command_law': COMMAND_LAWS, 'prediction_model': PREDICTION_MODELS}
 
 

@@ -65,6 +65,10 @@ def _fit_operator(tau: Tuple[float, ...]) -> np.ndarray:
     return np.linalg.pinv(np.vander(np.asarray(tau), 4, increasing=True))
 
 
+PREDICTION_MODELS = ('cubic', 'ctr')
+"""The prediction models of :meth:`ObstacleTrack.predict`."""
+
+
 class ObstacleTrack:
     """Detections of one moving obstacle, oldest first; out-of-order ones are refused."""
 
@@ -166,6 +170,9 @@ class ObstacleTrack:
         :returns: None with fewer than four detections or an obstacle at rest (speed below
             1 cm/s), when no direction of travel can be told.
         """
+        if model not in PREDICTION_MODELS:
+            raise ValueError(f'prediction model must be one of {PREDICTION_MODELS}, got '
+                             f'{model!r}')
         if len(self) < 4:
             return None
         coef, span = self._fit()

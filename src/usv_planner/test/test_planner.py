@@ -131,6 +131,24 @@ def test_max_spacing_splits_segments():
     assert steps.max() <= 100.0 + 1e-9
 
 
+def test_resample_splits_each_leg_into_equal_parts_and_length_sums_them():
+    from usv_planner.planner import polyline_length, resample
+
+    pts = [(1.0, 2.0), (11.0, 2.0), (11.0, 5.0), (11.0, 5.5)]
+    out = resample(pts, 4.0)
+    assert np.asarray(out) == pytest.approx(np.array(
+        [(1.0, 2.0), (1.0 + 10 / 3, 2.0), (1.0 + 20 / 3, 2.0), (11.0, 2.0), (11.0, 5.0),
+         (11.0, 5.5)]))
+    assert out[3] == (11.0, 2.0) and out[-1] == (11.0, 5.5)  # corners kept exactly
+    assert resample(pts, 0.0) == pts
+    half = resample([(0.0, 0.0), (0.0, 2.0)], 0.5)
+    assert np.asarray(half) == pytest.approx(np.array(
+        [(0.0, 0.0), (0.0, 0.5), (0.0, 1.0), (0.0, 1.5), (0.0, 2.0)]))
+    assert resample([(0.0, 0.0), (8.0, 0.0)], 4.0) == [(0.0, 0.0), (4.0, 0.0), (8.0, 0.0)]
+    assert polyline_length(pts) == pytest.approx(13.5)
+    assert polyline_length([(0.0, 0.0), (3.0, 4.0), (3.0, 10.0)]) == pytest.approx(11.0)
+
+
 @pytest.mark.parametrize('start, reason', [
     ((-50.0, 10.0), 'off_map'), ((1.0e5, 1.0e5), 'off_map'), ((200.0, 6000.0), 'on_land'),
     ((1580.0, 5960.0), 'inside_safety_distance'), ((math.nan, 0.0), 'not_finite')])

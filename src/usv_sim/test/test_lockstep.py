@@ -133,5 +133,6 @@ def test_before_tick_0_nothing_is_silent_and_nothing_applied():
 def test_refusals_say_why():
     with pytest.raises(ValueError, match=r'distinct USV ids, got \[1, 1\]'):
         Lockstep([1, 1], 1.0, 1.0)
-    with pytest.raises(ValueError, match='timeouts must be > 0 s'):
+    with pytest.raises(ValueError, match='^lockstep timeouts must be > 0 s$'):
         Lockstep([1], 1.0, 0.0)
+    assert Lockstep([1], 0.5, 0.5).timeout_s() == 0.5

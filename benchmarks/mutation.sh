@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Mutation testing of the cores with mutmut (pinned in benchmarks/requirements-dev.txt).
+#
+# Not part of CI: it takes minutes. It copies the cores and their unit tests into a work
+# folder laid out as mutmut expects (src/<package>/, tests/<package>/), mutates the modules
+# listed in benchmarks/mutation.cfg, runs the unit tests that reach each mutant, and prints
+# the killed share per module; last line `mutation_killed_pct=..`.
+#
+#   bash benchmarks/mutation.sh            # every core module of mutation.cfg
+#   bash benchmarks/mutation.sh weights    # only modules whose path contains "weights"
+#
+# Survivors are listed in out/mutation/survivors.txt (mutant name and diff); the ones judged
+# equivalent, with the reason, are in benchmarks/mutation_equivalent.txt and are reported
+# apart, not counted as killed. Work folder: out/mutation (MUTATION_DIR to change it).
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$ROOT"
+bash scripts/setup.sh
+set +u; source scripts/env.sh; set -u
+python -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements-dev.txt
+WORK=${MUTATION_DIR:-$ROOT/out/mutation}
+rm -rf "$WORK"
+mkdir -p "$WORK/src" "$WORK/tests"
+for pkg in usv_guidance usv_sim usv_msgs_py usv_planner; do
+  cp -r "src/$pkg/$pkg" "$WORK/src/"
+  mkdir -p "$WORK/tests/$pkg"
+  cp src/$pkg/test/test_*.py "$WORK/tests/$pkg/"
+done
+# Linters, import-purity checks (subprocesses) and the ROS node test do not exercise mutants.
+rm -f "$WORK"/tests/*/test_flake8.py "$WORK"/tests/*/test_pep257.py \
+  "$WORK"/tests/*/test_core_is_ros_free.py "$WORK"/tests/usv_planner/test_planner_node.py
+find "$WORK" -name __pycache__ -prune -exec rm -rf {} +
+python benchmarks/mutation_report.py config "${1:-}" > "$WORK/setup.cfg"
+cd "$WORK"
+# The tests import the mutated copy (mutmut puts mutants/src first on sys.path); CLIs the
+# tests start as subprocesses run the installed, unmutated code.
+# Hypothesis draws the same examples on every run (a mutant's verdict must not be luck).
+cat > tests/conftest.py <<'PY'
+from hypothesis import settings
+
+settings.register_profile('mutation', derandomize=True, database=None, deadline=None)
+settings.load_profile('mutation')
+PY
+mutmut run 2>&1 | tr '\r' '\n' | grep -v -E '^[⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏]' | grep -v '^ *$' | tail -n 5 >&2 || true
+python "$ROOT/benchmarks/mutation_report.py" report "$ROOT/benchmarks/mutation_equivalent.txt"

@@ -1,0 +1,112 @@
+"""
+Helper of ``benchmarks/mutation.sh``: writes mutmut's configuration and reports its results.
+
+``config [FILTER]`` prints the ``[mutmut]`` section of setup.cfg for the core modules of
+``benchmarks/mutation.cfg`` (only those whose path contains FILTER, if given).
+``report EQUIVALENT`` reads ``mutmut results --all true`` in the work folder and prints the
+killed share per module, the survivors' diffs into ``survivors.txt``, and last the line
+``mutation_killed_pct=..``. Mutants listed in EQUIVALENT (one name per line, then `` # reason``)
+are left out of the share and reported as equivalent; a listed name that no longer survives is
+reported as stale.
+"""
+
+import collections
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+KILLED = {'killed', 'timeout', 'segfault', 'caught by type check'}
+
+
+def modules(filter_text: str = '') -> list:
+    """Return the module paths (``src/<package>/<module>.py``) of mutation.cfg."""
+    with open(os.path.join(HERE, 'mutation.cfg'), encoding='utf-8') as f:
+        paths = [line.split('#')[0].strip() for line in f]
+    return [p for p in paths if p and filter_text in p]
+
+
+def config(filter_text: str) -> str:
+    """Return the setup.cfg text for mutmut."""
+    chosen = modules(filter_text)
+    if not chosen:
+        sys.exit(f'mutation.sh: no module of benchmarks/mutation.cfg matches {filter_text!r}')
+    lines = ['[mutmut]', 'source_paths=src', 'only_mutate=']
+    lines += [f'    {p}' for p in chosen]
+    lines += ['pytest_add_cli_args_test_selection=', '    tests',
+              'pytest_add_cli_args=', '    -p', '    no:cacheprovider', '    -q']
+    return '\n'.join(lines) + '\n'
+
+
+def results() -> dict:
+    """Return {mutant name: status} from ``mutmut results --all true``."""
+    out = subprocess.run(['mutmut', 'results', '--all', 'true'], capture_output=True,
+                         text=True, check=True).stdout
+    status = {}
+    for line in out.splitlines():
+        name, sep, state = line.strip().rpartition(': ')
+        if sep and '__mutmut_' in name:
+            status[name] = state.strip()
+    return status
+
+
+def equivalent(path: str) -> dict:
+    """Return {mutant name: reason} of the equivalent-mutant list."""
+    found = {}
+    if os.path.exists(path):
+        with open(path, encoding='utf-8') as f:
+            for line in f:
+                name, _, reason = line.partition('#')
+                if name.strip():
+                    found[name.strip()] = reason.strip()
+    return found
+
+
+def report(equivalent_path: str) -> None:
+    """Print the killed share per module and overall; write survivors.txt."""
+    status = results()
+    if not status:
+        sys.exit('mutation.sh: mutmut produced no results (see its output above)')
+    same = equivalent(equivalent_path)
+    per_module = collections.defaultdict(collections.Counter)
+    survivors = []
+    for name, state in sorted(status.items()):
+        module = name.rsplit('.', 1)[0]
+        if state in KILLED:
+            per_module[module]['killed'] += 1
+        elif name in same:
+            per_module[module]['equivalent'] += 1
+        else:
+            per_module[module]['survived'] += 1
+            survivors.append((name, state))
+    with open('survivors.txt', 'w', encoding='utf-8') as f:
+        for name, state in survivors:
+            diff = subprocess.run(['mutmut', 'show', name], capture_output=True,
+                                  text=True).stdout
+            f.write(f'## {name}: {state}\n{diff}\n')
+    stale = sorted(n for n in same if status.get(n) in KILLED)
+    print(f'{"module":40s} {"mutants":>8s} {"killed":>7s} {"equiv":>6s} {"surv":>5s} '
+          f'{"killed %":>9s}')
+    total = killed = 0
+    for module in sorted(per_module):
+        c = per_module[module]
+        counted = c['killed'] + c['survived']
+        total += counted
+        killed += c['killed']
+        pct = 100.0 * c['killed'] / counted if counted else 100.0
+        print(f'{module:40s} {counted + c["equivalent"]:8d} {c["killed"]:7d} '
+              f'{c["equivalent"]:6d} {c["survived"]:5d} {pct:9.1f}')
+    states = collections.Counter(s for _, s in survivors)
+    print(f'survivors by state: {dict(states)}; diffs in {os.path.abspath("survivors.txt")}')
+    if stale:
+        print(f'listed as equivalent but killed now (remove from the list): {stale}')
+    print(f'mutation_killed_pct={100.0 * killed / total if total else 100.0:.1f}')
+
+
+if __name__ == '__main__':
+    if len(sys.argv) >= 2 and sys.argv[1] == 'config':
+        print(config(sys.argv[2] if len(sys.argv) > 2 else ''), end='')
+    elif len(sys.argv) == 3 and sys.argv[1] == 'report':
+        report(sys.argv[2])
+    else:
+        sys.exit(__doc__)
