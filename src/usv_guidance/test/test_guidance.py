@@ -363,3 +363,15 @@ def test_a_field_that_is_not_finite_gives_a_gentle_stop_not_a_nan():
     out = make(1, 'aw').step({1: UsvState(0.0, 100.0, NORTH, math.nan, stamp_ns=700)}, [])
     # Unknown speed counts as standing still: the step accelerates from 0.
     assert 0.0 < out.command.speed <= LIMITS.a_max * 0.1 + 1e-12
+
+
+def test_an_obstacle_nearly_abeam_gets_a_short_prediction():
+    # The USV lies 0.8 m ahead of the obstacle along its (westward) course: Delta s is cut to
+    # prediction_reach x 0.8 m, not left whole.
+    eaw = make(1, 'eaw', leader=2)
+    for k in range(10):
+        t_ns = k * 100_000_000
+        team = {1: state(5.0, 0.0, t_ns=t_ns), 2: state(5.0, 50.0, t_ns=t_ns)}
+        out = eaw.step(team, [detection(13.0 - 0.8 * k, 30.0, t_ns)])
+    pts = out.obstacles[0].points
+    assert pts[0, 0] - pts[-1, 0] == pytest.approx(PARAMS.prediction_reach * 0.8, rel=1e-6)

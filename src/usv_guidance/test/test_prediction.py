@@ -221,3 +221,9 @@ def test_arc_points_on_slow_and_zero_speeds():
     # At rest no curvature can be told: a straight line along the course.
     pts = arc_points(1.0, 2.0, math.pi / 2, 0.3, 0.0, s)
     assert pts == pytest.approx(np.array([[1.0, 3.0], [1.0, 4.0]]))
+
+
+def test_below_1_cm_per_s_no_turn_rate_is_told():
+    # 5 mm/s on a 5 cm circle (0.1 rad/s): too slow to tell a turn (speed^2 < 1e-4 m^2/s^2).
+    track = _turning(ObstacleTrack(1), 12, v=0.005, radius=0.05)
+    assert track.motion().turn_rate == 0.0

@@ -145,6 +145,8 @@ def test_resample_splits_each_leg_into_equal_parts_and_length_sums_them():
     assert np.asarray(half) == pytest.approx(np.array(
         [(0.0, 0.0), (0.0, 0.5), (0.0, 1.0), (0.0, 1.5), (0.0, 2.0)]))
     assert resample([(0.0, 0.0), (8.0, 0.0)], 4.0) == [(0.0, 0.0), (4.0, 0.0), (8.0, 0.0)]
+    # The leg's end is the corner itself, not a + 1.0 (b - a) (0.3 + 0.6 is not 0.9).
+    assert resample([(0.3, 0.0), (0.9, 0.0)], 0.25)[-1] == (0.9, 0.0)
     assert polyline_length(pts) == pytest.approx(13.5)
     assert polyline_length([(0.0, 0.0), (3.0, 4.0), (3.0, 10.0)]) == pytest.approx(11.0)
 

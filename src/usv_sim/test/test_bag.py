@@ -114,6 +114,8 @@ def test_header_stamps_of_either_byte_order_and_negative_seconds():
     big = b'\x00\x00\x00\x00' + struct.pack('>iI', 3, 999_999_999)
     assert header_stamp_ns('rosgraph_msgs/msg/Clock', little) == -5 * 10 ** 9 + 7
     assert header_stamp_ns('rosgraph_msgs/msg/Clock', big) == 3_999_999_999
+    big_negative = b'\x00\x00\x00\x00' + struct.pack('>iI', -2, 10)
+    assert header_stamp_ns('rosgraph_msgs/msg/Clock', big_negative) == -2 * 10 ** 9 + 10
     assert header_stamp_ns('rosgraph_msgs/msg/Clock', big[:11]) is None
 
 
@@ -149,6 +151,19 @@ def test_writer_registers_types_closes_once_and_writes_a_summary(tmp_path):
     assert [c.metadata['offered_qos_profiles'] for c in summary.channels.values()] == ['[]']
     with pytest.raises(FileExistsError, match='exists already'):
         BagWriter(path)
+    bag.flush()  # after close: harmless
+
+
+def test_offered_qos_is_stored_per_channel(tmp_path):
+    from mcap.reader import make_reader
+
+    bag = BagWriter(str(tmp_path / 'bag'))
+    bag.add_topic('/map', 'nav_msgs/msg/OccupancyGrid', [qos_of(True, True, 1)])
+    bag.close()
+    with open(bag.mcap_path, 'rb') as f:
+        meta, = [c.metadata['offered_qos_profiles']
+                 for c in make_reader(f).get_summary().channels.values()]
+    assert 'transient_local' in meta and 'reliable' in meta and 'depth: 1' in meta
 
 
 def test_chunks_are_flushed_every_flush_period_only(tmp_path):
@@ -169,23 +184,25 @@ def test_chunks_are_flushed_every_flush_period_only(tmp_path):
 
 
 def test_tf_message_is_planar_with_split_stamps_and_frames_sorted_by_child():
-    frames = [('b', 'z_child', 3_200_000_001, 1.0, 2.0, 0.6, 0.8),
-              ('a', 'a_child', 3_200_000_001, 3.0, 4.0, 0.0, 1.0)]
+    frames = [('a', 'z_child', 3_200_000_001, 1.0, 2.0, 0.6, 0.8),
+              ('b', 'a_child', 2_000_000_000, 3.0, 4.0, 0.0, 1.0)]
     msg = TYPESTORE.deserialize_cdr(tf_message(frames), 'tf2_msgs/msg/TFMessage')
     t = msg.transforms[0]
     assert (t.header.stamp.sec, t.header.stamp.nanosec) == (3, 200_000_001)
-    assert (t.header.frame_id, t.child_frame_id) == ('b', 'z_child')
+    stamp = msg.transforms[1].header.stamp
+    assert (stamp.sec, stamp.nanosec) == (2, 0)
+    assert (t.header.frame_id, t.child_frame_id) == ('a', 'z_child')
     assert (t.transform.translation.z, t.transform.rotation.x, t.transform.rotation.y) == (
         0.0, 0.0, 0.0)
     assert (t.transform.rotation.z, t.transform.rotation.w) == (0.6, 0.8)
     batcher = TfBatcher()
     for f in frames:
-        batcher.add(f)
+        batcher.add(f[:2] + (7,) + f[3:])
     assert [f[1] for f in batcher.flush()[0][1]] == ['a_child', 'z_child']
 
 
 def test_reading_a_folder_without_mcap_or_a_file_without_summary_by_topic(tmp_path):
-    with pytest.raises(FileNotFoundError):
+    with pytest.raises(FileNotFoundError, match='no .mcap file there'):
         list(read_bag(str(tmp_path)))
     path = str(tmp_path / 'bag')
     bag = BagWriter(path, flush_period_s=0.0)
@@ -203,3 +220,23 @@ def test_reading_a_folder_without_mcap_or_a_file_without_summary_by_topic(tmp_pa
         assert [(m.topic, m.msgtype, m.log_time_ns) for m in got] == [
             ('/usv_2/odom', 'nav_msgs/msg/Odometry', k) for k in range(3)]
         assert [m.msg.pose.pose.position.x for m in got] == [0.0, -1.0, -2.0]
+
+
+def test_a_finished_bag_reads_in_log_time_order_and_a_lone_file_in_file_order(tmp_path):
+    import os
+
+    # The recorder writes a tick's /tf after the next tick's odometry: out of log-time order.
+    path = str(tmp_path / 'bag')
+    bag = BagWriter(path)
+    bag.add_topic('/usv_1/odom', 'nav_msgs/msg/Odometry')
+    for k in (0, 2, 1):
+        bag.write('/usv_1/odom', k, odometry(float(k), 0.0, 0.0, k))
+    bag.close()
+    assert [m.log_time_ns for m in read_bag(path)] == [0, 1, 2]
+    # The same finished file alone in a folder without metadata.yaml: the streaming pass.
+    lone = tmp_path / 'lone'
+    lone.mkdir()
+    shutil.copy(bag.mcap_path, lone / 'lone.mcap')
+    assert not os.path.exists(lone / 'metadata.yaml')
+    assert [m.log_time_ns for m in read_bag(str(lone))] == [0, 2, 1]
+    assert [m.log_time_ns for m in read_bag(str(lone / 'lone.mcap'))] == [0, 2, 1]

@@ -199,12 +199,12 @@ class BagMessage:
 
 def read_bag(path: str, topics: Optional[Sequence[str]] = None) -> Iterator[BagMessage]:
     """
-    Yield the messages of a rosbag2 bag (folder or .mcap file) in log-time order.
+    Yield the messages of a rosbag2 bag (folder or .mcap file).
 
     A finished bag (its folder has ``metadata.yaml`` and the file its summary) is read with
-    rosbags' AnyReader. A file without a summary (a recorder killed with SIGKILL), or a bare
-    .mcap file, is read by a streaming pass with the ``mcap`` library instead, as far as it
-    goes.
+    rosbags' AnyReader, in log-time order. A file without a summary (a recorder killed with
+    SIGKILL), or a .mcap file without its metadata.yaml, is read by a streaming pass with the
+    ``mcap`` library instead, as far as it goes, in the order the messages were written.
 
     :raises FileNotFoundError: no .mcap file at ``path``.
     """
