@@ -33,6 +33,9 @@ def config(filter_text: str) -> str:
         sys.exit(f'mutation.sh: no module of benchmarks/mutation.cfg matches {filter_text!r}')
     lines = ['[mutmut]', 'source_paths=src', 'only_mutate=']
     lines += [f'    {p}' for p in chosen]
+    # A mutant that loops forever (the A* loop) is killed after 3 x its tests' clean time
+    # plus 10 s, not mutmut's default 15 x: that default made the planner take an hour.
+    lines += ['timeout_multiplier=3.0', 'timeout_constant=10.0']
     lines += ['pytest_add_cli_args_test_selection=', '    tests',
               'pytest_add_cli_args=', '    -p', '    no:cacheprovider', '    -q']
     return '\n'.join(lines) + '\n'
