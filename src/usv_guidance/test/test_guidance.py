@@ -375,3 +375,28 @@ def test_an_obstacle_nearly_abeam_gets_a_short_prediction():
         out = eaw.step(team, [detection(13.0 - 0.8 * k, 30.0, t_ns)])
     pts = out.obstacles[0].points
     assert pts[0, 0] - pts[-1, 0] == pytest.approx(PARAMS.prediction_reach * 0.8, rel=1e-6)
+
+
+def test_of_two_detections_of_one_obstacle_in_a_tick_the_newer_counts():
+    g = make(1, 'aw')
+    newer, older = detection(30.0, 120.0, 200, oid=4), detection(90.0, 150.0, 100, oid=4)
+    out = g.step({1: state(0.0, 100.0, t_ns=200)}, [newer, older])
+    term, = out.obstacles
+    assert term.points[0].tolist() == [30.0, 120.0]
+
+
+def test_tracks_keep_the_window_the_parameters_ask_for():
+    from usv_guidance.prediction import ObstacleTrack
+
+    params = GuidanceParams(track_window=5)
+    g = make(1, 'eaw', leader=2, params=params)
+    track = ObstacleTrack(7, window=5)
+    w = 8.0 / 60.0
+    for k in range(12):
+        t_ns = k * 100_000_000
+        x, y = 60.0 * math.sin(w * k * 0.1), 60.0 + 60.0 * (1 - math.cos(w * k * 0.1))
+        track.add(k * 0.1, x, y)
+        out = g.step({1: state(0.0, 0.0, t_ns=t_ns), 2: state(0.0, -50.0, t_ns=t_ns)},
+                     [detection(x, y, t_ns)])
+    reach = g._reach(0.0, 0.0, 7, params.delta_s_m)
+    assert np.array_equal(out.obstacles[0].points[1:], track.predict(reach, params.z_points))

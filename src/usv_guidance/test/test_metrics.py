@@ -99,7 +99,7 @@ def test_closest_approach_is_at_the_same_instant_and_over_every_obstacle():
 def test_inter_usv_distance_is_the_closest_pair_at_one_instant():
     t = np.array([0.0, 1.0])
     pos = np.array([[[0.0, 0.0], [30.0, 40.0], [100.0, 0.0]],
-                    [[0.0, 10.0], [0.0, 60.0], [6.0, 18.0]]])
+                    [[0.0, 10.0], [0.0, 60.0], [6.0, 18.0]]]) + np.array([7.0, 3.0])
     yaw = np.full((2, 3), math.pi / 2)
     m = run_metrics(t, pos, yaw, np.zeros((2, 0, 2)), PATH, None)
     assert m['min_inter_usv_distance_m'] == pytest.approx(10.0)  # USVs 1 and 3 at t = 1

@@ -150,10 +150,11 @@ def test_every_point_counts_whatever_the_order_of_those_out_of_range():
     assert u == pytest.approx(0.5 * 0.5 * 0.02 * 60.0 ** 2)
     assert g == pytest.approx([0.0, 0.5 * 0.02 * 60.0])
     # Eq. (8) sums over every land point in range, too.
-    pts = np.array([[500.0, 0.0], [10.0, 0.0], [0.0, -10.0]])
+    pts = np.array([[500.0, 0.0], [6.0, 8.0], [-8.0, -6.0]])
     u, g = potentials.static_repulsion(r, pts, 1000.0, 20.0)
     assert u == pytest.approx(2 * 1.25)
-    assert g == pytest.approx([0.5, -0.5])
+    # Each pulls the gradient 0.5 toward its point (away from it is the force).
+    assert g == pytest.approx([0.5 * (0.6 - 0.8), 0.5 * (0.8 - 0.6)])
 
 
 def test_coincident_points_push_east_and_the_cut_off_is_at_rho_min():

@@ -158,6 +158,9 @@ def test_world_ticks_observes_the_true_state_and_failsafes_a_usv_without_command
     path = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
     world = World(sc, path, trial=1)
     assert world.obstacles[0].config == obstacle_configs(sc, 1, sc.seed)[0]  # not the family
+    family = World(sc, path, trial=1, family=True)
+    assert family.obstacles[0].config == obstacle_configs(sc, 1, sc.seed, True)[0]
+    assert family.obstacles[0].config != world.obstacles[0].config
     assert (world.tick, world.stamp_ns) == (0, 0)
     for _ in range(20):
         world.step({i: Command(5.0, 0.01) for i in sc.usv_ids})
