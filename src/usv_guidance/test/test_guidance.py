@@ -385,10 +385,11 @@ def test_of_two_detections_of_one_obstacle_in_a_tick_the_newer_counts():
     assert term.points[0].tolist() == [30.0, 120.0]
 
 
-def test_tracks_keep_the_window_the_parameters_ask_for():
+@pytest.mark.parametrize('model', ['cubic', 'ctr'])
+def test_tracks_keep_the_window_and_model_the_parameters_ask_for(model):
     from usv_guidance.prediction import ObstacleTrack
 
-    params = GuidanceParams(track_window=5)
+    params = GuidanceParams(track_window=5, prediction_model=model)
     g = make(1, 'eaw', leader=2, params=params)
     track = ObstacleTrack(7, window=5)
     w = 8.0 / 60.0
@@ -399,4 +400,52 @@ def test_tracks_keep_the_window_the_parameters_ask_for():
         out = g.step({1: state(0.0, 0.0, t_ns=t_ns), 2: state(0.0, -50.0, t_ns=t_ns)},
                      [detection(x, y, t_ns)])
     reach = g._reach(0.0, 0.0, 7, params.delta_s_m)
-    assert np.array_equal(out.obstacles[0].points[1:], track.predict(reach, params.z_points))
+    assert np.array_equal(out.obstacles[0].points[1:],
+                          track.predict(reach, params.z_points, model))
+
+
+def test_k_w_cross_track_and_waypoint_index_reach_the_output():
+    params = GuidanceParams(k_w=0.35)
+    g = make(1, 'aw', params=params)
+    out = g.step({1: state(3.0, 520.0, t_ns=0)}, [detection(3.0, 600.0, 0)])
+    assert out.w_s == pytest.approx(math.exp(-0.35 * 80.0 / LIMITS.t_r_s))
+    assert out.cross_track_m == pytest.approx(3.0)
+    assert out.waypoint_index == g.waypoints.index == 2  # past the first leg's end
+
+
+def test_a_leader_step_sums_its_terms_and_stamps_its_command():
+    g = make(1, 'aw')
+    out = g.step({1: UsvState(12.0, 40.0, 1.2, 3.0, 0.0, 123_400_000)},
+                 [detection(40.0, 90.0, 123_400_000)])
+    parts = (out.force_inter, out.force_waypoint, out.force_consensus, out.force_moving,
+             out.force_static)
+    assert out.force_total == pytest.approx(tuple(map(sum, zip(*parts))), rel=1e-12)
+    assert out.force_waypoint[0] != 0.0 and out.force_waypoint[1] != 0.0
+    assert out.command.stamp_ns == 123_400_000
+
+
+@pytest.mark.parametrize('law', ['paper', 'velocity'])
+def test_both_command_laws_by_hand(law):
+    """One step of each law from a known field: heading error, yaw rate and speed."""
+    from usv_guidance.guidance import wrap_to_pi
+
+    p = GuidanceParams(command_law=law)
+    g = make(1, 'aw', params=p)
+    me = UsvState(12.0, 40.0, 1.2, 3.0, 0.0, 0)
+    force = (0.03, -0.05)
+    cmd, error = g._command(me, force)
+    heading = (math.cos(1.2), math.sin(1.2))
+    along = force[0] * heading[0] + force[1] * heading[1]
+    if law == 'paper':
+        mag = math.hypot(*force)
+        want = min(1.0, mag / p.heading_authority_mps2) * wrap_to_pi(
+            math.atan2(force[1], force[0]) - 1.2)
+    else:
+        vx = 3.0 * heading[0] + p.force_horizon_s * force[0]
+        vy = 3.0 * heading[1] + p.force_horizon_s * force[1]
+        want = wrap_to_pi(math.atan2(vy, vx) - 1.2)
+    assert error == pytest.approx(want, rel=1e-12)
+    rate = max(-LIMITS.w_max, min(LIMITS.w_max, p.k_heading * want))
+    assert cmd.yaw_rate == pytest.approx(rate)
+    accel = max(-LIMITS.a_max, min(LIMITS.a_max, along))
+    assert cmd.speed == pytest.approx(3.0 + accel * 0.1, rel=1e-12)

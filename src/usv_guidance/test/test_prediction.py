@@ -140,16 +140,22 @@ def test_window_of_four_is_enough_and_three_is_refused_saying_why():
 
 
 def test_a_full_window_slides_and_predicts_as_a_fresh_track_of_its_last_detections():
-    long = _turning(ObstacleTrack(1, window=6), 40)
-    assert len(long) == 6
-    fresh = ObstacleTrack(1, window=6)
-    for k in range(34, 40):
-        t = 0.1 * k
-        w = 8.0 / 60.0
-        fresh.add(t, 100.0 + 60.0 * math.sin(w * t), -50.0 + 60.0 * (1 - math.cos(w * t)))
-    for model in ('cubic', 'ctr'):
-        assert np.array_equal(long.predict(40.0, 4, model), fresh.predict(40.0, 4, model))
-    assert long.motion() == fresh.motion()
+    w = 8.0 / 60.0
+    pts = [(0.1 * k, 100.0 + 60.0 * math.sin(w * 0.1 * k),
+            -50.0 + 60.0 * (1 - math.cos(w * 0.1 * k))) for k in range(40)]
+    long = ObstacleTrack(1, window=6)
+    for n, p in enumerate(pts, start=1):
+        long.add(*p)
+        # At every addition (the buffer is compacted every few): the newest min(n, 6).
+        assert len(long) == min(n, 6)
+        fresh = ObstacleTrack(1, window=6)
+        for q in pts[max(0, n - 6):n]:
+            fresh.add(*q)
+        assert long.motion() == fresh.motion()
+        for model in ('cubic', 'ctr'):
+            a, b = long.predict(40.0, 4, model), fresh.predict(40.0, 4, model)
+            assert (a is None and b is None) or np.array_equal(a, b), n
+    assert len(_turning(ObstacleTrack(2), 30)) == 20  # the default window
 
 
 def test_the_cached_fit_is_renewed_by_each_new_detection():

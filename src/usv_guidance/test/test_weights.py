@@ -32,3 +32,10 @@ def test_series_is_strictly_decreasing_and_sums_to_w_s(z, w_s):
 def test_series_needs_two_points():
     with pytest.raises(ValueError):
         common_ratio(1)
+
+
+def test_the_default_k_w_is_the_papers_0_2():
+    import math
+
+    from usv_guidance.weights import adaptive_weight
+    assert adaptive_weight(30.0, 6.0) == math.exp(-0.2 * 30.0 / 6.0)

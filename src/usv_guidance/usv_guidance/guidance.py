@@ -199,7 +199,7 @@ class UsvGuidance:
             w_k = adaptive_weight(d_k, self.limits.t_r_s, p.k_w)
             points, weights = m[None, :], np.array([w_k])
             if self.method == 'unweighted':
-                weights = np.ones(1)
+                weights = np.ones(len(points))
             elif self.method == 'eaw':
                 predicted = self._tracks[oid].predict(self._reach(x, y, oid, p.delta_s_m),
                                                       p.z_points, p.prediction_model)

@@ -158,6 +158,7 @@ def test_offered_qos_is_stored_per_channel(tmp_path):
     from mcap.reader import make_reader
 
     bag = BagWriter(str(tmp_path / 'bag'))
+    assert bag.flush_period_s == 0.5  # the default: a SIGKILL loses at most about that
     bag.add_topic('/map', 'nav_msgs/msg/OccupancyGrid', [qos_of(True, True, 1)])
     bag.close()
     with open(bag.mcap_path, 'rb') as f:

@@ -158,6 +158,7 @@ def test_world_ticks_observes_the_true_state_and_failsafes_a_usv_without_command
     path = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
     world = World(sc, path, trial=1)
     assert world.obstacles[0].config == obstacle_configs(sc, 1, sc.seed)[0]  # not the family
+    assert World(sc, path).obstacles[0].config == sc.obstacles[0].config  # trial 0: nominal
     family = World(sc, path, trial=1, family=True)
     assert family.obstacles[0].config == obstacle_configs(sc, 1, sc.seed, True)[0]
     assert family.obstacles[0].config != world.obstacles[0].config
