@@ -33,16 +33,15 @@ def node_pid(logs, stem, timeout=60.0):
     pytest.fail(f'{stem} never started')
 
 
-def wait_for_ticks(logs, seconds, timeout=120.0):
-    """Wait for the run to start (the simulator logs tick 0), then ``seconds`` more."""
+def wait_for_ticks(logs, ticks=100, timeout=120.0):
+    """Wait until the simulator logs that it reached tick ``ticks`` (a multiple of 100)."""
     end = time.monotonic() + timeout
     sim_log = os.path.join(logs, 'sim.log')
     while time.monotonic() < end:
-        if os.path.exists(sim_log) and 'run started at tick 0' in open(sim_log).read():
-            time.sleep(seconds)
+        if os.path.exists(sim_log) and f': tick {ticks} (' in open(sim_log).read():
             return
-        time.sleep(0.05)
-    pytest.fail('the run never started (no "run started" in sim.log)')
+        time.sleep(0.02)
+    pytest.fail(f'the run never reached tick {ticks} (no progress line in sim.log)')
 
 
 def bag_summary(bag):
@@ -72,7 +71,7 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
     scenario = short_scenario(tmp_path, duration_s=100.0)
     proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'kill')
     victim = node_pid(logs, 'guidance_2')
-    wait_for_ticks(logs, 1.0)
+    wait_for_ticks(logs, 100)
     os.kill(victim, signal.SIGKILL)
     out, err = proc.communicate(timeout=240)
     assert proc.returncode == 1, err[-2000:]
@@ -100,7 +99,7 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     scenario = short_scenario(tmp_path, duration_s=200.0)
     proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'respawn', {'USV_RESPAWN': '1'})
     victim = node_pid(logs, 'guidance_2')
-    wait_for_ticks(logs, 1.0)
+    wait_for_ticks(logs, 100)
     os.kill(victim, signal.SIGKILL)
     out, err = proc.communicate(timeout=240)
     assert proc.returncode == 0, err[-2000:]

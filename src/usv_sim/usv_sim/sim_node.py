@@ -17,8 +17,9 @@ allows ``startup_timeout_s``) is marked dead, warned about once, and gets the fa
 (speed 0, yaw rate 0: stop and hold course) until it answers again, when it rejoins. Paced mode
 (``lockstep: false``) steps every dt / ``real_time_factor`` of wall time with the latest
 commands. Before tick 0 it waits until every guidance node (and, with ``wait_for_recorder``,
-the recorder) is subscribed, so nothing of the run is missed. When the scenario ends (leader
-at goal, or duration) it publishes ``sim/status`` (std_msgs/String, JSON, latched) with state
+the recorder) is subscribed, so nothing of the run is missed. It logs a progress line every
+:data:`PROGRESS_EVERY_TICKS` ticks. When the scenario ends (leader at goal, or duration) it
+publishes ``sim/status`` (std_msgs/String, JSON, latched) with state
 ``done`` and the tick count, and exits 0.
 """
 
@@ -49,6 +50,8 @@ from visualization_msgs.msg import MarkerArray
 
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 TRAIL_EVERY_TICKS = 10
+PROGRESS_EVERY_TICKS = 100
+"""A progress line in the log every this many ticks (10 s of sim time at dt = 0.1 s)."""
 TRAIL_COLORS = ((0.12, 0.47, 0.71, 1.0), (1.0, 0.5, 0.05, 1.0), (0.17, 0.63, 0.17, 1.0),
                 (0.58, 0.4, 0.74, 1.0), (0.55, 0.34, 0.29, 1.0), (0.89, 0.47, 0.76, 1.0))
 
@@ -208,6 +211,10 @@ class SimNode(Node):
         self.steps.start_tick(self.world.tick, stamp, self._t_tick)
         if self.world.tick == 0:
             self._t_first_tick = self._t_tick
+        elif self.world.tick % PROGRESS_EVERY_TICKS == 0:
+            self.get_logger().info(
+                f'tick {self.world.tick} (t = {self.world.time_s:.1f} s) after '
+                f'{self._t_tick - self._t_first_tick:.2f} s of wall time')
         if self.world.done:
             self.state = 'done'
             self.loop_wall_s = self._t_tick - self._t_first_tick
