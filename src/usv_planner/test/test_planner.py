@@ -158,10 +158,10 @@ def test_endpoint_errors_name_the_reason(start, reason):
     harbor = load_map(DEFAULT_MAP)
     with pytest.raises(EndpointError) as err:
         plan_path(harbor, start, GOAL)
-    assert err.value.reason == reason and 'start' in str(err.value)
+    assert err.value.reason == reason and str(err.value).startswith('start (')
     with pytest.raises(EndpointError) as err:
         plan_path(harbor, START, start)
-    assert err.value.reason == reason and 'goal' in str(err.value)
+    assert err.value.reason == reason and str(err.value).startswith('goal (')
 
 
 def test_no_path_between_two_basins():
@@ -169,8 +169,9 @@ def test_no_path_between_two_basins():
     occ[:, 10] = 100
     harbor = HarborMap(occupancy=occ, resolution=1.0)
     with pytest.raises(NoPathError) as err:
-        plan_path(harbor, (2.5, 2.5), (17.5, 17.5), PlannerConfig(0.0))
-    assert 'no path' in str(err.value) and '(2.5, 2.5)' in str(err.value)
+        plan_path(harbor, (2.5, 3.5), (17.5, 16.5), PlannerConfig(0.0))
+    assert err.value.reason == 'no_path'
+    assert 'no path from start (2.5, 3.5) m to goal (17.5, 16.5) m' in str(err.value)
 
 
 def test_cli_json_and_mask(tmp_path, capsys):
@@ -232,3 +233,36 @@ def test_simplify_keeps_only_the_corners_line_of_sight_allows():
     assert out[0] == ell[0] and out[-1] == ell[-1] and len(out) == 3
     from usv_planner.planner import segment_clear
     assert all(segment_clear(harbor, mask, a, b) for a, b in zip(out, out[1:]))
+
+
+def test_the_octile_heuristic_guides_the_search_and_the_result_reports_it():
+    harbor = HarborMap(np.zeros((60, 60), dtype=np.int8), 1.0)
+    # On open water the heuristic is exact: a straight query expands the 51 cells of the line.
+    plan = plan_path(harbor, (5.5, 2.5), (5.5, 52.5), PlannerConfig(0.0))
+    assert plan.expanded == 51 and plan.grid_cost_m == 50.0
+    assert 0.0 < plan.search_time_s <= plan.plan_time_s
+    diagonal = plan_path(harbor, (2.5, 2.5), (42.5, 32.5), PlannerConfig(0.0))
+    assert diagonal.grid_cost_m == pytest.approx(10.0 + 30.0 * math.sqrt(2.0))
+    assert diagonal.expanded <= 70  # a weaker heuristic would flood the open water
+    assert diagonal.path_length_m == pytest.approx(50.0)  # one straight segment
+
+
+def test_planner_config_and_an_all_water_map():
+    from usv_planner.planner import clearance_m
+
+    for bad, name in ((dict(safety_distance_m=-1.0), 'safety_distance_m'),
+                      (dict(safety_distance_m=math.nan), 'safety_distance_m'),
+                      (dict(safety_distance_m=5.0, max_spacing_m=-2.0), 'max_spacing_m'),
+                      (dict(safety_distance_m=5.0, max_spacing_m=math.inf), 'max_spacing_m')):
+        with pytest.raises(ValueError, match=f'^{name} must be >= 0, got '):
+            PlannerConfig(**bad)
+    water = HarborMap(np.zeros((4, 6), dtype=np.int8), 2.0)
+    c = clearance_m(water)
+    assert c.shape == (4, 6) and np.all(np.isinf(c))
+
+
+def test_off_map_message_names_the_grid():
+    harbor = HarborMap(np.zeros((4, 6), dtype=np.int8), 2.0, (10.0, 20.0, 0.0))
+    with pytest.raises(EndpointError, match=r'off the map \(6 x 4 cells of 2.0 m from origin '
+                                            r'\(10.0, 20.0\)\)'):
+        plan_path(harbor, (0.0, 0.0), (13.0, 23.0), PlannerConfig(0.0))
