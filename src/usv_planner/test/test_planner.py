@@ -250,10 +250,11 @@ def test_the_octile_heuristic_guides_the_search_and_the_result_reports_it():
 def test_planner_config_and_an_all_water_map():
     from usv_planner.planner import clearance_m
 
-    for bad, name in ((dict(safety_distance_m=-1.0), 'safety_distance_m'),
-                      (dict(safety_distance_m=math.nan), 'safety_distance_m'),
-                      (dict(safety_distance_m=5.0, max_spacing_m=-2.0), 'max_spacing_m'),
-                      (dict(safety_distance_m=5.0, max_spacing_m=math.inf), 'max_spacing_m')):
+    for bad, name in (({'safety_distance_m': -1.0}, 'safety_distance_m'),
+                      ({'safety_distance_m': math.nan}, 'safety_distance_m'),
+                      ({'safety_distance_m': 5.0, 'max_spacing_m': -2.0}, 'max_spacing_m'),
+                      ({'safety_distance_m': 5.0, 'max_spacing_m': math.inf},
+                       'max_spacing_m')):
         with pytest.raises(ValueError, match=f'^{name} must be >= 0, got '):
             PlannerConfig(**bad)
     water = HarborMap(np.zeros((4, 6), dtype=np.int8), 2.0)
