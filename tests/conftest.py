@@ -87,6 +87,20 @@ def fresh_demo(tmp_path_factory):
     handle.close()
 
 
+SAMPLE_BAG = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s')
+"""The committed sample bag (folder)."""
+
+
+@pytest.fixture(params=['sample', 'fresh'])
+def bag_folder(request):
+    """The committed sample bag and a bag the current recorder has just written (folders)."""
+    if request.param == 'sample':
+        return SAMPLE_BAG
+    proc, fresh, _, _ = request.getfixturevalue('fresh_demo')
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return fresh
+
+
 def bag_mcap(bag):
     """Return the .mcap file of a bag folder."""
     return os.path.join(bag, os.path.basename(os.path.normpath(bag)) + '.mcap')

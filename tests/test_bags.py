@@ -20,14 +20,10 @@ VISUAL = ('nav_msgs/msg/OccupancyGrid', 'nav_msgs/msg/Path', 'geometry_msgs/msg/
           'visualization_msgs/msg/MarkerArray', 'sensor_msgs/msg/PointCloud2')
 
 
-@pytest.fixture(params=['sample', 'fresh'])
-def bag(request):
+@pytest.fixture
+def bag(bag_folder):
     """The committed sample bag and a bag the current recorder has just written."""
-    if request.param == 'sample':
-        return SAMPLE
-    proc, fresh, _, _ = request.getfixturevalue('fresh_demo')
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    return fresh
+    return bag_folder
 
 
 def test_every_message_decodes_with_mcap_ros2_and_visuals_are_in_map(bag):

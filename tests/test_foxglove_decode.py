@@ -17,7 +17,6 @@ import pytest
 from conftest import bag_mcap, ROOT
 
 HERE = os.path.join(ROOT, 'tests', 'foxglove')
-SAMPLE = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s', 's1_n3_eaw_125s.mcap')
 
 
 def _unavailable(reason):
@@ -38,14 +37,10 @@ def decoder():
     return os.path.join(HERE, 'decode.js')
 
 
-@pytest.fixture(params=['sample', 'fresh'])
-def bag(request):
-    """The committed sample bag and a bag the current recorder has just written."""
-    if request.param == 'sample':
-        return SAMPLE
-    proc, fresh, _, _ = request.getfixturevalue('fresh_demo')
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    return bag_mcap(fresh)
+@pytest.fixture
+def bag(bag_folder):
+    """The .mcap of the sample bag and of a bag the current recorder has just written."""
+    return bag_mcap(bag_folder)
 
 
 def decode(decoder, mcap):
