@@ -130,8 +130,7 @@ def test_no_input_gives_a_nan_command_and_the_strategy_reaches_every_branch():
     With and without the safety guard. The strategy is checked too: of the examples, at
     least a quarter have an obstacle inside the FOV, one in fifty an EAW step that used a
     prediction, a fifth a non-finite state of the USV itself and a fifth a non-finite
-    detection (``--hypothesis-show-statistics`` prints
-    the shares as events).
+    detection (each example also records its branches as hypothesis events).
     """
     from hypothesis import event
 
