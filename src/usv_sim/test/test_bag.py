@@ -3,6 +3,7 @@
 import math
 import shutil
 
+import numpy as np
 import pytest
 from usv_sim.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, read_bag,
                          serialize, tf_message, TfBatcher, TYPESTORE)
@@ -23,12 +24,12 @@ def odometry(x, y, yaw, stamp_ns, child='usv_1/base_link', speed=2.0):
                 position=T['geometry_msgs/msg/Point'](x=x, y=y, z=0.0),
                 orientation=T['geometry_msgs/msg/Quaternion'](
                     x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))),
-            covariance=__import__('numpy').array(cov)),
+            covariance=np.array(cov)),
         twist=T['geometry_msgs/msg/TwistWithCovariance'](
             twist=T['geometry_msgs/msg/Twist'](
                 linear=T['geometry_msgs/msg/Vector3'](x=speed, y=0.0, z=0.0),
                 angular=T['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.1)),
-            covariance=__import__('numpy').array(cov)))
+            covariance=np.array(cov)))
     return serialize(msg, 'nav_msgs/msg/Odometry')
 
 
