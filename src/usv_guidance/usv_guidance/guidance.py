@@ -74,6 +74,11 @@ from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState
 from usv_msgs_py.geometry import wrap_to_pi
 
 _NS = 1e-9
+TIME_ORIGIN_NS = 3_600_000_000_000
+"""The core's clock counts seconds from the whole hour [ns since the epoch] before its first
+step. Stamps are ns since the epoch (tick 0 is a real date, e.g. 2025-01-01T12:00:00Z), where a
+float64 of seconds would keep only ~0.2 us; from the hour a float keeps < 1 ns for days. A node
+restarted within the hour keeps the same origin, so its arithmetic is that of the first."""
 
 
 @dataclass(frozen=True)
@@ -150,6 +155,7 @@ class UsvGuidance:
         self.dt_s = float(dt_s)
         self.land = land
         self._tracks: Dict[int, ObstacleTrack] = {}
+        self._origin_ns: Optional[int] = None
         self.guard: Optional[SafetyGuard] = None
         if guard is not None:
             self.guard = SafetyGuard(guard, limits, params.k_heading,
@@ -180,7 +186,7 @@ class UsvGuidance:
             track = self._tracks.get(oid)
             if track is None:
                 track = self._tracks[oid] = ObstacleTrack(oid, self.params.track_window)
-            track.add(det.stamp_ns * _NS, det.x, det.y)
+            track.add(self._seconds(det.stamp_ns), det.x, det.y)
         timeout = self.params.track_timeout_s
         for oid in [k for k, tr in self._tracks.items() if now_s - tr.last_time_s > timeout]:
             del self._tracks[oid]
@@ -209,6 +215,10 @@ class UsvGuidance:
             terms.append(ObstacleTerm(oid, d_k, w_k, points, weights))
         return tuple(terms)
 
+    def _seconds(self, stamp_ns: int) -> float:
+        """Return a stamp [ns since the epoch] as seconds from the core's time origin."""
+        return (int(stamp_ns) - self._origin_ns) * _NS
+
     def _reach(self, x: float, y: float, oid: int, delta_s_m: float) -> float:
         """Return Delta s cut to ``prediction_reach`` x how far the USV lies ahead [m]."""
         m = self._tracks[oid].motion()
@@ -232,7 +242,9 @@ class UsvGuidance:
         p = self.params
         me = team[self.usv_id]
         x, y = me.x, me.y
-        now_s = me.stamp_ns * _NS
+        if self._origin_ns is None:
+            self._origin_ns = int(me.stamp_ns) - int(me.stamp_ns) % TIME_ORIGIN_NS
+        now_s = self._seconds(me.stamp_ns)
         latest = self._update_tracks(detections, now_s)
         terms = self._obstacle_terms(x, y, latest)
         w_s = max((t.w_s for t in terms), default=0.0)

@@ -145,7 +145,7 @@ def test_the_team_starts_in_formation_facing_the_first_leg_at_rest():
         assert (st.x, st.y) == pytest.approx((100.0 + c * along - s * across,
                                               200.0 + s * along + c * across))
         assert st.yaw == pytest.approx(course)
-        assert (st.speed, st.yaw_rate, st.stamp_ns) == (0.0, 0.0, 0)
+        assert (st.speed, st.yaw_rate, st.stamp_ns) == (0.0, 0.0, sc.start_ns)
     assert (states[sc.leader_id].x, states[sc.leader_id].y) == (100.0, 200.0)
     assert len({(round(st.x, 6), round(st.y, 6)) for st in states.values()}) == 3
 
@@ -162,11 +162,15 @@ def test_world_ticks_observes_the_true_state_and_failsafes_a_usv_without_command
     family = World(sc, path, trial=1, family=True)
     assert family.obstacles[0].config == obstacle_configs(sc, 1, sc.seed, True)[0]
     assert family.obstacles[0].config != world.obstacles[0].config
-    assert (world.tick, world.stamp_ns) == (0, 0)
+    # Tick 0 is the scenario's start_time (2025-01-01T12:00:00Z by default), in ns.
+    assert sc.start_ns == 1_735_732_800 * 1_000_000_000
+    assert (world.tick, world.stamp_ns, world.time_s) == (0, sc.start_ns, 0.0)
     for _ in range(20):
         world.step({i: Command(5.0, 0.01) for i in sc.usv_ids})
     obs = world.observe()
-    assert world.tick == 20 and obs.stamp_ns == 20 * 100_000_000
+    assert world.tick == 20 and obs.stamp_ns == sc.start_ns + 20 * 100_000_000
+    assert obs.time_s == world.time_s == pytest.approx(2.0)
+    assert all(o.state.stamp_ns == obs.stamp_ns for o in world.obstacles)
     assert world.goal_time_s is None
     for i in sc.usv_ids:
         true, seen = obs.truth[i], obs.team[i]
@@ -199,3 +203,24 @@ def test_sensing_noise_is_reproducible_per_seed_and_trial():
 
     a, b = seen(0), seen(0)
     assert a and a == b and a != seen(1)
+
+
+def test_the_run_does_not_depend_on_the_date_of_tick_0():
+    """Stamps are ns since the epoch; the core's clock counts from the hour (time origin)."""
+    from dataclasses import replace
+
+    import numpy as np
+    from usv_sim.runner import run
+    from usv_sim.scenario import parse_start_time
+
+    sc = replace(load_scenario('s1_n3'), duration_s=110.0)
+    base = run(replace(sc, start_ns=0), 'eaw', trial=1).trace.arrays()
+    noon = run(sc, 'eaw', trial=1).trace.arrays()
+    odd = run(replace(sc, start_ns=parse_start_time('2031-03-04T05:06:07.891Z')), 'eaw',
+              trial=1).trace.arrays()
+    assert np.array_equal(noon['times_s'], base['times_s'])
+    assert base['times_s'][0] == 0.0 and base['times_s'][-1] == pytest.approx(110.0)
+    # On a whole hour the arithmetic is that of tick 0 = 0 exactly; elsewhere within rounding.
+    assert np.array_equal(noon['positions'], base['positions'])
+    assert np.allclose(odd['positions'], base['positions'], rtol=0.0, atol=1e-6)
+    assert np.max(base['w_s'][:-1]) > 0.0  # the obstacle was seen (predictions used time)

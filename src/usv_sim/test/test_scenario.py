@@ -1,7 +1,11 @@
 """Scenario files are validated on load: each kind of bad file is refused by key."""
 
+import datetime
+
 import pytest
-from usv_sim.scenario import load_scenario, resolve_scenario, ScenarioError, shipped_scenarios
+from usv_sim.scenario import (DEFAULT_START_TIME, format_start_time, load_scenario,
+                              parse_start_time, resolve_scenario, ScenarioError,
+                              shipped_scenarios)
 import yaml
 
 
@@ -48,6 +52,9 @@ def write(tmp_path, change, keep_map=False):
     (lambda d: d['obstacles'][0].update(speed_mps=0), 'obstacles[0].speed_mps'),
     (lambda d: d['team'].update(usvs=[{'id': 7}]), 'team.usvs[0].id'),
     (lambda d: d.pop('goal'), 'goal'),
+    (lambda d: d.update(start_time='noon'), 'start_time'),
+    (lambda d: d.update(start_time='1969-07-20T20:17:00Z'), 'start_time'),
+    (lambda d: d.update(start_time=12), 'start_time'),
 ])
 def test_bad_scenarios_are_refused_naming_the_key(tmp_path, change, key):
     path = write(tmp_path, change, keep_map=key == 'map')
@@ -63,3 +70,20 @@ def test_unknown_scenario_and_unreadable_file(tmp_path):
     bad.write_text('team: [unclosed\n')
     with pytest.raises(ScenarioError, match='not a readable YAML'):
         load_scenario(str(bad))
+
+
+def test_start_time_is_a_real_date_in_ns_since_the_epoch(tmp_path):
+    # 2025-01-01T12:00:00Z = 20089 days + 12 h after the epoch.
+    noon = (20089 * 86400 + 12 * 3600) * 1_000_000_000
+    assert parse_start_time(DEFAULT_START_TIME) == noon == load_scenario('s1_n3').start_ns
+    assert parse_start_time('2025-01-01T13:00:00+01:00') == noon  # offsets honoured
+    assert parse_start_time('2025-01-01T12:00:00') == noon  # naive = UTC
+    assert parse_start_time(datetime.datetime(2025, 1, 1, 12)) == noon
+    assert parse_start_time('2025-01-01T12:00:00.25Z') == noon + 250_000_000
+    assert format_start_time(noon) == DEFAULT_START_TIME
+    assert format_start_time(noon + 250_000_000) == '2025-01-01T12:00:00.25Z'
+    # YAML reads an unquoted date-time as a datetime: accepted as well.
+    path = tmp_path / 'dated.yaml'
+    text = open(write(tmp_path, lambda d: None), encoding='utf-8').read()
+    path.write_text(text + 'start_time: 2030-06-01T08:30:00Z\n')
+    assert load_scenario(str(path)).start_ns == parse_start_time('2030-06-01T08:30:00Z')

@@ -133,7 +133,7 @@ class RunTrace:
     def add(self, obs: Observation, outputs: Optional[Dict[int, GuidanceOutput]]) -> None:
         """Append the sample of one tick (plain tuples; arrays are built in :meth:`arrays`)."""
         ids = self.usv_ids
-        self.times_s.append(obs.stamp_ns * 1e-9)
+        self.times_s.append(obs.time_s)
         team = obs.team
         self.positions.append([(team[i].x, team[i].y) for i in ids])
         self.yaws.append([team[i].yaw for i in ids])
@@ -212,7 +212,7 @@ def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = N
         if keep_predictions:
             for i, out in outputs.items():
                 for term in out.obstacles:
-                    trace.predictions.append((obs.stamp_ns * 1e-9, i, term.points,
+                    trace.predictions.append((obs.time_s, i, term.points,
                                               term.weights))
         world.step({i: o.command for i, o in outputs.items()})
         if on_tick is not None:

@@ -16,6 +16,8 @@ Schema (defaults in brackets)::
     planner: {safety_distance_m [72], max_spacing_m [100]}
     method: unweighted | aw | eaw [eaw]     the method a single run (the demo) uses
     dt_s [0.1]  duration_s [600]  seed [0]
+    start_time: ISO 8601 date-time [2025-01-01T12:00:00Z]   the wall-clock date of tick 0: every
+                                   stamp is start_time + tick dt (naive times are UTC)
     team:
       n: int >= 1   leader: id [1]   t_r_s > 0   v_max_mps > 0   (defaults for every USV)
       d_ij_m: > 0 [guidance.d_ij_m]  equilibrium distance, also the formation spacing
@@ -41,10 +43,11 @@ the frame of the path's first segment (along = forward, across = to port).
 """
 
 from dataclasses import dataclass, fields, replace
+import datetime
 import json
 import math
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams, METHODS
@@ -55,6 +58,10 @@ import yaml
 
 SCENARIO_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'scenarios')
 FORMATIONS = ('wedge', 'line', 'column')
+DEFAULT_START_TIME = '2025-01-01T12:00:00Z'
+"""Tick 0's date when a scenario names none: a fixed real date (so a viewer's time bar reads
+sensibly, not 1970-01-01) on a whole hour (the guidance core's time origin, see
+:class:`usv_guidance.guidance.Guidance`, is then tick 0 exactly)."""
 TURN_DIRECTIONS = ('port', 'starboard', 'either')
 
 
@@ -135,6 +142,7 @@ class Scenario:
     source: str = ''
     guard: bool = False
     guard_params: GuardParams = GuardParams()
+    start_ns: int = 0
 
     @property
     def usv_ids(self) -> Tuple[int, ...]:
@@ -221,7 +229,7 @@ class _Reader:
 
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
-        'guard_params')
+        'guard_params', 'start_time')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m')
 _OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',
@@ -424,11 +432,49 @@ def load_scenario(name_or_path: str) -> Scenario:
         dt_s=top.number('dt_s', 0.1, lo=0.0, hi=10.0, lo_open=True),
         duration_s=top.number('duration_s', 600.0, lo=0.0, lo_open=True),
         seed=top.integer('seed', 0, lo=0), leader_id=leader, usvs=usvs,
+        start_ns=parse_start_time(top.raw('start_time', DEFAULT_START_TIME),
+                                  lambda what: top.error('start_time', what)),
         obstacles=tuple(obstacles), guidance=guidance,
         sensing=SensingConfig(
             noise_std_m=sensing.number('noise_std_m', 0.0, lo=0.0),
             drop_probability=sensing.number('drop_probability', 0.0, lo=0.0, hi=0.999)),
         source=os.path.abspath(path), guard=guard, guard_params=guard_params)
+
+
+def parse_start_time(text: Any, error: Optional[Callable[[str], Exception]] = None) -> int:
+    """
+    Return an ISO 8601 date-time (``2025-01-01T12:00:00Z``; naive = UTC) as ns since the epoch.
+
+    A ``datetime`` is accepted too (YAML reads an unquoted date-time as one).
+
+    :raises ScenarioError: (or ``error(what)``) not a date-time, or before 1970.
+    """
+    def fail(what: str) -> Exception:
+        return error(what) if error is not None else ScenarioError(f'start_time: {what}')
+    try:
+        if isinstance(text, datetime.datetime):
+            when = text
+        elif isinstance(text, str):
+            when = datetime.datetime.fromisoformat(text.strip())
+        else:
+            raise ValueError(text)
+    except ValueError:
+        raise fail(f'expected an ISO 8601 date-time like {DEFAULT_START_TIME}, '
+                   f'got {text!r}') from None
+    if when.tzinfo is None:
+        when = when.replace(tzinfo=datetime.timezone.utc)
+    delta = when - datetime.datetime(1970, 1, 1, tzinfo=datetime.timezone.utc)
+    if delta.total_seconds() < 0:
+        raise fail(f'must not be before 1970-01-01, got {text!r}')
+    return (delta.days * 86400 + delta.seconds) * 1_000_000_000 + delta.microseconds * 1000
+
+
+def format_start_time(start_ns: int) -> str:
+    """Return ns since the epoch as an ISO 8601 UTC date-time (the inverse of parse)."""
+    sec, ns = divmod(int(start_ns), 1_000_000_000)
+    when = datetime.datetime.fromtimestamp(sec, datetime.timezone.utc)
+    text = when.strftime('%Y-%m-%dT%H:%M:%S')
+    return text + (f'.{ns:09d}'.rstrip('0') if ns else '') + 'Z'
 
 
 def load_path_file(path: str) -> List[Tuple[float, float]]:

@@ -29,7 +29,7 @@ class Observation:
     """
     What the world shows at one tick.
 
-    :ivar stamp_ns: simulation time [ns].
+    :ivar stamp_ns: the tick's stamp [ns since the epoch] (start_time + tick dt).
     :ivar team: every USV's state as observers read it (wire yaw), by id.
     :ivar truth: every USV's true state, by id: what a publisher puts in its Odometry (whose
         subscribers then read exactly ``team``).
@@ -42,6 +42,8 @@ class Observation:
     truth: Dict[int, UsvState]
     detections: Dict[int, List[ObstacleObservation]]
     obstacles: Tuple[Tuple[int, UsvState], ...]
+    time_s: float = 0.0
+    """Simulation time since tick 0 [s] (what metrics and figures use)."""
 
 
 def sample_region(region: Region, rng: np.random.Generator) -> Tuple[float, float]:
@@ -115,7 +117,8 @@ def start_states(scenario: Scenario, path: WaypointPath) -> Dict[int, UsvState]:
     for u in scenario.usvs:
         along, across = u.offset_m
         out[u.usv_id] = UsvState(x=x0 + c * along - s * across, y=y0 + s * along + c * across,
-                                 yaw=course, speed=0.0, yaw_rate=0.0, stamp_ns=0)
+                                 yaw=course, speed=0.0, yaw_rate=0.0,
+                                 stamp_ns=scenario.start_ns)
     return out
 
 
@@ -135,8 +138,9 @@ class World:
         self.dt_s = scenario.dt_s
         self.dt_ns = dynamics.dt_ns(scenario.dt_s)
         self.states = start_states(scenario, path)
-        self.obstacles = [MovingObstacle(c) for c in obstacle_configs(scenario, trial,
-                                                                      self.seed, family)]
+        self.start_ns = scenario.start_ns
+        self.obstacles = [MovingObstacle(c, self.start_ns)
+                          for c in obstacle_configs(scenario, trial, self.seed, family)]
         # Sensing noise draws from its own stream, so turning it on leaves the obstacle
         # starts of a trial unchanged.
         self._sense_rng = np.random.default_rng([self.seed, trial, 1])
@@ -146,13 +150,13 @@ class World:
 
     @property
     def stamp_ns(self) -> int:
-        """Return the simulation time of the current tick [ns]."""
-        return self.tick * self.dt_ns
+        """Return the stamp of the current tick [ns since the epoch]: start_time + tick dt."""
+        return self.start_ns + self.tick * self.dt_ns
 
     @property
     def time_s(self) -> float:
-        """Return the simulation time of the current tick [s]."""
-        return self.stamp_ns * 1e-9
+        """Return the simulation time of the current tick [s] since tick 0."""
+        return self.tick * self.dt_ns * 1e-9
 
     @property
     def goal_reached(self) -> bool:
@@ -179,7 +183,7 @@ class World:
         detections = {i: detect(s, ob_states, ob_ids, fov, self.scenario.sensing,
                                 self._sense_rng) for i, s in self.states.items()}
         return Observation(self.stamp_ns, team, dict(self.states), detections,
-                           tuple(zip(ob_ids, ob_states)))
+                           tuple(zip(ob_ids, ob_states)), self.time_s)
 
     def step(self, commands: Mapping[int, Command]) -> None:
         """Advance one tick; a USV without a command gets :data:`FAILSAFE`."""
