@@ -154,3 +154,22 @@ def test_guard_ticks_count_replaced_commands_only():
     assert m['guard_acted_ticks'] == 2 and m['guard_emergency_ticks'] == 1
     m = run_metrics(t, pos, yaw, np.zeros((2, 0, 2)), PATH, None)
     assert m['guard_acted_ticks'] == 0 and m['guard_emergency_ticks'] == 0
+
+
+def test_nearest_distances_at_one_instant_by_hand():
+    from usv_guidance.metrics import nearest_distances
+
+    team = [(0.0, 0.0), (30.0, 40.0), (0.0, 100.0)]
+    obstacles = [(60.0, 80.0), (math.nan, math.nan), (0.0, -12.0)]
+    d_obstacle, d_team = nearest_distances(team, obstacles)
+    # usv 0: obstacle 2 at 12 m; usv 1: obstacle 0 at 50 m; usv 2: obstacle 0 at hypot(60, 20).
+    assert d_obstacle.tolist() == pytest.approx([12.0, 50.0, math.hypot(60.0, 20.0)])
+    # Team mates: 0-1 50 m, 1-2 hypot(30, 60), 0-2 100 m.
+    assert d_team.tolist() == pytest.approx([50.0, 50.0, math.hypot(30.0, 60.0)])
+    alone, nobody = nearest_distances([(1.0, 2.0)], np.zeros((0, 2)))
+    assert alone.tolist() == [math.inf] and nobody.tolist() == [math.inf]
+    # The per-tick value agrees with the run metric over a one-sample run.
+    m = run_metrics(np.array([0.0]), np.array([team]), np.zeros((1, 3)),
+                    np.array([obstacles]), np.array([[0.0, -50.0], [0.0, 150.0]]), None)
+    assert m['min_obstacle_distance_m'] == pytest.approx(d_obstacle.min())
+    assert m['min_inter_usv_distance_m'] == pytest.approx(d_team.min())

@@ -7,8 +7,9 @@ holds, for one tick, every team member's odometry and its detections, it runs th
 :class:`usv_guidance.guidance.UsvGuidance` the batch runner runs and publishes ``cmd_vel``
 (geometry_msgs/TwistStamped, stamped with the tick) and diagnostics: ``guidance/diagnostics``
 (sensor_msgs/JointState: w_s, cross-track error, every force term, the command) and
-``markers`` (visualization_msgs/MarkerArray: the FOV circle d, the repulsion circle d_repel and
-the EAW points with their weights), all in frame ``map``.
+``markers`` (visualization_msgs/MarkerArray, every ``marker_every_n_ticks`` ticks: a DELETEALL,
+then the FOV circle d, the repulsion circle d_repel and the EAW points, one sphere each, sized
+by weight), all in frame ``map``; colours and sizes from :mod:`usv_msgs_py.display`.
 
 The static obstacles come from the map file itself (parameter ``map_yaml``), not from /map:
 OccupancyGrid stores the resolution as float32, and the node must see the map the batch
@@ -40,7 +41,7 @@ from usv_guidance.guard import GUARD_STATES, GuardParams
 from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
-from usv_msgs_py import names
+from usv_msgs_py import display, names
 from usv_msgs_py.cdr import odometry_state
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
 from usv_msgs_py.ros import convert, qos
@@ -221,13 +222,15 @@ class GuidanceNode(Node):
         if self._ticks % self.marker_every:
             return
         p, centre = self.params, (me.x, me.y)
-        markers = [convert.circle_marker(f'usv_{self.usv_id}/fov', 0, centre, p.fov_radius_m,
-                                         stamp, (0.2, 0.6, 1.0, 0.6)),
+        # DELETEALL first: the EAW series of an obstacle that shrank or left the FOV goes too.
+        markers = [convert.delete_all_marker(stamp),
+                   convert.circle_marker(f'usv_{self.usv_id}/fov', 0, centre, p.fov_radius_m,
+                                         stamp, display.FOV_COLOR),
                    convert.circle_marker(f'usv_{self.usv_id}/repel', 1, centre,
-                                         p.repel_radius_m, stamp, (1.0, 0.5, 0.0, 0.6))]
+                                         p.repel_radius_m, stamp, display.REPEL_COLOR)]
         for k, term in enumerate(out.obstacles):
-            markers.append(convert.points_marker(f'usv_{self.usv_id}/prediction', 10 + k,
-                                                 term.points, term.weights, stamp))
+            markers += convert.points_markers(f'usv_{self.usv_id}/prediction', 10 + k,
+                                              term.points, term.weights, stamp)
         self.marker_pub.publish(convert.marker_array(markers))
 
     def _watchdog(self) -> None:

@@ -20,7 +20,7 @@ distance is over all pairs; time to goal is the leader's (NaN when it never arri
 """
 
 import math
-from typing import Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from usv_guidance.path_geometry import project_to_polyline
@@ -65,6 +65,30 @@ def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
         'min_obstacle_distance_m': d_min,
         'distance_travelled_m': float(steps.sum()),
     }
+
+
+def nearest_distances(positions: np.ndarray,
+                      obstacles: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return, at one instant, each USV's distance to its nearest moving obstacle and team mate.
+
+    The same centre-to-centre distance as ``min_obstacle_distance_m`` and
+    ``min_inter_usv_distance_m`` of :func:`run_metrics`, one tick at a time (the simulator
+    publishes it as ``/usv_<i>/safety``).
+
+    :param positions: (n, 2) the team [m]. :param obstacles: (m, 2) [m], m may be 0; NaN rows
+        (an obstacle absent) are skipped.
+    :returns: two (n,) arrays [m], inf where there is no obstacle / no team mate.
+    """
+    positions = np.asarray(positions, dtype=float).reshape(-1, 2)
+    obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 2)
+    d = np.hypot(obstacles[None, :, 0] - positions[:, None, 0],
+                 obstacles[None, :, 1] - positions[:, None, 1])
+    d_obstacle = np.where(np.isfinite(d), d, np.inf).min(axis=1, initial=np.inf)
+    gaps = np.hypot(positions[None, :, 0] - positions[:, None, 0],
+                    positions[None, :, 1] - positions[:, None, 1])
+    np.fill_diagonal(gaps, np.inf)
+    return d_obstacle, gaps.min(axis=1, initial=np.inf)
 
 
 def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,

@@ -112,3 +112,51 @@ def test_fast_odometry_reader_matches_rclpy(k):
     assert odometry_frames(data) == ('map', msg.child_frame_id)
     with pytest.raises(ValueError):
         odometry_state(data[:40])
+
+
+def test_trail_is_one_line_strip_that_replaces_itself():
+    from usv_msgs_py.display import TRAIL_WIDTH_M
+    from visualization_msgs.msg import Marker
+
+    track = [(0.0, 0.0), (10.0, 5.0), (20.0, 5.5)]
+    a = convert.trail_marker(2, track[:2], 1_000, (1.0, 0.5, 0.0, 1.0))
+    b = convert.trail_marker(2, track, 2_000, (1.0, 0.5, 0.0, 1.0))
+    # Same namespace and id: the second replaces the first; it holds the whole track.
+    assert (a.ns, a.id, a.type, a.action) == (b.ns, b.id, Marker.LINE_STRIP, Marker.ADD)
+    assert a.ns == 'usv_2/trail'
+    assert [(p.x, p.y, p.z) for p in b.points] == [(x, y, 0.0) for x, y in track]
+    assert (b.lifetime.sec, b.lifetime.nanosec) == (0, 0)  # never expires
+    assert b.scale.x == TRAIL_WIDTH_M and b.header.frame_id == 'map'
+
+
+def test_eaw_points_are_spheres_sized_by_weight():
+    from usv_msgs_py.display import EAW_POINT_DIAMETER_M, EAW_POINT_HEIGHT_M, eaw_share
+    from visualization_msgs.msg import Marker
+
+    points = np.array([[0.0, 0.0], [5.0, 1.0], [10.0, 2.0], [15.0, 3.0]])
+    weights = np.array([0.4, 0.2, 0.1, 0.0])  # a p^(z-1) with p = 1/2, and a zero weight
+    out = convert.points_markers('usv_1/prediction', 10, points, weights, 7)
+    assert [m.type for m in out] == [Marker.SPHERE] * 4
+    assert [m.id for m in out] == [10_000, 10_001, 10_002, 10_003]
+    assert [(m.pose.position.x, m.pose.position.y) for m in out] == [tuple(p) for p in points]
+    small, large = EAW_POINT_DIAMETER_M
+    sizes = [m.scale.x for m in out]
+    assert sizes == pytest.approx([large, (small + large) / 2, small + (large - small) / 4,
+                                   small])
+    assert [eaw_share(s) for s in sizes] == pytest.approx(list(weights / 0.4))
+    assert all(m.color.a == 1.0 for m in out)  # opaque: viewers drop per-point alpha anyway
+    assert all(m.scale.z == EAW_POINT_HEIGHT_M < EAW_POINT_DIAMETER_M[0] for m in out)  # discs
+    assert convert.points_markers('p', 1, np.zeros((0, 2)), np.zeros(0), 7) == []
+    assert convert.delete_all_marker(7).action == Marker.DELETEALL
+
+
+def test_safety_message_and_the_map_below_the_water_plane():
+    msg = convert.safety_message((12.5, math.inf, 10.0), 3_000_000_001, 2)
+    assert list(msg.name) == list(convert.SAFETY_NAMES)
+    assert list(msg.position) == [12.5, math.inf, 10.0]
+    assert msg.header.frame_id == 'usv_2/base_link' and msg.header.stamp.nanosec == 1
+    with pytest.raises(ValueError, match='expected 3 safety values'):
+        convert.safety_message((1.0,), 0, 1)
+    grid = convert.occupancy_grid(np.zeros((2, 3), dtype=np.int8), 3.6, (1.0, 2.0, 0.0), 0)
+    assert grid.info.origin.position.z == convert.MAP_Z_M < 0.0
+    assert (grid.info.width, grid.info.height) == (3, 2)

@@ -24,8 +24,12 @@ from typing import Dict, List, Optional
 
 import numpy as np
 from usv_guidance.metrics import ROW_FIELDS, run_metrics
+from usv_msgs_py.display import eaw_share
 from usv_msgs_py.geometry import quaternion_to_yaw
 from usv_sim.batch import json_value, KEY_FIELDS
+
+SPHERE = 2
+"""visualization_msgs/Marker SPHERE (the analyzer reads bags without the message package)."""
 
 DIAG_KEYS = {'w_s': 'w_s', 'cross_track_m': 'cross_track_m', 'cmd_speed': 'cmd_speed',
              'cmd_yaw_rate': 'cmd_yaw_rate'}
@@ -111,13 +115,19 @@ def load_run(path: str) -> Run:
                     m.msg.pose.pose.position.x, m.msg.pose.pose.position.y)
             elif m.topic.startswith('/usv_') and m.topic.endswith('/markers'):
                 uid = int(m.topic.split('/')[1][4:])
+                series: Dict[int, list] = {}
                 for mk in m.msg.markers:
-                    if mk.ns.endswith('/prediction') and len(mk.points):
+                    if mk.ns.endswith('/prediction') and mk.type == SPHERE:
+                        # One sphere per EAW point, id k * 1000 + z, sized by its weight share.
+                        series.setdefault(mk.id // 1000, []).append(
+                            (mk.id % 1000, mk.pose.position.x, mk.pose.position.y,
+                             eaw_share(mk.scale.x)))
                         st = mk.header.stamp
-                        # The marker's opacity 0.25 + 0.75 w / w_max carries each weight.
-                        rel = np.array([(c.a - 0.25) / 0.75 for c in mk.colors])
-                        predictions.append((st.sec + st.nanosec * 1e-9, uid,
-                                            np.array([[p.x, p.y] for p in mk.points]), rel))
+                for _, pts in sorted(series.items()):
+                    pts.sort()
+                    predictions.append((st.sec * 1_000_000_000 + st.nanosec, uid,
+                                        np.array([[x, y] for _, x, y, _ in pts]),
+                                        np.array([w for *_, w in pts])))
             elif m.topic.endswith('/guidance/diagnostics'):
                 uid = int(m.topic.split('/')[1][4:])
                 st = m.msg.header.stamp
@@ -153,8 +163,12 @@ def load_run(path: str) -> Run:
         print(f'usv-analyze: warning: {path}: {len(stamps)} complete ticks of '
               f'{status.get("ticks")}', file=sys.stderr)
     oids = sorted(obstacles)
+    # Times count from tick 0 (the run's start_time, ns since the epoch; bags recorded before
+    # start_time existed start at 0).
+    start_ns = int(status.get('start_ns', stamps[0]))
+    predictions = [((t - start_ns) * 1e-9, *rest) for t, *rest in predictions]
     arrays = {
-        'times_s': np.array([s * 1e-9 for s in stamps]),
+        'times_s': np.array([(s - start_ns) * 1e-9 for s in stamps]),
         'positions': np.array([[odom[i][s][:2] for i in ids] for s in stamps]),
         'yaws': np.array([[odom[i][s][2] for i in ids] for s in stamps]),
         'speeds': np.array([[odom[i][s][3] for i in ids] for s in stamps]),
@@ -196,7 +210,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             for r in rows:
                 w.writerow({k: r[k] for k in fields})
     if args.plots:
-        write_plots(args.plots, runs)
+        for file in write_plots(args.plots, runs):
+            print(f'usv-analyze: figure {file}', file=sys.stderr)
     if args.json:
         print(json.dumps([{k: json_value(r[k]) for k in fields} for r in rows]))
     else:

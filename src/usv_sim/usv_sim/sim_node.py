@@ -4,12 +4,20 @@
 It loads a scenario, plans its path with the layer-1 core (the same call the batch runner
 makes) and drives :class:`usv_sim.world.World`. Per tick it publishes ``/clock``,
 ``/usv_<i>/odom`` (nav_msgs/Odometry, frame ``map``, child ``usv_<i>/base_link``),
-``/usv_<i>/pose`` (PoseStamped, for Foxglove), ``/usv_<i>/trail`` (a MarkerArray segment of
-the track every 10 ticks, markers that never expire), ``/usv_<i>/detections`` (PointCloud2 of the
-obstacles inside that USV's FOV, with ids and stamps), ``/obstacles/odom`` (ground truth, one
-Odometry per obstacle, child ``obstacle_<k>``), ``/obstacles/markers`` and, after stepping,
-``/usv_<i>/cmd_applied`` (the command it actually applied, failsafe included). It subscribes
-``/usv_<i>/cmd_vel`` (TwistStamped).
+``/usv_<i>/pose`` (PoseStamped, for Foxglove), ``/usv_<i>/trail`` (every
+:data:`TRAIL_EVERY_TICKS` ticks, the whole track so far as one LINE_STRIP that replaces itself,
+so the latest message alone draws it), ``/usv_<i>/detections`` (PointCloud2 of the obstacles
+inside that USV's FOV, with ids and stamps), ``/usv_<i>/safety`` (JointState of
+:data:`usv_msgs_py.ros.convert.SAFETY_NAMES`: true distance to the nearest obstacle and team
+mate, and the collision distance, for a plot that means something over the whole run),
+``/obstacles/odom`` (ground truth, one Odometry per obstacle, child ``obstacle_<k>``),
+``/obstacles/markers`` and, after stepping, ``/usv_<i>/cmd_applied`` (the command it actually
+applied, failsafe included). It subscribes ``/usv_<i>/cmd_vel`` (TwistStamped).
+
+Stamps are ns since the epoch: tick k is ``start_time`` + k dt (parameter ``start_time``, an
+ISO 8601 date-time; empty: the scenario's, by default 2025-01-01T12:00:00Z), so a viewer's time
+bar shows a real date; ``sim/status`` carries it and the recorder writes it into the bag's
+metadata.
 
 Lockstep (default): tick k + 1 is computed only once the command stamped t_k has come from
 every live guidance node. A node silent for ``command_timeout_s`` of wall time (the first tick
@@ -23,6 +31,7 @@ publishes ``sim/status`` (std_msgs/String, JSON, latched) with state
 ``done`` and the tick count, and exits 0.
 """
 
+from dataclasses import replace
 import json
 import sys
 import time
@@ -33,9 +42,10 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import PointCloud2
+from sensor_msgs.msg import JointState, PointCloud2
 from std_msgs.msg import String
-from usv_msgs_py import names
+from usv_guidance.metrics import nearest_distances
+from usv_msgs_py import display, names
 from usv_msgs_py.domain import Command
 from usv_msgs_py.ros import convert, qos
 from usv_msgs_py.ros.executor import run_node
@@ -44,16 +54,16 @@ from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
 from usv_sim.lockstep import Lockstep
 from usv_sim.runner import check_scenario
-from usv_sim.scenario import load_scenario, ScenarioError
+from usv_sim.scenario import (format_start_time, load_scenario, parse_start_time,
+                              ScenarioError)
 from usv_sim.world import Observation, World
 from visualization_msgs.msg import MarkerArray
 
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 TRAIL_EVERY_TICKS = 10
+"""A trail point every this many ticks (the trail message is sent as often)."""
 PROGRESS_EVERY_TICKS = 100
 """A progress line in the log every this many ticks (10 s of sim time at dt = 0.1 s)."""
-TRAIL_COLORS = ((0.12, 0.47, 0.71, 1.0), (1.0, 0.5, 0.05, 1.0), (0.17, 0.63, 0.17, 1.0),
-                (0.58, 0.4, 0.74, 1.0), (0.55, 0.34, 0.29, 1.0), (0.89, 0.47, 0.76, 1.0))
 
 
 class SimNode(Node):
@@ -79,7 +89,11 @@ class SimNode(Node):
                                          0.0, 3600.0)
         self.wait_for_recorder = declare(self, 'wait_for_recorder', False,
                                          'wait until a recorder subscribes to every topic')
+        start_time = declare(self, 'start_time', '',
+                             "date of tick 0, ISO 8601 (empty: the scenario's start_time)")
         self.scenario = load_scenario(scenario)
+        if start_time:
+            self.scenario = replace(self.scenario, start_ns=parse_start_time(start_time))
         self.path = check_scenario(self.scenario)
         self.world = World(self.scenario, self.path, trial, None if seed < 0 else seed, family)
         self.world_trial = trial
@@ -94,7 +108,8 @@ class SimNode(Node):
                                                          qos.LOCKSTEP)
         self.odom_pub, self.pose_pub, self.det_pub, self.applied_pub = {}, {}, {}, {}
         self.trail_pub: Dict[int, object] = {}
-        self._trail_last: Dict[int, tuple] = {}
+        self.safety_pub: Dict[int, object] = {}
+        self._trail: Dict[int, List[tuple]] = {i: [] for i in self.ids}
         for i in self.ids:
             self.odom_pub[i] = self.create_publisher(
                 Odometry, names.usv_topic(i, names.TOPIC_ODOM), qos.LOCKSTEP)
@@ -106,6 +121,8 @@ class SimNode(Node):
                 TwistStamped, names.usv_topic(i, names.TOPIC_CMD_APPLIED), qos.LOCKSTEP)
             self.trail_pub[i] = self.create_publisher(
                 MarkerArray, names.usv_topic(i, names.TOPIC_TRAIL), qos.LOCKSTEP)
+            self.safety_pub[i] = self.create_publisher(
+                JointState, names.usv_topic(i, names.TOPIC_SAFETY), qos.LOCKSTEP)
             self.create_subscription(TwistStamped, names.usv_topic(i, names.TOPIC_CMD_VEL),
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
 
@@ -146,7 +163,8 @@ class SimNode(Node):
                 return False
             if extra and (self.count_subscribers(f'/usv_{i}/{names.TOPIC_DIAGNOSTICS}') < 1
                           or self.count_subscribers(f'/usv_{i}/{names.TOPIC_CMD_VEL}') < 2
-                          or self.applied_pub[i].get_subscription_count() < 1):
+                          or self.applied_pub[i].get_subscription_count() < 1
+                          or self.safety_pub[i].get_subscription_count() < 1):
                 return False
         return not extra or self.clock_pub.get_subscription_count() >= 1
 
@@ -198,6 +216,7 @@ class SimNode(Node):
             self.odom_pub[i].publish(convert.state_to_odometry(state, i))
             self.pose_pub[i].publish(convert.state_to_pose_stamped(state))
             self.det_pub[i].publish(convert.detections_to_cloud(obs.detections[i], stamp))
+        self._publish_safety(obs)
         if self.world.tick % TRAIL_EVERY_TICKS == 0 or self.world.done:
             self._publish_trails(obs)
         markers = []
@@ -229,17 +248,26 @@ class SimNode(Node):
 
     def _publish_trails(self, obs: Observation) -> None:
         for k, i in enumerate(self.ids):
-            here = (obs.truth[i].x, obs.truth[i].y)
-            last = self._trail_last.get(i, here)
-            self._trail_last[i] = here
-            marker = convert.trail_marker(i, self.world.tick, last, here, obs.stamp_ns,
-                                          TRAIL_COLORS[k % len(TRAIL_COLORS)])
+            track = self._trail[i]
+            track.append((obs.truth[i].x, obs.truth[i].y))
+            marker = convert.trail_marker(i, track, obs.stamp_ns, display.trail_color(k))
             self.trail_pub[i].publish(convert.marker_array([marker]))
+
+    def _publish_safety(self, obs: Observation) -> None:
+        positions = [(obs.truth[i].x, obs.truth[i].y) for i in self.ids]
+        obstacles = [(s.x, s.y) for _, s in obs.obstacles]
+        d_obstacle, d_team = nearest_distances(positions, obstacles)
+        limit = self.scenario.guidance.collision_distance_m
+        for k, i in enumerate(self.ids):
+            self.safety_pub[i].publish(convert.safety_message(
+                (d_obstacle[k], d_team[k], limit), obs.stamp_ns, i))
 
     def _publish_status(self) -> None:
         self.status_pub.publish(String(data=json.dumps({
             'state': self.state, 'scenario': self.scenario.name, 'method': self.method,
             'ticks': self.world.tick + 1, 'stamp_ns': self.world.stamp_ns,
+            'start_ns': self.world.start_ns,
+            'start_time': format_start_time(self.world.start_ns), 'dt_s': self.scenario.dt_s,
             'goal_reached': self.world.goal_reached, 'usv_ids': self.ids,
             'obstacle_ids': [o.obstacle_id for o in self.world.obstacles],
             'trial': self.world_trial, 'seed': self.world.seed, 'family': self.family,

@@ -22,6 +22,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 import numpy as np
 from sensor_msgs.msg import JointState, PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Header
+from usv_msgs_py import display
 from usv_msgs_py.domain import Command, ObstacleObservation, UsvState, WaypointPath
 from usv_msgs_py.geometry import quaternion_to_yaw, yaw_to_quaternion
 from usv_msgs_py.names import base_link_frame, FRAME_MAP, obstacle_frame
@@ -178,13 +179,19 @@ def cloud_to_detections(msg: PointCloud2) -> List[ObstacleObservation]:
     return out
 
 
+MAP_Z_M = -1.0
+"""Height of the occupancy grid's plane [m]: below everything else drawn (at z = 0)."""
+
+
 def occupancy_grid(occupancy: np.ndarray, resolution: float, origin: Sequence[float],
                    stamp_ns: int, frame_id: str = FRAME_MAP) -> OccupancyGrid:
     """
     Return ``nav_msgs/OccupancyGrid`` of a grid (int8, row 0 = bottom, as nav2 stores it).
 
     (``MapMetaData.resolution`` is float32: a 3.6 m map reads back as 3.5999999 m, which is
-    why the guidance nodes load the map file itself and /map serves viewers.)
+    why the guidance nodes load the map file itself and /map serves viewers.) The grid lies
+    :data:`MAP_Z_M` below the water plane, so a viewer draws the path, trails and circles at
+    z = 0 over it, never washed out by it.
     """
     msg = OccupancyGrid()
     msg.header = header(stamp_ns, frame_id)
@@ -193,6 +200,7 @@ def occupancy_grid(occupancy: np.ndarray, resolution: float, origin: Sequence[fl
     msg.info.height, msg.info.width = (int(v) for v in occupancy.shape)
     msg.info.origin.position.x = float(origin[0])
     msg.info.origin.position.y = float(origin[1])
+    msg.info.origin.position.z = MAP_Z_M
     qx, qy, qz, qw = yaw_to_quaternion(float(origin[2]))
     msg.info.origin.orientation.z = qz
     msg.info.origin.orientation.w = qw
@@ -224,6 +232,20 @@ def diagnostics_message(values: Sequence[float], stamp_ns: int, usv_id: int) -> 
                       name=list(DIAGNOSTIC_NAMES), position=[float(v) for v in values])
 
 
+SAFETY_NAMES = ('nearest_obstacle_m', 'nearest_usv_m', 'collision_distance_m')
+"""Names of the simulator's per-tick safety values of one USV (``/usv_<i>/safety``): the true
+centre distance to the nearest moving obstacle and to the nearest team mate [m] (inf when there
+is none) and the scenario's collision distance [m] (the line a plot compares them with)."""
+
+
+def safety_message(values: Sequence[float], stamp_ns: int, usv_id: int) -> JointState:
+    """Return one tick's safety values of a USV (:data:`SAFETY_NAMES`) as JointState."""
+    if len(values) != len(SAFETY_NAMES):
+        raise ValueError(f'expected {len(SAFETY_NAMES)} safety values, got {len(values)}')
+    return JointState(header=header(stamp_ns, base_link_frame(usv_id)),
+                      name=list(SAFETY_NAMES), position=[float(v) for v in values])
+
+
 def diagnostics_values(msg: JointState) -> dict:
     """Return {name: value} of a diagnostics message."""
     return dict(zip(msg.name, msg.position))
@@ -234,7 +256,8 @@ def _color(r: float, g: float, b: float, a: float = 1.0) -> ColorRGBA:
 
 
 def circle_marker(ns: str, marker_id: int, centre: Sequence[float], radius: float,
-                  stamp_ns: int, color: Sequence[float], width: float = 1.5) -> Marker:
+                  stamp_ns: int, color: Sequence[float],
+                  width: float = display.CIRCLE_WIDTH_M) -> Marker:
     """Return a LINE_STRIP circle of ``radius`` [m] about ``centre`` in ``map``."""
     m = Marker(header=header(stamp_ns), ns=ns, id=int(marker_id), type=Marker.LINE_STRIP,
                action=Marker.ADD)
@@ -248,24 +271,36 @@ def circle_marker(ns: str, marker_id: int, centre: Sequence[float], radius: floa
     return m
 
 
-def points_marker(ns: str, marker_id: int, points: np.ndarray, weights: np.ndarray,
-                  stamp_ns: int) -> Marker:
+def points_markers(ns: str, marker_id: int, points: np.ndarray, weights: np.ndarray,
+                   stamp_ns: int) -> List[Marker]:
     """
-    Return a SPHERE_LIST of weighted points: each sphere's opacity is its weight's share.
+    Return one flat SPHERE (a disc) per weighted point, its diameter growing with its weight.
 
-    Used for the EAW repulsion points m_{k,0..Z} with their weights a p^(z-1).
+    Used for the EAW repulsion points m_{k,0..Z} with their weights a p^(z-1) (Eq. 8): the
+    largest sphere is the detected position, the series shrinks along the predicted path
+    (:func:`usv_msgs_py.display.eaw_diameter`; size, not opacity: viewers drop a SPHERE_LIST's
+    per-point alpha). Ids are
+    ``marker_id * 1000 + z``; the markers message starts with a DELETEALL (see
+    :func:`delete_all_marker`), so a shorter series leaves no stale spheres behind.
     """
-    m = Marker(header=header(stamp_ns), ns=ns, id=int(marker_id), type=Marker.SPHERE_LIST,
-               action=Marker.ADD)
-    m.pose.orientation.w = 1.0
-    m.scale.x = m.scale.y = m.scale.z = 6.0
-    m.color = _color(0.8, 0.1, 0.8, 1.0)
-    m.lifetime = Duration(sec=1)
     top = float(np.max(weights)) if len(weights) else 1.0
-    for (x, y), w in zip(points, weights):
-        m.points.append(Point(x=float(x), y=float(y), z=0.0))
-        m.colors.append(_color(0.8, 0.1, 0.8, 0.25 + 0.75 * float(w) / (top or 1.0)))
-    return m
+    out = []
+    for z, ((x, y), w) in enumerate(zip(points, weights)):
+        m = Marker(header=header(stamp_ns), ns=ns, id=int(marker_id) * 1000 + z,
+                   type=Marker.SPHERE, action=Marker.ADD)
+        m.pose.position.x, m.pose.position.y = float(x), float(y)
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = display.eaw_diameter(float(w) / (top or 1.0))
+        m.scale.z = display.EAW_POINT_HEIGHT_M  # a disc: the obstacle's arrow shows above it
+        m.color = _color(*display.EAW_COLOR)
+        m.lifetime = Duration(sec=1)
+        out.append(m)
+    return out
+
+
+def delete_all_marker(stamp_ns: int) -> Marker:
+    """Return a DELETEALL marker: a viewer drops every marker of the topic seen before it."""
+    return Marker(header=header(stamp_ns), action=Marker.DELETEALL)
 
 
 def obstacle_marker(obstacle_id: int, state: UsvState, stamp_ns: int) -> Marker:
@@ -275,8 +310,8 @@ def obstacle_marker(obstacle_id: int, state: UsvState, stamp_ns: int) -> Marker:
     m.pose.position.x, m.pose.position.y = float(state.x), float(state.y)
     qx, qy, qz, qw = yaw_to_quaternion(state.yaw)
     m.pose.orientation.z, m.pose.orientation.w = qz, qw
-    m.scale.x, m.scale.y, m.scale.z = 30.0, 10.0, 6.0
-    m.color = _color(0.9, 0.1, 0.1, 1.0)
+    m.scale.x, m.scale.y, m.scale.z = 40.0, 14.0, 8.0
+    m.color = _color(*display.OBSTACLE_COLOR)
     m.lifetime = Duration(sec=1)
     m.text = obstacle_frame(obstacle_id)
     return m
@@ -287,19 +322,22 @@ def marker_array(markers: List[Marker]) -> MarkerArray:
     return MarkerArray(markers=list(markers))
 
 
-def trail_marker(usv_id: int, segment: int, a: Sequence[float], b: Sequence[float],
-                 stamp_ns: int, color: Sequence[float]) -> Marker:
+def trail_marker(usv_id: int, points: Sequence[Sequence[float]], stamp_ns: int,
+                 color: Sequence[float], width: float = display.TRAIL_WIDTH_M) -> Marker:
     """
-    Return one segment a -> b of a USV's trail: a LINE_STRIP that never expires.
+    Return a USV's whole track so far as one LINE_STRIP that replaces itself.
 
-    Each segment has its own id, so a viewer keeps every one it has seen and the trail grows
-    while each message stays two points long.
+    The id is fixed (0 in namespace ``usv_<i>/trail``) and the marker never expires, so the
+    latest message alone draws the full trail: a viewer that restores only the latest message
+    per topic after a seek still shows it. ``width`` [m]. A track of one point is drawn as a
+    line of two equal points (a viewer refuses a one-point LINE_STRIP).
     """
-    m = Marker(header=header(stamp_ns), ns=f'usv_{int(usv_id)}/trail', id=int(segment),
+    m = Marker(header=header(stamp_ns), ns=f'usv_{int(usv_id)}/trail', id=0,
                type=Marker.LINE_STRIP, action=Marker.ADD)
     m.pose.orientation.w = 1.0
-    m.scale.x = 2.0
+    m.scale.x = float(width)
     m.color = _color(*color)
-    m.points = [Point(x=float(a[0]), y=float(a[1]), z=0.0),
-                Point(x=float(b[0]), y=float(b[1]), z=0.0)]
+    m.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in points]
+    if len(m.points) == 1:
+        m.points.append(m.points[0])
     return m
