@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import os
 import struct
 import time
-from typing import Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
@@ -101,6 +101,16 @@ class BagWriter:
             storage.close_chunk()
             storage.bio.flush()
         self._last_flush = time.monotonic()
+
+    def set_custom_data(self, data: Mapping[str, object]) -> None:
+        """
+        Put ``{key: value}`` into the bag's metadata (``custom_data``, strings; written at close).
+
+        rosbag2 keeps ``custom_data`` in ``metadata.yaml`` and in the MCAP file's ``rosbag2``
+        metadata record, so any rosbag2 reader shows it.
+        """
+        for key, value in data.items():
+            self.writer.set_custom_data(str(key), str(value))
 
     def close(self) -> None:
         """Finish the bag: last chunk, summary, index, metadata record and metadata.yaml."""

@@ -5,8 +5,10 @@ It discovers topics as they appear (every ``discovery_period_s``), subscribes to
 serialized messages (``raw=True``: the CDR bytes, no decoding) with a QoS matched to the
 publishers' (transient local for the latched map and path), and writes them through
 :class:`usv_sim.bag.BagWriter`. Log and publish times are sim-time nanoseconds: a message's own
-header stamp where it has one, else the latest ``/clock``. From the odometry of each tick it adds
-one ``/tf`` message (tf2_msgs/TFMessage holding every transform of the tick, map ->
+header stamp where it has one, else the latest ``/clock``, and never before the run's start
+(tick 0, from the simulator's status: messages are held until it is known), so the bag spans
+the run and not the decades since a clock that had not started. From the odometry of each tick
+it adds one ``/tf`` message (tf2_msgs/TFMessage holding every transform of the tick, map ->
 usv_<i>/base_link and obstacle_<k>, encoded with rosbags' Jazzy typestore since tf2_msgs does
 not install here for rclpy; see :class:`usv_sim.bag.TfBatcher`), so the bag replays with the
 whole frame tree on any Jazzy machine, after any seek.
@@ -16,9 +18,13 @@ It closes the bag properly (last chunk, summary, index, metadata) when the simul
 closed every ``flush_period_s``, so a SIGKILL loses at most about that much. Parameters:
 ``output`` (bag folder, must not exist; default ``bags/run-<time>``), ``discovery_period_s``,
 ``flush_period_s``, ``stop_on_done``.
+
+At close it writes the run into the bag's metadata (rosbag2 ``custom_data``, in
+``metadata.yaml`` and the MCAP file): ``usv.start_time`` (the date of tick 0), ``usv.scenario``,
+``usv.method``, ``usv.trial``, ``usv.seed`` and the other keys of :data:`RUN_KEYS`, from the
+simulator's latest ``sim/status``.
 """
 
-import importlib
 import json
 import os
 import signal
@@ -28,21 +34,15 @@ from typing import Dict, List, Optional, Tuple
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from usv_msgs_py import names
 from usv_msgs_py.ros import qos
+from usv_msgs_py.ros.discovery import RawTopics, TopicInfo
 from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import declare
 from usv_sim.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, tf_message,
                          TfBatcher, TYPESTORE)
 
-_EXCLUDED = ('/rosout', '/parameter_events')
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
-
-
-def _message_class(msgtype: str) -> type:
-    pkg, _, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.msg'), name)
 
 
 class RecorderNode(Node):
@@ -68,53 +68,51 @@ class RecorderNode(Node):
         self._clock_ns = 0
         self._odom_counts: Dict[str, int] = {}
         self._done: Optional[dict] = None
+        self._status: Optional[dict] = None
+        self._start_ns: Optional[int] = None
         self._done_wall = None
         self.finished = False
-        self.create_timer(self.discovery_period_s, self._discover, clock=_WALL)
+        self.topics = RawTopics(self, self._on_topic, self._on_message,
+                                self.discovery_period_s)
         self.create_timer(0.02, self._drain, clock=_WALL)
         self.get_logger().info(f'recording to {self.bag.mcap_path}')
 
-    def _discover(self) -> None:
-        for topic, types in self.get_topic_names_and_types():
-            if topic in self._subs or topic in _EXCLUDED or not types:
-                continue
-            msgtype = types[0]
-            if msgtype not in TYPESTORE.types:
-                self.get_logger().warning(f'{topic}: type {msgtype} unknown to the typestore, '
-                                          'not recorded', once=True)
-                self._subs[topic] = None
-                continue
-            infos = self.get_publishers_info_by_topic(topic)
-            if not infos:
-                # Seen through a subscriber only: wait for a publisher, whose QoS (latched or
-                # not) decides how to subscribe.
-                continue
-            latched = any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                          for i in infos)
-            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
-                           for i in infos)
-            depth = max((i.qos_profile.depth for i in infos), default=qos.LOCKSTEP_DEPTH)
-            profile = QoSProfile(
-                depth=1 if latched else qos.LOCKSTEP_DEPTH,
-                reliability=(ReliabilityPolicy.RELIABLE if reliable
-                             else ReliabilityPolicy.BEST_EFFORT),
-                durability=(DurabilityPolicy.TRANSIENT_LOCAL if latched
-                            else DurabilityPolicy.VOLATILE))
-            self.bag.add_topic(topic, msgtype, [qos_of(reliable, latched, depth)])
-            self._subs[topic] = self.create_subscription(
-                _message_class(msgtype), topic, lambda data, t=topic: self._on_message(t, data),
-                profile, raw=True)
+    def _on_topic(self, info: TopicInfo) -> bool:
+        if info.msgtype not in TYPESTORE.types:
+            self.get_logger().warning(f'{info.topic}: type {info.msgtype} unknown to the '
+                                      'typestore, not recorded', once=True)
+            return False
+        self.bag.add_topic(info.topic, info.msgtype,
+                           [qos_of(info.reliable, info.latched, info.depth)])
+        return True
 
     # The callback stores; the drain timer writes.
     def _on_message(self, topic: str, data: bytes) -> None:
         self._pending.append((topic, data))
 
     def _drain(self) -> None:
+        if self._start_ns is None and not self._find_start():
+            return  # hold everything until the run's start is known
         pending, self._pending = self._pending, []
         for topic, data in pending:
             self._write(topic, data)
         if self._done is not None and self.stop_on_done:
             self._maybe_finish()
+
+    def _find_start(self) -> bool:
+        """Learn the run's start [ns] from a pending sim status or /clock; True once known."""
+        for topic, data in self._pending:
+            msgtype = self.bag.types[topic]
+            if topic == '/' + names.TOPIC_SIM_STATUS:
+                status = json.loads(TYPESTORE.deserialize_cdr(data, msgtype).data)
+                if 'start_ns' in status:
+                    self._start_ns = int(status['start_ns'])
+            elif msgtype == 'rosgraph_msgs/msg/Clock':
+                self._start_ns = header_stamp_ns(msgtype, data)
+            if self._start_ns is not None:
+                self._clock_ns = max(self._clock_ns, self._start_ns)
+                return True
+        return False
 
     def _write(self, topic: str, data: bytes) -> None:
         msgtype = self.bag.types[topic]
@@ -123,12 +121,17 @@ class RecorderNode(Node):
             self._clock_ns = max(self._clock_ns, stamp)
         if stamp is None:
             stamp = self._clock_ns
+        if self._start_ns is not None:
+            # What was published before tick 0 (the planner's latched map and path, stamped
+            # by a clock that had not started) is logged at tick 0: the bag starts with the run.
+            stamp = max(stamp, self._start_ns)
         self.bag.write(topic, stamp, data)
         if msgtype == 'nav_msgs/msg/Odometry':
             self._odom_counts[topic] = self._odom_counts.get(topic, 0) + 1
             self._write_tf(data, stamp)
         elif topic == '/' + names.TOPIC_SIM_STATUS:
             status = json.loads(TYPESTORE.deserialize_cdr(data, msgtype).data)
+            self._status = status
             if status.get('state') == 'done':
                 self._done, self._done_wall = status, time.monotonic()
 
@@ -157,6 +160,8 @@ class RecorderNode(Node):
         """Write what is pending and finish the bag."""
         self._drain_all()
         self._write_tf_batches(self._tf.flush())
+        if self._status is not None:
+            self.bag.set_custom_data(run_custom_data(self._status))
         self.bag.close()
         self.get_logger().info(f'bag closed: {self.bag.count} messages in '
                                f'{self.bag.mcap_path}')
@@ -165,6 +170,17 @@ class RecorderNode(Node):
         pending, self._pending = self._pending, []
         for topic, data in pending:
             self._write(topic, data)
+
+
+RUN_KEYS = ('start_time', 'start_ns', 'dt_s', 'scenario', 'method', 'trial', 'seed', 'family',
+            'lockstep', 'state', 'ticks', 'goal_reached')
+"""The simulator's status keys the recorder puts into the bag's metadata (custom_data)."""
+
+
+def run_custom_data(status: dict) -> Dict[str, str]:
+    """Return the bag metadata of a run, ``{'usv.<key>': str}``, from its latest sim status."""
+    return {f'usv.{k}': json.dumps(status[k]) if not isinstance(status[k], str) else status[k]
+            for k in RUN_KEYS if k in status}
 
 
 def main(args: Optional[List[str]] = None) -> int:
