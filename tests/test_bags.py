@@ -122,12 +122,79 @@ def test_truncated_bag_is_analyzed_up_to_its_end_with_a_warning(tmp_path):
 
 @pytest.mark.parametrize('name', ['usv_layout.json'])
 def test_foxglove_layout_names_the_bag_topics(name):
+    from usv_msgs_py import display
+
     layout = json.load(open(os.path.join(ROOT, 'src', 'usv_sim', 'usv_sim', 'foxglove', name)))
     three_d = next(v for k, v in layout['configById'].items() if k.startswith('3D!'))
     assert three_d['followTf'] == 'map'
     with open(MCAP, 'rb') as f:
         topics = {c.topic for c in make_reader(f).get_summary().channels.values()}
-    assert set(three_d['topics']) <= topics
+    # The sample has 3 USVs; the layout also serves teams of up to 6 (s1_n6).
+    extra = {t for t in three_d['topics'] if t.split('/')[1] in ('usv_4', 'usv_5', 'usv_6')}
+    assert set(three_d['topics']) - extra <= topics
+    assert {t.replace('usv_4', 'usv_1') for t in extra if 'usv_4' in t} == {
+        t for t in topics if t.startswith('/usv_1/') and t in three_d['topics']}
     for key, panel in layout['configById'].items():
         for path in panel.get('paths', []):
             assert path['value'].split('.')[0] in topics
+    # North up, on the scene: a top-down camera centred (targetOffset, which the viewer uses)
+    # between the shipped scenarios' start and goal, unrotated.
+    cam = three_d['cameraState']
+    assert (cam['phi'], cam['thetaOffset'], cam['perspective']) == (0, 0, False)
+    assert cam['targetOffset'][:2] == pytest.approx([(1961 + 1664) / 2, (2490 + 3859) / 2],
+                                                    abs=5)
+    # Colours as the publishers draw them (one place: usv_msgs_py.display).
+    for k in range(6):
+        assert three_d['topics'][f'/usv_{k + 1}/pose']['color'] == display.css(
+            display.usv_color(k))
+    # Titles for both viewers, distinct axis labels.
+    plots = [v for k, v in layout['configById'].items() if k.startswith('Plot!')]
+    for panel in layout['configById'].values():
+        assert panel['foxglovePanelTitle'] == panel['lichtblickPanelTitle'] != ''
+    assert len({p['yAxisLabel'] for p in plots}) == len(plots) == 3
+
+
+def test_bag_spans_the_run_from_its_start_time(bag):
+    """Every log time lies in [start_time, end]; the start is in the bag's metadata."""
+    import yaml
+
+    with open(os.path.join(bag, 'metadata.yaml'), encoding='utf-8') as f:
+        meta = yaml.safe_load(f)['rosbag2_bagfile_information']
+    custom = meta['custom_data']
+    start = int(custom['usv.start_ns'])
+    assert custom['usv.start_time'] == '2025-01-01T12:00:00Z'
+    assert start == 1_735_732_800 * 1_000_000_000
+    assert custom['usv.scenario'] == 's1_n3' and custom['usv.method'] == 'eaw'
+    assert meta['starting_time']['nanoseconds_since_epoch'] == start
+    ticks = int(custom['usv.ticks'])
+    assert meta['duration']['nanoseconds'] == (ticks - 1) * 100_000_000
+    with open(bag_mcap(bag), 'rb') as f:
+        reader = make_reader(f)
+        stats = reader.get_summary().statistics
+        assert stats.message_start_time == start
+        assert stats.message_end_time == start + (ticks - 1) * 100_000_000
+        rosbag2 = next(m for m in reader.iter_metadata() if m.name == 'rosbag2')
+    assert 'usv.start_time' in rosbag2.metadata['serialized_metadata']
+
+
+def test_the_latest_trail_message_holds_the_whole_track(bag):
+    """A viewer that keeps only the latest message per topic after a seek draws every trail."""
+    trails, odom = {}, {}
+    with open(bag_mcap(bag), 'rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _, channel, message, msg in reader.iter_decoded_messages(
+                topics=['/usv_1/trail', '/usv_1/odom']):
+            if channel.topic == '/usv_1/trail':
+                trails[message.log_time] = msg.markers
+            else:
+                odom[message.log_time] = (msg.pose.pose.position.x, msg.pose.pose.position.y)
+    stamps = sorted(odom)
+    for t, markers in trails.items():
+        assert len(markers) == 1 and markers[0].id == 0 and markers[0].type == 4  # LINE_STRIP
+        points = [(p.x, p.y) for p in markers[0].points]
+        # Every 10th tick up to this one (a lone first point is doubled: a line of one point).
+        expected = [odom[s] for s in stamps[:stamps.index(t) + 1:10]]
+        if len(expected) == 1:
+            expected *= 2
+        assert points[:len(expected)] == expected, t  # exact: float64 end to end
+    assert len(trails) >= len(stamps) // 10
