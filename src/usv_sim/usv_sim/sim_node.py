@@ -62,6 +62,9 @@ from visualization_msgs.msg import MarkerArray
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 TRAIL_EVERY_TICKS = 10
 """A trail point every this many ticks (the trail message is sent as often)."""
+GUIDANCE_NODE = 'guidance_node'
+RECORDER_NODE = 'recorder_node'
+"""Node names the start of a run waits for (every USV's guidance; the recorder if asked)."""
 PROGRESS_EVERY_TICKS = 100
 """A progress line in the log every this many ticks (10 s of sim time at dt = 0.1 s)."""
 
@@ -152,21 +155,29 @@ class SimNode(Node):
         self._try_advance()
 
     # -- the step -------------------------------------------------------------------------
+    def _subscribers(self, topic: str, node_name: str) -> int:
+        """Return how many nodes called ``node_name`` subscribe to ``topic`` (absolute)."""
+        return sum(1 for s in self.get_subscriptions_info_by_topic(topic)
+                   if s.node_name == node_name)
+
     def _graph_ready(self) -> bool:
-        extra = 1 if self.wait_for_recorder else 0
+        # Counted by node name: a live bridge (or any other listener) subscribing to the same
+        # topics must not stand in for a guidance node or the recorder.
         for i in self.ids:
             if self.count_publishers(f'/usv_{i}/{names.TOPIC_CMD_VEL}') < 1:
                 return False
-            if self.odom_pub[i].get_subscription_count() < len(self.ids) + extra:
+            odom = '/' + names.usv_topic(i, names.TOPIC_ODOM)
+            det = '/' + names.usv_topic(i, names.TOPIC_DETECTIONS)
+            if (self._subscribers(odom, GUIDANCE_NODE) < len(self.ids)
+                    or self._subscribers(det, GUIDANCE_NODE) < 1):
                 return False
-            if self.det_pub[i].get_subscription_count() < 1 + extra:
+            if self.wait_for_recorder and any(
+                    self._subscribers('/' + names.usv_topic(i, t), RECORDER_NODE) < 1
+                    for t in (names.TOPIC_ODOM, names.TOPIC_DETECTIONS, names.TOPIC_DIAGNOSTICS,
+                              names.TOPIC_CMD_VEL, names.TOPIC_CMD_APPLIED, names.TOPIC_SAFETY)):
                 return False
-            if extra and (self.count_subscribers(f'/usv_{i}/{names.TOPIC_DIAGNOSTICS}') < 1
-                          or self.count_subscribers(f'/usv_{i}/{names.TOPIC_CMD_VEL}') < 2
-                          or self.applied_pub[i].get_subscription_count() < 1
-                          or self.safety_pub[i].get_subscription_count() < 1):
-                return False
-        return not extra or self.clock_pub.get_subscription_count() >= 1
+        return (not self.wait_for_recorder
+                or self._subscribers(names.TOPIC_CLOCK, RECORDER_NODE) >= 1)
 
     def _watchdog(self) -> None:
         now = time.monotonic()
