@@ -7,11 +7,14 @@
 # USV (namespace usv_<i>) and recorder_node as separate processes from their entry points, on
 # a ROS domain of their own with localhost-only discovery; waits for the run to end; stops
 # every child (Ctrl-C or the failure of any node stops them all; none is left behind); prints
-# the bag path and the run's metrics (usv-analyze). Exits non-zero when any node failed.
+# the bag path, the run's metrics (usv-analyze) and its figures, written into the bag's folder
+# (figures/<scenario>/, the time-lapse among them). Exits non-zero when any node failed.
 # Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_FAMILY=1 (the trial draws from the
 # erratic family), USV_GUARD=1 (the safety guard on), USV_BAG (bag folder to create),
 # USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode), USV_RESPAWN=1
-# (restart a guidance node that dies, as launch's respawn would).
+# (restart a guidance node that dies, as launch's respawn would), USV_LIVE=1 (serve the graph
+# live to Foxglove/Lichtblick with bridge_node on ws://127.0.0.1:${USV_LIVE_PORT:-8765}; the
+# run is then paced, USV_RTF default 2, unless USV_LOCKSTEP=true).
 set -uo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -69,6 +72,22 @@ for i in $ids; do
   start "guidance_$i" "$LOG_DIR/guidance_$i.log" "${GUIDANCE_CMD[@]}" -r __ns:=/usv_$i \
     --params-file "$PARAMS/guidance_$i.yaml"
 done
+if [ "${USV_LIVE:-0}" = 1 ]; then
+  live_port=${USV_LIVE_PORT:-8765}
+  start bridge "$LOG_DIR/bridge.log" bridge_node --ros-args -p port:="$live_port"
+  for _ in $(seq 100); do grep -q 'serving the graph live' "$LOG_DIR/bridge.log" && break
+    kill -0 "${pids[-1]}" 2>/dev/null || break; sleep 0.1; done
+  if ! grep -q 'serving the graph live' "$LOG_DIR/bridge.log"; then
+    echo "demo: FAILED: bridge_node did not start; see $LOG_DIR/bridge.log" >&2
+    tail -n 5 "$LOG_DIR/bridge.log" >&2
+    exit 1
+  fi
+  echo "demo: live at ws://127.0.0.1:$live_port: in Lichtblick or Foxglove, Open connection ->" \
+    "Foxglove WebSocket -> ws://127.0.0.1:$live_port, then import the layout" \
+    "src/usv_sim/usv_sim/foxglove/usv_layout.json"
+  USV_LOCKSTEP=${USV_LOCKSTEP:-false}
+  USV_RTF=${USV_RTF:-2.0}
+fi
 rtf=${USV_RTF:-1.0}
 [[ $rtf == *.* || $rtf == *e* ]] || rtf="$rtf.0"  # a double parameter: "10" would be refused
 start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml" \
@@ -92,6 +111,7 @@ while kill -0 "$sim_pid" 2>/dev/null; do
     n=${names[$k]}
     case "$n" in
       recorder) [ $rc = 0 ] && continue; failed="recorder (exit $rc)"; break 2;;
+      bridge) failed="bridge (exit $rc)"; break 2;;
       planner) failed="planner (exit $rc)"; break 2;;
       guidance_*)
         i=${n#guidance_}
@@ -124,7 +144,15 @@ if [ -n "$failed" ]; then
   exit 1
 fi
 echo "demo: run finished in ${wall} s wall; bag: $BAG"
-usv-analyze "$BAG" || exit $?
+# The run's figures go into the bag's folder (rosbag2 readers ignore them), so they travel with it.
+alog="$LOG_DIR/analyze.log"
+usv-analyze "$BAG" --plots "$BAG/figures" 2>"$alog" || { cat "$alog" >&2; exit 2; }
+grep -v '^usv-analyze: figure ' "$alog" >&2
+timelapse=$(sed -n 's/^usv-analyze: figure \(.*timelapse\.png\)$/\1/p' "$alog" | head -n 1)
+echo "demo: bag:       $BAG/$(basename "$BAG").mcap"
+echo "demo: figures:   $(dirname "${timelapse:-$BAG/figures/x}")/ (time-lapse: ${timelapse:-none})"
+echo "demo: replay:    open the .mcap in Foxglove or Lichtblick and import the layout" \
+  "src/usv_sim/usv_sim/foxglove/usv_layout.json"
 if [ -n "$died" ]; then
   echo "demo: the run completed, but guidance node(s) died:$died (failsafe applied)" >&2
   exit 1

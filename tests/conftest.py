@@ -11,7 +11,9 @@ import json
 import os
 import random
 import shutil
+import socket
 import subprocess
+import time
 
 import pytest
 import yaml
@@ -139,3 +141,32 @@ def record_fault(fault, **values):
     with open(os.path.join(ROOT, 'log', 'fault_measurements.jsonl'), 'a',
               encoding='utf-8') as f:
         f.write(json.dumps({'fault': fault, **values}) + '\n')
+
+
+def free_port():
+    """Return a TCP port on 127.0.0.1 that was free a moment ago."""
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def start_live_demo(env, tmp_path, scenario, rtf, port, tag='live'):
+    """Start ``USV_LIVE=1 scripts/demo.sh`` (paced); return (process, bag folder, logs)."""
+    bag, logs = str(tmp_path / f'bag-{tag}'), str(tmp_path / f'logs-{tag}')
+    e = dict(env, USV_LIVE='1', USV_LIVE_PORT=str(port), USV_RTF=str(rtf), USV_BAG=bag,
+             USV_LOG_DIR=logs)
+    proc = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
+                            env=e, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    return proc, bag, logs
+
+
+def wait_for_tick0(logs, proc, timeout_s=120.0):
+    """Block until the simulator has started the run (its log says so)."""
+    sim_log = os.path.join(logs, 'sim.log')
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and proc.poll() is None:
+        if os.path.isfile(sim_log) and 'run started at tick 0' in open(sim_log).read():
+            return
+        time.sleep(0.2)
+    pytest.fail(f'the run did not start: {proc.poll()}')

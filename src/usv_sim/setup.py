@@ -31,6 +31,7 @@ setup(
             'usv-prediction-study = usv_sim.experiments.prediction_study:main',
             'sim_node = usv_sim.sim_node:main',
             'recorder_node = usv_sim.recorder_node:main',
+            'bridge_node = usv_sim.bridge_node:main',
         ],
     },
 )

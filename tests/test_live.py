@@ -1,0 +1,86 @@
+"""
+``USV_LIVE=1 scripts/demo.sh``: the live bridge serves a paced run over the Foxglove WebSocket.
+
+A protocol client (``foxglove_ws.LiveClient``) connects while the run goes on: every topic the
+recorder records is advertised with its ``ros2msg`` schema (the bag's own) and ``cdr``
+encoding, every message it receives is byte for byte a message of the bag (CDR passed through,
+not re-encoded), the latched map and path reach a client that connected after they were sent,
+and the server's time follows sim time from the run's start date. The same layout in the real
+viewer, live, is checked in ``test_viewer.py``.
+"""
+
+import os
+import socket
+import subprocess
+import time
+
+from mcap.reader import make_reader
+
+from conftest import bag_mcap, free_port, short_scenario, start_live_demo, wait_for_tick0
+from foxglove_ws import LiveClient
+
+
+def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
+    port = free_port()
+    scenario = short_scenario(tmp_path, duration_s=40.0)
+    proc, bag, logs = start_live_demo(ros_env, tmp_path, scenario, 4.0, port)
+    try:
+        wait_for_tick0(logs, proc)
+        time.sleep(1.0)  # connect after the latched map and path went out
+        client = LiveClient(f'ws://127.0.0.1:{port}')
+        while proc.poll() is None and not client.closed:
+            client.run(1.0)
+        client.run(0.5)
+        client.close()
+        out, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err[-3000:]
+    assert f'live at ws://127.0.0.1:{port}' in out
+    assert client.server_info['name'] == 'usv-live' and 'time' in client.server_info[
+        'capabilities']
+    # Every recorded topic is served, with the bag's schema and encoding.
+    with open(bag_mcap(bag), 'rb') as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        schemas = {c.topic: summary.schemas[c.schema_id] for c in summary.channels.values()}
+        recorded = {}
+        for _, channel, message in reader.iter_messages():
+            recorded.setdefault(channel.topic, set()).add(bytes(message.data))
+    served = {c['topic']: c for c in client.channels.values()}
+    assert set(served) == set(schemas)
+    for topic, c in served.items():
+        assert (c['encoding'], c['schemaEncoding']) == ('cdr', 'ros2msg')
+        assert (c['schemaName'], c['schema']) == (schemas[topic].name,
+                                                  schemas[topic].data.decode()), topic
+    # Byte for byte what DDS delivered (the recorder writes the same bytes).
+    got = {}
+    for topic, _, payload in client.messages:
+        got.setdefault(topic, []).append(payload)
+    for topic, payloads in got.items():
+        foreign = [p for p in payloads if p not in recorded[topic]]
+        assert not foreign, f'{topic}: {len(foreign)} of {len(payloads)} not in the bag'
+    # Connected after they were sent, the latched map and path still arrived; each tick's
+    # odometry and /tf since the connection did too.
+    assert got.get('/map') and got.get('/planner/path')
+    ticks = len(got['/usv_1/odom'])
+    assert ticks >= 300 and len(got['/tf']) >= ticks - 2
+    # The server's clock is sim time: from the run's start date, increasing, to the last tick.
+    start = 1_735_732_800 * 1_000_000_000
+    assert client.times == sorted(client.times)
+    assert start < client.times[0] and client.times[-1] == start + 400 * 100_000_000
+    sim_log = open(os.path.join(logs, 'sim.log')).read()
+    assert 'real-time factor 3.9' in sim_log or 'real-time factor 4.0' in sim_log, sim_log[-400:]
+
+
+def test_bridge_on_a_busy_port_is_one_line_and_exit_2(ros_env):
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        s.listen()
+        port = s.getsockname()[1]
+        proc = subprocess.run(['bridge_node', '--ros-args', '-p', f'port:={port}'],
+                              env=ros_env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    lines = [x for x in proc.stderr.splitlines() if x.startswith('bridge_node: error:')]
+    assert len(lines) == 1 and 'Address already in use' in lines[0], proc.stderr
