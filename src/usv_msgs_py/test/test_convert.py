@@ -115,7 +115,7 @@ def test_fast_odometry_reader_matches_rclpy(k):
 
 
 def test_trail_is_one_line_strip_that_replaces_itself():
-    from usv_msgs_py.display import TRAIL_WIDTH_M
+    from usv_msgs_py.display import TRAIL_WIDTH_M, TRAIL_Z_M
     from visualization_msgs.msg import Marker
 
     track = [(0.0, 0.0), (10.0, 5.0), (20.0, 5.5)]
@@ -124,7 +124,8 @@ def test_trail_is_one_line_strip_that_replaces_itself():
     # Same namespace and id: the second replaces the first; it holds the whole track.
     assert (a.ns, a.id, a.type, a.action) == (b.ns, b.id, Marker.LINE_STRIP, Marker.ADD)
     assert a.ns == 'usv_2/trail'
-    assert [(p.x, p.y, p.z) for p in b.points] == [(x, y, 0.0) for x, y in track]
+    assert [(p.x, p.y, p.z) for p in b.points] == [(x, y, TRAIL_Z_M) for x, y in track]
+    assert TRAIL_Z_M > 0.0  # drawn over the planned path (z = 0)
     assert (b.lifetime.sec, b.lifetime.nanosec) == (0, 0)  # never expires
     assert b.scale.x == TRAIL_WIDTH_M and b.header.frame_id == 'map'
 

@@ -22,6 +22,10 @@ TRAIL_SHADE = 0.6
 TRAIL_WIDTH_M = 4.0
 """Width of a USV's trail line [m]."""
 
+TRAIL_Z_M = 0.5
+"""Height of the trails [m]: above the planned path (z = 0), so a leader's track on its path
+shows; the map lies below both (:data:`usv_msgs_py.ros.convert.MAP_Z_M`)."""
+
 OBSTACLE_COLOR: Rgba = (0.9, 0.1, 0.1, 1.0)
 """The moving obstacles' arrows (true pose)."""
 

@@ -329,15 +329,16 @@ def trail_marker(usv_id: int, points: Sequence[Sequence[float]], stamp_ns: int,
 
     The id is fixed (0 in namespace ``usv_<i>/trail``) and the marker never expires, so the
     latest message alone draws the full trail: a viewer that restores only the latest message
-    per topic after a seek still shows it. ``width`` [m]. A track of one point is drawn as a
-    line of two equal points (a viewer refuses a one-point LINE_STRIP).
+    per topic after a seek still shows it. ``width`` [m]; the line lies at
+    :data:`usv_msgs_py.display.TRAIL_Z_M`, over the planned path. A track of one point is drawn
+    as a line of two equal points (a viewer refuses a one-point LINE_STRIP).
     """
     m = Marker(header=header(stamp_ns), ns=f'usv_{int(usv_id)}/trail', id=0,
                type=Marker.LINE_STRIP, action=Marker.ADD)
     m.pose.orientation.w = 1.0
     m.scale.x = float(width)
     m.color = _color(*color)
-    m.points = [Point(x=float(x), y=float(y), z=0.0) for x, y in points]
+    m.points = [Point(x=float(x), y=float(y), z=display.TRAIL_Z_M) for x, y in points]
     if len(m.points) == 1:
         m.points.append(m.points[0])
     return m
