@@ -1,16 +1,16 @@
 """
 ``recorder_node``: records every topic of the graph into one rosbag2 MCAP bag.
 
-It discovers topics as they appear (every ``discovery_period_s``), subscribes to each as
-serialized messages (``raw=True``: the CDR bytes, no decoding) with a QoS matched to the
-publishers' (transient local for the latched map and path), and writes them through
+It discovers topics as they appear (every ``discovery_period_s``), subscribes to each as serialized
+messages (``raw=True``: the CDR bytes, no decoding) with a QoS matched to the publishers'
+(transient local for the latched map and path), and writes them through
 :class:`usv_sim.bag.BagWriter`. Log and publish times are sim-time nanoseconds: a message's own
-header stamp where it has one, else the latest ``/clock``, and never before the run's start
-(tick 0, from the simulator's status: messages are held until it is known), so the bag spans
-the run and not the decades since a clock that had not started. From the odometry of each tick
-it adds one ``/tf`` message (tf2_msgs/TFMessage holding every transform of the tick, map ->
-usv_<i>/base_link and obstacle_<k>, encoded with rosbags' Jazzy typestore since tf2_msgs does
-not install here for rclpy; see :class:`usv_sim.bag.TfBatcher`), so the bag replays with the
+header stamp where it has one, else the latest ``/clock``, and never before the run's start (tick
+0, from the simulator's status: latched messages, published before it, are held until it is known),
+so the bag spans the run and not the decades since a clock that had not started. From the odometry
+of each tick it adds one ``/tf`` message (tf2_msgs/TFMessage holding every transform of the tick,
+map -> usv_<i>/base_link and obstacle_<k>, encoded with rosbags' Jazzy typestore since tf2_msgs
+does not install here for rclpy; see :class:`usv_sim.bag.TfBatcher`), so the bag replays with the
 whole frame tree on any Jazzy machine, after any seek.
 
 It closes the bag properly (last chunk, summary, index, metadata) when the simulator reports
@@ -64,6 +64,8 @@ class RecorderNode(Node):
         self.bag = BagWriter(self.output, flush)
         self._tf = TfBatcher()
         self._pending: List[Tuple[str, bytes]] = []
+        self._held: List[Tuple[str, bytes]] = []
+        self._latched: set = set()
         self._subs: Dict[str, object] = {}
         self._clock_ns = 0
         self._odom_counts: Dict[str, int] = {}
@@ -84,6 +86,8 @@ class RecorderNode(Node):
             return False
         self.bag.add_topic(info.topic, info.msgtype,
                            [qos_of(info.reliable, info.latched, info.depth)])
+        if info.latched:
+            self._latched.add(info.topic)
         return True
 
     # The callback stores; the drain timer writes.
@@ -91,17 +95,23 @@ class RecorderNode(Node):
         self._pending.append((topic, data))
 
     def _drain(self) -> None:
-        if self._start_ns is None and not self._find_start():
-            return  # hold everything until the run's start is known
         pending, self._pending = self._pending, []
+        if self._start_ns is None and not self._find_start(self._held + pending):
+            # Latched topics (map, path, status) are published before tick 0, stamped by a
+            # clock that has not started: held until the run's start is known. Everything
+            # else is written at once (a SIGKILL still loses at most flush_period_s of it).
+            self._held += [(t, d) for t, d in pending if t in self._latched]
+            pending = [(t, d) for t, d in pending if t not in self._latched]
+        else:
+            pending, self._held = self._held + pending, []
         for topic, data in pending:
             self._write(topic, data)
         if self._done is not None and self.stop_on_done:
             self._maybe_finish()
 
-    def _find_start(self) -> bool:
-        """Learn the run's start [ns] from a pending sim status or /clock; True once known."""
-        for topic, data in self._pending:
+    def _find_start(self, messages: List[Tuple[str, bytes]]) -> bool:
+        """Learn the run's start [ns] from a sim status or a /clock among ``messages``."""
+        for topic, data in messages:
             msgtype = self.bag.types[topic]
             if topic == '/' + names.TOPIC_SIM_STATUS:
                 status = json.loads(TYPESTORE.deserialize_cdr(data, msgtype).data)
@@ -167,7 +177,7 @@ class RecorderNode(Node):
                                f'{self.bag.mcap_path}')
 
     def _drain_all(self) -> None:
-        pending, self._pending = self._pending, []
+        pending, self._pending, self._held = self._held + self._pending, [], []
         for topic, data in pending:
             self._write(topic, data)
 
