@@ -14,7 +14,8 @@
 # USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode), USV_RESPAWN=1
 # (restart a guidance node that dies, as launch's respawn would), USV_LIVE=1 (serve the graph
 # live to Foxglove/Lichtblick with bridge_node on ws://127.0.0.1:${USV_LIVE_PORT:-8765}; the
-# run is then paced, USV_RTF default 2, unless USV_LOCKSTEP=true).
+# run is then paced, USV_RTF default 2, unless USV_LOCKSTEP=true), USV_ON_MISSING=pause (lockstep
+# waits for a guidance node that stopped answering instead of failsafing its USV).
 set -uo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -91,7 +92,8 @@ fi
 rtf=${USV_RTF:-1.0}
 [[ $rtf == *.* || $rtf == *e* ]] || rtf="$rtf.0"  # a double parameter: "10" would be refused
 start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml" \
-  -p wait_for_recorder:=true -p lockstep:="${USV_LOCKSTEP:-true}" -p real_time_factor:="$rtf"
+  -p wait_for_recorder:=true -p lockstep:="${USV_LOCKSTEP:-true}" -p real_time_factor:="$rtf" \
+  -p on_missing_node:="${USV_ON_MISSING:-failsafe}"
 sim_pid=${pids[-1]}
 recorder_pid=${pids[0]}
 

@@ -138,6 +138,45 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     assert processes_of(logs) == []
 
 
+@pytest.mark.parametrize('mode', ['pause', 'failsafe'])
+def test_a_frozen_guidance_node_pauses_the_run_or_gets_the_failsafe(ros_env, tmp_path, mode):
+    """
+    SIGSTOP one guidance node for 3 s (a process or a link that stops answering), then SIGCONT.
+
+    ``on_missing_node: pause``: lockstep waits, no tick is failsafed, and the run is bit for bit
+    the uninterrupted one (every metric equal to the in-process run). ``failsafe`` (the
+    default): the frozen node's USV gets the failsafe while lockstep runs on.
+    """
+    from conftest import analyze_json, batch_row
+
+    scenario = short_scenario(tmp_path, duration_s=30.0)
+    proc, bag, logs = start_demo(ros_env, tmp_path, scenario, f'stop-{mode}',
+                                 {'USV_ON_MISSING': mode})
+    victim = node_pid(logs, 'guidance_2')
+    wait_for_ticks(logs, 100)
+    os.kill(victim, signal.SIGSTOP)
+    time.sleep(3.0)
+    os.kill(victim, signal.SIGCONT)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err[-2000:]
+    status, applied = bag_summary(bag)
+    assert status['state'] == 'done' and status['on_missing_node'] == mode
+    sim_log = open(os.path.join(logs, 'sim.log')).read()
+    if mode == 'pause':
+        assert status['failsafe_ticks'] == {'1': 0, '2': 0, '3': 0}
+        assert 'paused at tick' in sim_log and 'usv_2' in sim_log and 'run resumed' in sim_log
+        row, expected = analyze_json(bag), batch_row(scenario, 'eaw')
+        for k, v in expected.items():
+            if k in row:
+                got = row[k] if row[k] is not None else float('nan')
+                assert got == v or (got != got and v != v), (k, got, v)
+        record_fault('guidance node frozen 3 s, pause', failsafe_ticks=0)
+    else:
+        assert status['failsafe_ticks']['2'] > 0 and 'usv_2 silent' in sim_log
+        record_fault('guidance node frozen 3 s, failsafe',
+                     failsafe_ticks=status['failsafe_ticks']['2'])
+
+
 def test_two_demos_at_once(tmp_path):
     scenario = short_scenario(tmp_path, duration_s=60.0)
     # Each demo picks its own domain (scripts/domain.sh): no ROS_DOMAIN_ID is given.

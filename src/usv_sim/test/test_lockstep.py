@@ -136,3 +136,49 @@ def test_refusals_say_why():
     with pytest.raises(ValueError, match='^lockstep timeouts must be > 0 s$'):
         Lockstep([1], 1.0, 0.0)
     assert Lockstep([1], 0.5, 0.5).timeout_s() == 0.5
+
+
+def test_pause_waits_for_a_silent_usv_and_never_failsafes():
+    from usv_msgs_py.domain import Command
+    from usv_sim.lockstep import Lockstep
+
+    steps = Lockstep([1, 2], command_timeout_s=1.0, startup_timeout_s=5.0, on_missing='pause')
+    steps.start_tick(3, 300, now=10.0)
+    steps.offer(1, Command(1.0, 0.1, 300), now=10.1)
+    assert not steps.ready()
+    # Overdue is reported at every check, but the USV stays live: lockstep keeps waiting.
+    assert steps.silence(now=12.0) == [2] and steps.silence(now=60.0) == [2]
+    assert steps.live == {1: True, 2: True} and not steps.ready()
+    assert steps.waited_s(now=60.0) == 50.0
+    # A late answer for another tick is not this tick's; the right one lets the tick go.
+    steps.offer(2, Command(9.0, 9.0, 200), now=61.0)
+    assert not steps.ready()
+    steps.offer(2, Command(2.0, -0.2, 300), now=62.0)
+    assert steps.ready()
+    applied = steps.take()
+    assert (applied[2].speed, applied[2].yaw_rate, applied[2].stamp_ns) == (2.0, -0.2, 300)
+    assert steps.failsafe_ticks == {1: 0, 2: 0}
+
+
+def test_failsafe_is_the_default_and_unknown_modes_are_refused():
+    import pytest
+    from usv_sim.lockstep import Lockstep
+
+    steps = Lockstep([1], 1.0, 1.0)
+    assert steps.on_missing == 'failsafe'
+    steps.start_tick(1, 100, now=0.0)
+    assert steps.silence(now=2.0) == [1] and steps.live == {1: False}
+    assert steps.silence(now=3.0) == []  # reported once: it is failsafed now
+    with pytest.raises(ValueError, match='on_missing must be one of failsafe, pause'):
+        Lockstep([1], 1.0, 1.0, on_missing='wait')
+
+
+def test_the_first_answer_for_a_tick_is_applied_not_a_later_one():
+    from usv_msgs_py.domain import Command
+    from usv_sim.lockstep import Lockstep
+
+    steps = Lockstep([1], 1.0, 1.0, on_missing='pause')
+    steps.start_tick(5, 500, now=0.0)
+    steps.offer(1, Command(3.0, 0.3, 500), now=0.1)
+    steps.offer(1, Command(0.0, 0.0, 500), now=2.5)  # the node's input watchdog: stop
+    assert steps.take()[1].speed == 3.0

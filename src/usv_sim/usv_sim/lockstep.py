@@ -3,13 +3,18 @@ The simulator's lockstep bookkeeping (ROS-free): which command answers the tick,
 
 ``sim_node`` owns the clock. Tick k + 1 is computed only once every *live* USV's guidance has
 answered tick k, i.e. sent a command stamped exactly t_k (the stamp check: a command for another
-tick is never applied, whatever its contents). A USV that has not answered within
-``command_timeout_s`` of wall time since the tick was published (``startup_timeout_s`` for tick
-0) is marked silent: lockstep stops waiting for it and it gets :data:`usv_sim.world.FAILSAFE`
-each tick. Any finite command from a silent USV, whatever its stamp, re-admits it at once
-(chosen so: a node that fell behind answers a past tick, and requiring the current stamp of a
-node the clock no longer waits for would never let it catch up); from then on lockstep waits
-for it again, and its next answer stamped with the current tick is applied.
+tick is never applied, whatever its contents; of two commands for the tick, the first). A USV that
+has not answered within ``command_timeout_s`` of wall time since the tick was published
+(``startup_timeout_s`` for tick 0) is marked silent: lockstep stops waiting for it and it gets
+:data:`usv_sim.world.FAILSAFE` each tick. Any finite command from a silent USV, whatever its stamp,
+re-admits it at once (chosen so: a node that fell behind answers a past tick, and requiring the
+current stamp of a node the clock no longer waits for would never let it catch up); from then on
+lockstep waits for it again, and its next answer stamped with the current tick is applied.
+
+With ``on_missing='pause'`` (an experiment's choice, beyond the paper) a silent USV is never
+failsafed: lockstep keeps waiting for it, however long, and the run goes on exactly as if the
+node had answered at once when it does (a frozen process, a link outage); :meth:`silence` then
+only reports who is overdue, for the simulator's warnings.
 
 Paced mode (no lockstep) applies each USV's latest command while it is at most
 ``command_timeout_s`` old (wall time), the failsafe otherwise.
@@ -23,6 +28,9 @@ from typing import Dict, Iterable, List, Optional, Tuple
 from usv_msgs_py.domain import Command
 from usv_sim.world import FAILSAFE
 
+ON_MISSING = ('failsafe', 'pause')
+"""What lockstep does about a USV silent for ``command_timeout_s``: failsafe it, or wait."""
+
 
 class Lockstep:
     """
@@ -35,20 +43,26 @@ class Lockstep:
     """
 
     def __init__(self, usv_ids: Iterable[int], command_timeout_s: float,
-                 startup_timeout_s: float) -> None:
+                 startup_timeout_s: float, on_missing: str = 'failsafe') -> None:
         """
         Start before tick 0, every USV live.
 
         :param usv_ids: the team's ids.
         :param command_timeout_s: wall time a live USV may take to answer a tick k >= 1 [s].
         :param startup_timeout_s: the same for tick 0 (nodes may still be starting) [s].
-        :raises ValueError: no USV, a repeated id, or a timeout <= 0.
+        :param on_missing: ``failsafe`` (the default: stop waiting, failsafe the silent USV) or
+            ``pause`` (wait for it).
+        :raises ValueError: no USV, a repeated id, a timeout <= 0, or an unknown ``on_missing``.
         """
         self.ids: List[int] = list(usv_ids)
         if not self.ids or len(set(self.ids)) != len(self.ids):
             raise ValueError(f'lockstep needs distinct USV ids, got {self.ids}')
         if not command_timeout_s > 0.0 or not startup_timeout_s > 0.0:
             raise ValueError('lockstep timeouts must be > 0 s')
+        if on_missing not in ON_MISSING:
+            raise ValueError(f'on_missing must be one of {", ".join(ON_MISSING)}, '
+                             f'got {on_missing!r}')
+        self.on_missing = on_missing
         self.command_timeout_s = float(command_timeout_s)
         self.startup_timeout_s = float(startup_timeout_s)
         self.live: Dict[int, bool] = dict.fromkeys(self.ids, True)
@@ -72,7 +86,9 @@ class Lockstep:
         """
         was_live = self.live[usv_id]
         self._latest[usv_id] = (cmd, now)
-        if cmd.stamp_ns == self.stamp_ns:
+        # The first answer for the tick is the one applied: a later command with the same stamp
+        # (a guidance node's input watchdog stopping its USV while the run is paused) is not.
+        if cmd.stamp_ns == self.stamp_ns and usv_id not in self._commands:
             self._commands[usv_id] = cmd
         self.live[usv_id] = True
         return not was_live
@@ -86,13 +102,22 @@ class Lockstep:
         return self.startup_timeout_s if self.tick == 0 else self.command_timeout_s
 
     def silence(self, now: float) -> List[int]:
-        """Mark silent every live USV that has not answered in time; return their ids."""
+        """
+        Return every live USV that has not answered in time; failsafe mode marks them silent.
+
+        In pause mode they stay live (lockstep waits for them) and are returned at each call.
+        """
         if self._tick_wall is None or now - self._tick_wall <= self.timeout_s():
             return []
         silent = [i for i in self.ids if self.live[i] and i not in self._commands]
-        for i in silent:
-            self.live[i] = False
+        if self.on_missing == 'failsafe':
+            for i in silent:
+                self.live[i] = False
         return silent
+
+    def waited_s(self, now: float) -> float:
+        """Return the wall time since the current tick was published [s] (0 before tick 0)."""
+        return 0.0 if self._tick_wall is None else now - self._tick_wall
 
     def take(self) -> Dict[int, Command]:
         """

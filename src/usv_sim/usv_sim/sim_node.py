@@ -22,7 +22,10 @@ metadata.
 Lockstep (default): tick k + 1 is computed only once the command stamped t_k has come from
 every live guidance node. A node silent for ``command_timeout_s`` of wall time (the first tick
 allows ``startup_timeout_s``) is marked dead, warned about once, and gets the failsafe command
-(speed 0, yaw rate 0: stop and hold course) until it answers again, when it rejoins. Paced mode
+(speed 0, yaw rate 0: stop and hold course) until it answers again, when it rejoins; with
+``on_missing_node: pause`` the run waits for it instead (a warning every
+:data:`PAUSE_WARN_EVERY_S`, with the tick's inputs sent again for a node that restarted) and goes
+on as if it had answered at once. Paced mode
 (``lockstep: false``) steps every dt / ``real_time_factor`` of wall time with the latest
 commands. Before tick 0 it waits until every guidance node (and, with ``wait_for_recorder``,
 the recorder) is subscribed, so nothing of the run is missed. It logs a progress line every
@@ -49,10 +52,10 @@ from usv_msgs_py import display, names
 from usv_msgs_py.domain import Command
 from usv_msgs_py.ros import convert, qos
 from usv_msgs_py.ros.executor import run_node
-from usv_msgs_py.ros.params import declare
+from usv_msgs_py.ros.params import declare, ParameterError
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
-from usv_sim.lockstep import Lockstep
+from usv_sim.lockstep import Lockstep, ON_MISSING
 from usv_sim.runner import check_scenario
 from usv_sim.scenario import (format_start_time, load_scenario, parse_start_time,
                               ScenarioError)
@@ -65,6 +68,8 @@ TRAIL_EVERY_TICKS = 10
 GUIDANCE_NODE = 'guidance_node'
 RECORDER_NODE = 'recorder_node'
 """Node names the start of a run waits for (every USV's guidance; the recorder if asked)."""
+PAUSE_WARN_EVERY_S = 5.0
+"""Pause mode: the warning (and the tick's inputs sent again) every this many wall seconds."""
 PROGRESS_EVERY_TICKS = 100
 """A progress line in the log every this many ticks (10 s of sim time at dt = 0.1 s)."""
 
@@ -92,6 +97,12 @@ class SimNode(Node):
                                          0.0, 3600.0)
         self.wait_for_recorder = declare(self, 'wait_for_recorder', False,
                                          'wait until a recorder subscribes to every topic')
+        self.on_missing = declare(self, 'on_missing_node', 'failsafe',
+                                  'lockstep, a node silent for command_timeout_s: failsafe its '
+                                  'USV and go on, or pause the run until it answers')
+        if self.on_missing not in ON_MISSING:
+            raise ParameterError(f"parameter 'on_missing_node': must be one of "
+                                 f"{', '.join(ON_MISSING)}, got {self.on_missing!r}")
         start_time = declare(self, 'start_time', '',
                              "date of tick 0, ISO 8601 (empty: the scenario's start_time)")
         self.scenario = load_scenario(scenario)
@@ -130,7 +141,11 @@ class SimNode(Node):
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
 
         self.steps = Lockstep(self.ids, self.command_timeout_s,
-                              max(self.startup_timeout_s, self.command_timeout_s))
+                              max(self.startup_timeout_s, self.command_timeout_s),
+                              self.on_missing)
+        self._last_obs: Optional[Observation] = None
+        self._pause_since: Optional[float] = None
+        self._paused_warned = 0.0
         self._warned = set()
         self.state = 'startup'
         self._t_start = time.monotonic()
@@ -193,13 +208,41 @@ class SimNode(Node):
             return
         if self.state != 'running' or not self.lockstep:
             return
-        for i in self.steps.silence(now):
+        silent = self.steps.silence(now)
+        if self.on_missing == 'pause':
+            self._pause(silent, now)
+            self._try_advance()
+            return
+        for i in silent:
             if i not in self._warned:
                 self.get_logger().warning(
                     f'usv_{i} silent for {self.steps.timeout_s():.2f} s at tick '
                     f'{self.world.tick}: failsafe command (stop, hold course) until it answers')
                 self._warned.add(i)
         self._try_advance()
+
+    def _pause(self, silent: List[int], now: float) -> None:
+        """Pause mode: warn every PAUSE_WARN_EVERY_S and send the tick's inputs again."""
+        if not silent:
+            if self._pause_since is not None:
+                self.get_logger().info(f'every node answered: run resumed after '
+                                       f'{now - self._pause_since:.1f} s of pause')
+                self._pause_since = None
+            return
+        waited = self.steps.waited_s(now)
+        if self._pause_since is None:
+            self._pause_since, self._paused_warned = now - waited, -PAUSE_WARN_EVERY_S
+        if waited - self._paused_warned < PAUSE_WARN_EVERY_S:
+            return
+        self._paused_warned = waited
+        who = ', '.join(f'usv_{i}' for i in silent)
+        self.get_logger().warning(
+            f'paused at tick {self.world.tick} (t = {self.world.time_s:.1f} s): waiting '
+            f'{waited:.1f} s for {who} (on_missing_node: pause); inputs sent again')
+        # A node that restarted meanwhile missed this tick's inputs: send them again (the others
+        # ignore a tick they have answered).
+        if self._last_obs is not None:
+            self._publish_inputs(self._last_obs)
 
     def _try_advance(self) -> None:
         if self.state != 'running' or not self.lockstep:
@@ -218,15 +261,21 @@ class SimNode(Node):
         self.world.step(applied)
         self._publish_tick(self.world.observe())
 
-    def _publish_tick(self, obs: Observation) -> None:
-        stamp = obs.stamp_ns
-        self.clock_pub.publish(ClockMsg(clock=convert.ns_to_time(stamp)))
+    def _publish_inputs(self, obs: Observation) -> None:
+        """Publish what the guidance nodes take: every USV's odometry and its detections."""
         for i in self.ids:
             # The true state: its subscribers read back exactly obs.team (the wire yaw).
-            state = obs.truth[i]
-            self.odom_pub[i].publish(convert.state_to_odometry(state, i))
-            self.pose_pub[i].publish(convert.state_to_pose_stamped(state))
-            self.det_pub[i].publish(convert.detections_to_cloud(obs.detections[i], stamp))
+            self.odom_pub[i].publish(convert.state_to_odometry(obs.truth[i], i))
+            self.det_pub[i].publish(convert.detections_to_cloud(obs.detections[i],
+                                                                obs.stamp_ns))
+
+    def _publish_tick(self, obs: Observation) -> None:
+        stamp = obs.stamp_ns
+        self._last_obs = obs
+        self.clock_pub.publish(ClockMsg(clock=convert.ns_to_time(stamp)))
+        self._publish_inputs(obs)
+        for i in self.ids:
+            self.pose_pub[i].publish(convert.state_to_pose_stamped(obs.truth[i]))
         self._publish_safety(obs)
         if self.world.tick % TRAIL_EVERY_TICKS == 0 or self.world.done:
             self._publish_trails(obs)
@@ -284,6 +333,7 @@ class SimNode(Node):
             'trial': self.world_trial, 'seed': self.world.seed, 'family': self.family,
             'collision_distance_m': self.scenario.guidance.collision_distance_m,
             'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
+            'on_missing_node': self.on_missing,
             'failsafe_ticks': {str(k): v for k, v in self.steps.failsafe_ticks.items()}})))
 
 
