@@ -83,7 +83,17 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
     # The bag records the failsafe: every tick up to the kill applied what usv_2 sent, every
     # tick from the kill on the failsafe (stop, hold course), and the count says so.
     assert len(applied) == 1000
-    first, last, replaced = failsafe_block(applied, sent_commands(bag))
+    sent = sent_commands(bag)
+    first, last, replaced = failsafe_block(applied, sent)
+    # The node's last answer can reach the simulator and not the recorder (killed right after
+    # publishing): that one tick applies a real command the bag does not hold. At most one,
+    # at the start of the block; every other replaced tick is a counted failsafe.
+    unrecorded = [k for k in replaced if applied[k][0] not in sent and
+                  (applied[k][1], applied[k][2]) != (0.0, 0.0)]
+    assert unrecorded in ([], [first]), unrecorded
+    if unrecorded:
+        first += 1
+        replaced = replaced[1:]
     assert replaced == list(range(first, 1000)) and first > 0
     assert len(replaced) == status['failsafe_ticks']['2']
     assert all(v == 0.0 and w == 0.0 for _, v, w in applied[first:])

@@ -121,7 +121,9 @@ def test_the_viewer_shows_the_run(bag_folder, layout):
     titles = [layout['configById'][p]['lichtblickPanelTitle'] for p in report['panels']]
     assert report['panelTitles'] == titles
     assert report['play']['reached'] >= SEEK_S - 1.0
-    for shot in (f'03_seek{SEEK_S}_3D_usvscene.png', f'06_played{SEEK_S}_3D_usvscene.png'):
+    # The driver names the played shots by the second it reached (105 or 106).
+    played = f"06_played{round(report['play']['reached'])}"
+    for shot in (f'03_seek{SEEK_S}_3D_usvscene.png', f'{played}_3D_usvscene.png'):
         counts = scene_counts(os.path.join(out, shot))
         short = {k: (counts[k], need) for k, need in AT_LEAST.items() if counts[k] < need}
         assert not short, f'{shot}: too few pixels (seen, needed): {short}; all: {counts}'
@@ -130,7 +132,7 @@ def test_the_viewer_shows_the_run(bag_folder, layout):
     from PIL import Image
     from usv_msgs_py import display
     for panel in ('Plot_ws', 'Plot_xte', 'Plot_dm'):
-        img = np.asarray(Image.open(os.path.join(out, f'06_played{SEEK_S}_{panel}.png'))
+        img = np.asarray(Image.open(os.path.join(out, f'{played}_{panel}.png'))
                          .convert('RGB')).astype(float)
         low = img[int(0.45 * img.shape[0]):]
         for k in range(N_USVS):
