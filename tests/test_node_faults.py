@@ -215,6 +215,32 @@ def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
         record_fault(f'recorder {sig.name}', messages_lost=0, sent=100)
 
 
+def test_recorder_gets_the_ticks_published_before_it_matched(ros, tmp_path):
+    """A writer's last 100 ticks reach a recorder that matches late (usv_msgs_py.ros.qos.TICK)."""
+    node, executor, env = ros
+    pub = node.create_publisher(TwistStamped, '/usv_1/cmd_vel', qos.TICK)
+    ticks = 30
+    for k in range(ticks):
+        msg = TwistStamped()
+        msg.header.stamp = convert.ns_to_time(k * 100_000_000)
+        msg.twist.linear.x = float(k)
+        pub.publish(msg)
+    bag = tmp_path / 'bag-late'
+    rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,
+                tmp_path / 'rec.log')
+    # A controller's volatile subscription matches the same writer and gets none of the past.
+    live = []
+    node.create_subscription(TwistStamped, '/usv_1/cmd_vel', live.append, qos.LOCKSTEP)
+    assert spin_for(executor, 30, lambda: pub.get_subscription_count() >= 2)
+    spin_for(executor, 1.5)
+    rec.send_signal(signal.SIGINT)
+    assert rec.wait(timeout=20) == 0
+    from usv_sim.bag import read_bag
+    kept = [m.msg.twist.linear.x for m in read_bag(str(bag)) if m.topic == '/usv_1/cmd_vel']
+    assert kept == [float(k) for k in range(ticks)]
+    assert live == []
+
+
 def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
     node, executor, env = ros
     bag = tmp_path / 'bag-kill'

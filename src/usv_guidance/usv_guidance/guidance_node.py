@@ -113,9 +113,9 @@ class GuidanceNode(Node):
         self._stopped = False
         self._ticks = 0
 
-        self.cmd_pub = self.create_publisher(TwistStamped, names.TOPIC_CMD_VEL, qos.LOCKSTEP)
-        self.diag_pub = self.create_publisher(JointState, names.TOPIC_DIAGNOSTICS, qos.LOCKSTEP)
-        self.marker_pub = self.create_publisher(MarkerArray, names.TOPIC_MARKERS, qos.LOCKSTEP)
+        self.cmd_pub = self.create_publisher(TwistStamped, names.TOPIC_CMD_VEL, qos.TICK)
+        self.diag_pub = self.create_publisher(JointState, names.TOPIC_DIAGNOSTICS, qos.TICK)
+        self.marker_pub = self.create_publisher(MarkerArray, names.TOPIC_MARKERS, qos.TICK)
         self.create_subscription(Path, '/' + names.TOPIC_PATH, self._on_path, qos.LATCHED)
         for j in self.team:
             # Raw CDR: the planar state is read straight from the bytes (usv_msgs_py.cdr),

@@ -85,7 +85,7 @@ class RecorderNode(Node):
                                       'typestore, not recorded', once=True)
             return False
         self.bag.add_topic(info.topic, info.msgtype,
-                           [qos_of(info.reliable, info.latched, info.depth)])
+                           [qos_of(info.reliable, info.durable, info.depth)])
         if info.latched:
             self._latched.add(info.topic)
         return True

@@ -116,27 +116,27 @@ class SimNode(Node):
 
         self.clock_pub = self.create_publisher(ClockMsg, names.TOPIC_CLOCK, qos.CLOCK)
         self.status_pub = self.create_publisher(String, names.TOPIC_SIM_STATUS, qos.LATCHED)
-        self.obstacle_pub = self.create_publisher(Odometry, names.TOPIC_OBSTACLES, qos.LOCKSTEP)
+        self.obstacle_pub = self.create_publisher(Odometry, names.TOPIC_OBSTACLES, qos.TICK)
         self.obstacle_marker_pub = self.create_publisher(MarkerArray,
                                                          names.TOPIC_OBSTACLE_MARKERS,
-                                                         qos.LOCKSTEP)
+                                                         qos.TICK)
         self.odom_pub, self.pose_pub, self.det_pub, self.applied_pub = {}, {}, {}, {}
         self.trail_pub: Dict[int, object] = {}
         self.safety_pub: Dict[int, object] = {}
         self._trail: Dict[int, List[tuple]] = {i: [] for i in self.ids}
         for i in self.ids:
             self.odom_pub[i] = self.create_publisher(
-                Odometry, names.usv_topic(i, names.TOPIC_ODOM), qos.LOCKSTEP)
+                Odometry, names.usv_topic(i, names.TOPIC_ODOM), qos.TICK)
             self.pose_pub[i] = self.create_publisher(
-                PoseStamped, names.usv_topic(i, names.TOPIC_POSE), qos.LOCKSTEP)
+                PoseStamped, names.usv_topic(i, names.TOPIC_POSE), qos.TICK)
             self.det_pub[i] = self.create_publisher(
-                PointCloud2, names.usv_topic(i, names.TOPIC_DETECTIONS), qos.LOCKSTEP)
+                PointCloud2, names.usv_topic(i, names.TOPIC_DETECTIONS), qos.TICK)
             self.applied_pub[i] = self.create_publisher(
-                TwistStamped, names.usv_topic(i, names.TOPIC_CMD_APPLIED), qos.LOCKSTEP)
+                TwistStamped, names.usv_topic(i, names.TOPIC_CMD_APPLIED), qos.TICK)
             self.trail_pub[i] = self.create_publisher(
-                MarkerArray, names.usv_topic(i, names.TOPIC_TRAIL), qos.LOCKSTEP)
+                MarkerArray, names.usv_topic(i, names.TOPIC_TRAIL), qos.TICK)
             self.safety_pub[i] = self.create_publisher(
-                JointState, names.usv_topic(i, names.TOPIC_SAFETY), qos.LOCKSTEP)
+                JointState, names.usv_topic(i, names.TOPIC_SAFETY), qos.TICK)
             self.create_subscription(TwistStamped, names.usv_topic(i, names.TOPIC_CMD_VEL),
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
 

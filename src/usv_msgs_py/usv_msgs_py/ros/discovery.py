@@ -2,8 +2,10 @@
 Topic discovery for the graph's passive listeners (the recorder, the live bridge), in one place.
 
 :class:`RawTopics` polls the graph every ``period_s`` of wall time; for each new topic that has
-a publisher it matches the publishers' QoS (transient local for the latched map and path,
-reliable only if every publisher is, a history deep enough for a lockstep burst), asks
+a publisher it matches the publishers' QoS (transient local where a publisher offers it: the
+latched map and path, and the per-tick topics whose writers keep their last 100 samples for a
+subscriber that matches late, see usv_msgs_py.ros.qos; reliable only if every publisher is; the
+publishers' history depth, or one deep enough for a lockstep burst), asks
 ``on_topic`` whether to listen, and subscribes to the serialized messages (``raw=True``: the
 CDR bytes, no decoding, no re-encoding), handing each to ``on_message(topic, data)``.
 """
@@ -25,13 +27,23 @@ _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 
 @dataclass(frozen=True)
 class TopicInfo:
-    """A discovered topic: its type ('nav_msgs/msg/Odometry') and its publishers' QoS."""
+    """
+    A discovered topic: its type ('nav_msgs/msg/Odometry') and its publishers' QoS.
+
+    ``durable``: a publisher offers transient local; ``latched``: durable with a history of one
+    (a state such as the map, whose last message is all a late subscriber needs).
+    """
 
     topic: str
     msgtype: str
     reliable: bool
-    latched: bool
+    durable: bool
     depth: int
+
+    @property
+    def latched(self) -> bool:
+        """Transient local with a history of one message (map, path, status)."""
+        return self.durable and self.depth == 1
 
 
 def message_class(msgtype: str) -> type:
@@ -68,17 +80,17 @@ class RawTopics:
                 topic, types[0],
                 reliable=all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE
                              for i in infos),
-                latched=any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                durable=any(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
                             for i in infos),
                 depth=max((i.qos_profile.depth for i in infos), default=qos.LOCKSTEP_DEPTH))
             if not self.on_topic(info):
                 self.subscriptions[topic] = None
                 continue
             profile = QoSProfile(
-                depth=1 if info.latched else qos.LOCKSTEP_DEPTH,
+                depth=1 if info.latched else max(info.depth, qos.LOCKSTEP_DEPTH),
                 reliability=(ReliabilityPolicy.RELIABLE if info.reliable
                              else ReliabilityPolicy.BEST_EFFORT),
-                durability=(DurabilityPolicy.TRANSIENT_LOCAL if info.latched
+                durability=(DurabilityPolicy.TRANSIENT_LOCAL if info.durable
                             else DurabilityPolicy.VOLATILE))
             self.subscriptions[topic] = self.node.create_subscription(
                 message_class(info.msgtype), topic,

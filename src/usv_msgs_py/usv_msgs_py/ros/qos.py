@@ -3,11 +3,19 @@ QoS profiles of the graph, chosen once, on purpose.
 
 * ``LATCHED``: map and plan, as nav2's map_server does: reliable, transient local, keep last 1,
   so a subscriber that joins late (Foxglove, a restarted guidance node) still gets them.
-* ``LOCKSTEP``: odometry, detections, commands and diagnostics. Reliable, because the lockstep
-  simulator waits for each tick's command and the recorder must not lose a sample; volatile,
-  because a stale tick is worthless to a controller; keep last 100, so a subscriber (the
-  recorder) may fall up to 100 ticks (10 s at dt = 0.1 s) behind without a loss while the loop
-  itself never has more than one tick in flight.
+* ``TICK`` (publishers) and ``LOCKSTEP`` (subscribers): odometry, detections, commands,
+  diagnostics, markers, safety: one message per tick. Reliable, because the lockstep simulator
+  waits for each tick's command and the recorder must not lose a sample; keep last 100, so a
+  subscriber (the recorder) may fall up to 100 ticks (10 s at dt = 0.1 s) behind, or a link be
+  out that long, without a loss (DDS repairs it from the writer's history), while the loop itself
+  never has more than one tick in flight. The *publishers* offer transient local: a subscriber
+  that matches late (discovery across hosts takes longer than the simulator's graph check, a
+  recorder restarted, a link back after an outage long enough for DDS to drop the match) and
+  asks for transient local receives up to those 100 samples it missed. The recorder asks for
+  it (usv_msgs_py.ros.discovery), so it loses nothing that was published, even the first
+  command of a node whose writer had not yet matched it (CI saw exactly that miss once).
+  Controllers subscribe volatile (``LOCKSTEP``), which a transient-local writer also matches:
+  they never receive a stale tick, since an old observation or command is worthless to them.
 * ``CLOCK``: reliable keep last 10; rclpy's time source subscribes best effort, which matches.
 * ``GOAL``: ``/goal_pose``, reliable and volatile, keep last 10: any publisher matches it
   (Foxglove's publish tool offers volatile; a transient-local subscription would refuse it).
@@ -20,6 +28,10 @@ LATCHED = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 LOCKSTEP_DEPTH = 100
+
+TICK = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 LOCKSTEP = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
