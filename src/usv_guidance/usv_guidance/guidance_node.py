@@ -15,8 +15,12 @@ The static obstacles come from the map file itself (parameter ``map_yaml``), not
 OccupancyGrid stores the resolution as float32, and the node must see the map the batch
 runner sees, bit for bit.
 
-If its inputs stop (the simulator died) for ``input_timeout_s`` of wall time, it publishes a
-zero command (speed 0, yaw rate 0) once and warns; it resumes when inputs come back.
+Inputs stamped with the tick it last answered are the simulator sending a waiting tick again
+(its answer may have been lost, or not reached a reader that matched late): it publishes the same
+answer again, not a new one, so the run cannot change. If its inputs stop (the simulator died)
+for ``input_timeout_s`` of wall time, it publishes a zero command (speed 0, yaw rate 0) once,
+stamped :data:`usv_msgs_py.domain.STOP_STAMP_NS` (it answers no tick: lockstep never takes it
+for one), and warns; it resumes when inputs come back.
 Parameters: ``usv_id``, ``leader_id``, ``team`` (ids), ``method`` (unweighted, aw, eaw),
 ``t_r_s``, ``v_max_mps``, ``dt_s``, ``map_yaml``, ``input_timeout_s``,
 ``marker_every_n_ticks``, every field of :class:`usv_guidance.params.GuidanceParams` under
@@ -43,7 +47,7 @@ from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py import display, names
 from usv_msgs_py.cdr import odometry_state
-from usv_msgs_py.domain import Command, UsvLimits, UsvState
+from usv_msgs_py.domain import Command, STOP_STAMP_NS, UsvLimits, UsvState
 from usv_msgs_py.ros import convert, qos
 from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import (declare, declare_dataclass, ivar_docs, ParameterError,
@@ -109,6 +113,7 @@ class GuidanceNode(Node):
         self._odom: Dict[int, Dict[int, object]] = {}
         self._detections: Dict[int, list] = {}
         self._last_tick = -1
+        self._answer: Optional[TwistStamped] = None
         self._last_input_wall = None
         self._stopped = False
         self._ticks = 0
@@ -156,7 +161,10 @@ class GuidanceNode(Node):
             self.get_logger().warning(f'non-finite odometry of usv_{usv_id} dropped',
                                       throttle_duration_sec=5.0)
             return
-        if state.stamp_ns <= self._last_tick:
+        if state.stamp_ns == self._last_tick:
+            self._last_input_wall = time.monotonic()
+            return  # the tick sent again: the answer goes again with its detections
+        if state.stamp_ns < self._last_tick:
             self.get_logger().warning(f'odometry of usv_{usv_id} older than the last tick '
                                       'answered dropped', throttle_duration_sec=5.0)
             return
@@ -175,6 +183,11 @@ class GuidanceNode(Node):
         if len(kept) < len(dets):
             self.get_logger().warning('non-finite detections dropped', throttle_duration_sec=5.0)
         stamp = convert.time_to_ns(msg.header.stamp)
+        if stamp == self._last_tick and self._answer is not None:
+            # The simulator sent the tick it waits for again: send the same answer again.
+            self._last_input_wall = time.monotonic()
+            self.cmd_pub.publish(self._answer)
+            return
         if stamp <= self._last_tick:
             self.get_logger().warning('detections older than the last tick answered dropped',
                                       throttle_duration_sec=5.0)
@@ -205,7 +218,8 @@ class GuidanceNode(Node):
         for store in (self._odom, self._detections):
             for old in [s for s in store if s <= stamp]:
                 del store[old]
-        self.cmd_pub.publish(convert.command_to_twist(out.command, self.usv_id))
+        self._answer = convert.command_to_twist(out.command, self.usv_id)
+        self.cmd_pub.publish(self._answer)
         self._publish_diagnostics(out, stamp, team[self.usv_id])
         if self._stopped:
             self.get_logger().info('inputs are back: guidance resumed')
@@ -240,8 +254,7 @@ class GuidanceNode(Node):
             self._stopped = True
             self.get_logger().warning(
                 f'no inputs for {self.input_timeout_s:.1f} s: publishing a zero command')
-            stamp = max(self._last_tick, 0)
-            self.cmd_pub.publish(convert.command_to_twist(Command(0.0, 0.0, stamp),
+            self.cmd_pub.publish(convert.command_to_twist(Command(0.0, 0.0, STOP_STAMP_NS),
                                                           self.usv_id))
 
 

@@ -92,6 +92,10 @@ def test_stamps_and_quaternions():
     assert convert.time_to_ns(convert.ns_to_time(123_456_789_012)) == 123_456_789_012
     with pytest.raises(ValueError):
         convert.ns_to_time(-1)
+    # The stop command's stamp answers no tick: -1 s, through the message and back.
+    from usv_msgs_py.domain import STOP_STAMP_NS
+    assert convert.ns_to_time(STOP_STAMP_NS).sec == -1
+    assert convert.time_to_ns(convert.ns_to_time(STOP_STAMP_NS)) == STOP_STAMP_NS
     for yaw in np.linspace(-3 * math.pi, 3 * math.pi, 97):
         back = quaternion_to_yaw(*yaw_to_quaternion(yaw))
         assert abs(wrap_to_pi(back - yaw)) < 1e-12

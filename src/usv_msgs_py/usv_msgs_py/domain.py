@@ -48,6 +48,14 @@ class UsvState:
         return math.isfinite(self.x + self.y + self.yaw + self.speed + self.yaw_rate)
 
 
+STOP_STAMP_NS = -1_000_000_000
+"""
+Stamp of a command that answers no tick: a guidance node's own stop (its inputs stopped), -1 s.
+Tick stamps are ns since the epoch from the scenario's start_time (never before 1970), so never
+negative: lockstep never applies this one as an answer; paced mode applies it as the latest.
+"""
+
+
 @dataclass(frozen=True)
 class Command:
     """

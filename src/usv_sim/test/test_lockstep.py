@@ -102,6 +102,7 @@ def test_paced_mode_holds_the_latest_command_for_the_timeout_then_failsafe():
     assert applied[2] == Command(0.0, 0.0, 5 * T1)  # 1.1 s old
     assert applied[3] == Command(0.0, 0.0, 5 * T1)  # never sent
     assert steps.failsafe_ticks == {1: 0, 2: 1, 3: 1}
+    assert steps.held_ticks == {1: 1, 2: 0, 3: 0}  # usv_1's answers tick 3, not 5
     assert steps.take_paced(10.5)[1].speed == 1.0   # exactly the timeout: still held
     assert steps.take_paced(10.51)[1].speed == 0.0
 
@@ -182,3 +183,25 @@ def test_the_first_answer_for_a_tick_is_applied_not_a_later_one():
     steps.offer(1, Command(3.0, 0.3, 500), now=0.1)
     steps.offer(1, Command(0.0, 0.0, 500), now=2.5)  # the node's input watchdog: stop
     assert steps.take()[1].speed == 3.0
+
+
+def test_a_guidance_stop_command_answers_no_tick_and_readmits_no_one():
+    from usv_msgs_py.domain import STOP_STAMP_NS
+
+    steps = team()
+    stop = Command(0.0, 0.0, STOP_STAMP_NS)
+    assert steps.offer(1, stop, 0.1) is False
+    steps.offer(2, Command(2.0, 0.2, 0), 0.1)
+    steps.offer(3, Command(3.0, 0.3, 0), 0.1)
+    assert not steps.ready()  # usv_1 has not answered tick 0
+    steps.offer(1, Command(1.0, 0.1, 0), 0.2)
+    assert steps.take()[1] == Command(1.0, 0.1, 0)
+    # A silent USV's stop does not re-admit it; paced mode applies it as its latest command.
+    steps.start_tick(1, T1, now=1.0)
+    steps.offer(2, Command(2.0, 0.2, T1), 1.1)
+    steps.offer(3, Command(3.0, 0.3, T1), 1.1)
+    assert steps.silence(2.5) == [1] and not steps.live[1]
+    assert steps.offer(1, stop, 2.6) is False and not steps.live[1]
+    steps.offer(1, Command(5.0, 0.5, T1), 2.7)
+    steps.offer(1, stop, 2.8)
+    assert steps.take_paced(2.9)[1] == Command(0.0, 0.0, T1)

@@ -16,6 +16,10 @@ failsafed: lockstep keeps waiting for it, however long, and the run goes on exac
 node had answered at once when it does (a frozen process, a link outage); :meth:`silence` then
 only reports who is overdue, for the simulator's warnings.
 
+A command stamped :data:`usv_msgs_py.domain.STOP_STAMP_NS` (a guidance node stopping its USV
+because its own inputs stopped) answers no tick and re-admits no one; paced mode applies it as
+the USV's latest command.
+
 Paced mode (no lockstep) applies each USV's latest command while it is at most
 ``command_timeout_s`` old (wall time), the failsafe otherwise.
 
@@ -25,7 +29,7 @@ so the rules are unit-tested with plain numbers.
 
 from typing import Dict, Iterable, List, Optional, Tuple
 
-from usv_msgs_py.domain import Command
+from usv_msgs_py.domain import Command, STOP_STAMP_NS
 from usv_sim.world import FAILSAFE
 
 ON_MISSING = ('failsafe', 'pause')
@@ -38,6 +42,8 @@ class Lockstep:
 
     :ivar live: by USV id, False while the USV is silent (failsafed).
     :ivar failsafe_ticks: by USV id, how many ticks got the failsafe command.
+    :ivar held_ticks: by USV id, how many paced ticks applied a held command: one that answers
+        an earlier tick than the current one (the answer to the latest inputs was late or lost).
     :ivar stamp_ns: the stamp of the current tick t_k [ns].
     :ivar tick: the current tick k.
     """
@@ -67,6 +73,7 @@ class Lockstep:
         self.startup_timeout_s = float(startup_timeout_s)
         self.live: Dict[int, bool] = dict.fromkeys(self.ids, True)
         self.failsafe_ticks: Dict[int, int] = dict.fromkeys(self.ids, 0)
+        self.held_ticks: Dict[int, int] = dict.fromkeys(self.ids, 0)
         self.tick = 0
         self.stamp_ns = 0
         self._tick_wall: Optional[float] = None
@@ -86,6 +93,8 @@ class Lockstep:
         """
         was_live = self.live[usv_id]
         self._latest[usv_id] = (cmd, now)
+        if cmd.stamp_ns == STOP_STAMP_NS:
+            return False
         # The first answer for the tick is the one applied: a later command with the same stamp
         # (a guidance node's input watchdog stopping its USV while the run is paused) is not.
         if cmd.stamp_ns == self.stamp_ns and usv_id not in self._commands:
@@ -131,6 +140,9 @@ class Lockstep:
         """Return each USV's latest command if at most ``command_timeout_s`` old, else failsafe."""
         fresh = {i: c for i, (c, t) in self._latest.items()
                  if now - t <= self.command_timeout_s}
+        for i, c in fresh.items():
+            if c.stamp_ns < self.stamp_ns:
+                self.held_ticks[i] += 1
         return self._applied(fresh)
 
     def _applied(self, commands: Dict[int, Command]) -> Dict[int, Command]:

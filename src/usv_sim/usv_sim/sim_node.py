@@ -24,8 +24,13 @@ every live guidance node. A node silent for ``command_timeout_s`` of wall time (
 allows ``startup_timeout_s``) is marked dead, warned about once, and gets the failsafe command
 (speed 0, yaw rate 0: stop and hold course) until it answers again, when it rejoins; with
 ``on_missing_node: pause`` the run waits for it instead (a warning every
-:data:`PAUSE_WARN_EVERY_S`, with the tick's inputs sent again for a node that restarted) and goes
-on as if it had answered at once. Paced mode
+:data:`PAUSE_WARN_EVERY_S`) and goes on as if it had answered at once. While a lockstep tick
+waits, its inputs (odometry, detections) are published again every ``resend_period_s`` of wall
+time: a guidance node that never got them (its reader matched the simulator's writer after they
+were sent, as happens across hosts and on lossy links, or it restarted) answers then, and one
+that had answered sends its answer again (its first answer may be what was lost); stamps make
+both idempotent, so a re-send never changes the run. The count is in ``sim/status``
+(``resends``). Paced mode
 (``lockstep: false``) steps every dt / ``real_time_factor`` of wall time with the latest
 commands. Before tick 0 it waits until every guidance node (and, with ``wait_for_recorder``,
 the recorder) is subscribed, so nothing of the run is missed. It logs a progress line every
@@ -97,6 +102,9 @@ class SimNode(Node):
                                          0.0, 3600.0)
         self.wait_for_recorder = declare(self, 'wait_for_recorder', False,
                                          'wait until a recorder subscribes to every topic')
+        self.resend_period_s = declare(self, 'resend_period_s', 0.5,
+                                       "lockstep: publish a waiting tick's inputs again every "
+                                       'this many wall seconds [s]', 0.01, 3600.0)
         self.on_missing = declare(self, 'on_missing_node', 'failsafe',
                                   'lockstep, a node silent for command_timeout_s: failsafe its '
                                   'USV and go on, or pause the run until it answers')
@@ -145,6 +153,8 @@ class SimNode(Node):
                               self.on_missing)
         self._last_obs: Optional[Observation] = None
         self._pause_since: Optional[float] = None
+        self._resent_this_tick = 0
+        self.resends = 0
         self._paused_warned = 0.0
         self._warned = set()
         self.state = 'startup'
@@ -208,6 +218,7 @@ class SimNode(Node):
             return
         if self.state != 'running' or not self.lockstep:
             return
+        self._resend(now)
         silent = self.steps.silence(now)
         if self.on_missing == 'pause':
             self._pause(silent, now)
@@ -221,8 +232,17 @@ class SimNode(Node):
                 self._warned.add(i)
         self._try_advance()
 
+    def _resend(self, now: float) -> None:
+        """Publish the waiting tick's inputs again every resend_period_s (module docstring)."""
+        if self._last_obs is None or self.steps.ready():
+            return
+        if self.steps.waited_s(now) >= (self._resent_this_tick + 1) * self.resend_period_s:
+            self._resent_this_tick += 1
+            self.resends += 1
+            self._publish_inputs(self._last_obs)
+
     def _pause(self, silent: List[int], now: float) -> None:
-        """Pause mode: warn every PAUSE_WARN_EVERY_S and send the tick's inputs again."""
+        """Pause mode: warn every PAUSE_WARN_EVERY_S."""
         if not silent:
             if self._pause_since is not None:
                 self.get_logger().info(f'every node answered: run resumed after '
@@ -238,11 +258,8 @@ class SimNode(Node):
         who = ', '.join(f'usv_{i}' for i in silent)
         self.get_logger().warning(
             f'paused at tick {self.world.tick} (t = {self.world.time_s:.1f} s): waiting '
-            f'{waited:.1f} s for {who} (on_missing_node: pause); inputs sent again')
-        # A node that restarted meanwhile missed this tick's inputs: send them again (the others
-        # ignore a tick they have answered).
-        if self._last_obs is not None:
-            self._publish_inputs(self._last_obs)
+            f'{waited:.1f} s for {who} (on_missing_node: pause); inputs sent again every '
+            f'{self.resend_period_s:g} s')
 
     def _try_advance(self) -> None:
         if self.state != 'running' or not self.lockstep:
@@ -287,6 +304,7 @@ class SimNode(Node):
             markers.append(convert.obstacle_marker(oid, state, stamp))
         self.obstacle_marker_pub.publish(convert.marker_array(markers))
         self._t_tick = time.monotonic()
+        self._resent_this_tick = 0
         self.steps.start_tick(self.world.tick, stamp, self._t_tick)
         if self.world.tick == 0:
             self._t_first_tick = self._t_tick
@@ -303,7 +321,8 @@ class SimNode(Node):
                 f'run over at t = {self.world.time_s:.1f} s ({self.world.tick + 1} ticks, '
                 f'goal {"reached" if self.world.goal_reached else "not reached"}) after '
                 f'{self.loop_wall_s:.2f} s of wall time (real-time factor {rtf:.2f}); '
-                f'failsafe ticks: {self.steps.failsafe_ticks}')
+                f'failsafe ticks: {self.steps.failsafe_ticks}; inputs sent again '
+                f'{self.resends} times')
             self.finished = True
 
     def _publish_trails(self, obs: Observation) -> None:
@@ -334,7 +353,9 @@ class SimNode(Node):
             'collision_distance_m': self.scenario.guidance.collision_distance_m,
             'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
             'on_missing_node': self.on_missing,
-            'failsafe_ticks': {str(k): v for k, v in self.steps.failsafe_ticks.items()}})))
+            'failsafe_ticks': {str(k): v for k, v in self.steps.failsafe_ticks.items()},
+            'held_ticks': {str(k): v for k, v in self.steps.held_ticks.items()},
+            'resends': self.resends})))
 
 
 def main(args: Optional[List[str]] = None) -> int:

@@ -23,7 +23,8 @@ import numpy as np
 from sensor_msgs.msg import JointState, PointCloud2, PointField
 from std_msgs.msg import ColorRGBA, Header
 from usv_msgs_py import display
-from usv_msgs_py.domain import Command, ObstacleObservation, UsvState, WaypointPath
+from usv_msgs_py.domain import (Command, ObstacleObservation, STOP_STAMP_NS, UsvState,
+                                WaypointPath)
 from usv_msgs_py.geometry import quaternion_to_yaw, yaw_to_quaternion
 from usv_msgs_py.names import base_link_frame, FRAME_MAP, obstacle_frame
 from visualization_msgs.msg import Marker, MarkerArray
@@ -42,9 +43,14 @@ _DETECTION_STRUCT = struct.Struct('<dddIiI')
 
 
 def ns_to_time(stamp_ns: int) -> Time:
-    """Return ``builtin_interfaces/Time`` of a non-negative stamp [ns], exactly."""
+    """
+    Return ``builtin_interfaces/Time`` of a non-negative stamp [ns], exactly.
+
+    The one negative stamp allowed is :data:`usv_msgs_py.domain.STOP_STAMP_NS` (-1 s: a command
+    that answers no tick).
+    """
     stamp_ns = int(stamp_ns)
-    if stamp_ns < 0:
+    if stamp_ns < 0 and stamp_ns != STOP_STAMP_NS:
         raise ValueError(f'negative stamp {stamp_ns} ns')
     return Time(sec=stamp_ns // _NS, nanosec=stamp_ns % _NS)
 

@@ -16,6 +16,12 @@ QoS profiles of the graph, chosen once, on purpose.
   command of a node whose writer had not yet matched it (CI saw exactly that miss once).
   Controllers subscribe volatile (``LOCKSTEP``), which a transient-local writer also matches:
   they never receive a stale tick, since an old observation or command is worthless to them.
+* Reviewed for lossy radio links (tests/test_links.py): nothing is best effort. In lockstep
+  every per-tick sample is on the critical path (a lost observation or command would stall the
+  tick until the simulator's re-send), and the recorder on the base station must lose nothing
+  that reached it; the repair speed is a transport matter, set by config/fastdds_radio.xml
+  (a 50 ms heartbeat), not by weakening these. Paced mode would tolerate best-effort
+  odometry, but the same profile serves both modes and a late sample is still recorded.
 * ``CLOCK``: reliable keep last 10; rclpy's time source subscribes best effort, which matches.
 * ``GOAL``: ``/goal_pose``, reliable and volatile, keep last 10: any publisher matches it
   (Foxglove's publish tool offers volatile; a transient-local subscription would refuse it).
