@@ -171,12 +171,11 @@ def run_team(hosts, env, tmp_path, params, ids, sim_args=(), during=None, timeou
 
 
 class _ClockReader:
-    """The sim time [s] printed by tests/clock_watch.py, read as it comes."""
+    """The sim time since tick 0 [s] printed by tests/clock_watch.py, read as it comes."""
 
     def __init__(self, proc):
         self.proc = proc
         self.t = -1.0
-        self._t0 = None
 
     def wait_until(self, t_s, timeout_s=120.0):
         """Block until sim time ``t_s`` [s] was seen; return False on timeout or end."""
@@ -187,7 +186,5 @@ class _ClockReader:
             line = self.proc.stdout.readline()
             if not line:
                 return False
-            if self._t0 is None:
-                self._t0 = float(line)  # tick 0
-            self.t = float(line) - self._t0
+            self.t = float(line)
         return self.t >= t_s

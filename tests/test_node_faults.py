@@ -196,8 +196,10 @@ def test_guidance_nodes_stop_their_usv_when_the_simulator_dies(ros, tmp_path):
 
 def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
     node, executor, env = ros
-    pub = node.create_publisher(Clock, '/clock', qos.CLOCK)
     for sig in (signal.SIGINT, signal.SIGTERM):
+        # A publisher per run, as each run has its own simulator: /clock is transient local, so
+        # the second recorder would also get the first run's last ten ticks from the same one.
+        pub = node.create_publisher(Clock, '/clock', qos.CLOCK)
         bag = tmp_path / f'bag-{sig.name}'
         rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,
                     tmp_path / f'rec-{sig.name}.log')
@@ -213,6 +215,7 @@ def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
         assert summary is not None and summary.statistics.message_count == 100
         assert (bag / 'metadata.yaml').exists()
         record_fault(f'recorder {sig.name}', messages_lost=0, sent=100)
+        node.destroy_publisher(pub)
 
 
 def test_recorder_gets_the_ticks_published_before_it_matched(ros, tmp_path):

@@ -16,11 +16,11 @@ OccupancyGrid stores the resolution as float32, and the node must see the map th
 runner sees, bit for bit.
 
 Inputs stamped with the tick it last answered are the simulator sending a waiting tick again
-(its answer may have been lost, or not reached a reader that matched late): it publishes the same
-answer again, not a new one, so the run cannot change. If its inputs stop (the simulator died)
-for ``input_timeout_s`` of wall time, it publishes a zero command (speed 0, yaw rate 0) once,
-stamped :data:`usv_msgs_py.domain.STOP_STAMP_NS` (it answers no tick: lockstep never takes it
-for one), and warns; it resumes when inputs come back.
+(its answer may have been lost, or not reached a reader that matched late): it publishes the
+same answer again, not a new one, so the run cannot change. If its inputs stop (the simulator
+died) for ``input_timeout_s`` of wall time after it has answered a tick, it publishes a zero
+command (speed 0, yaw rate 0) once, stamped :data:`usv_msgs_py.domain.STOP_STAMP_NS` (it answers
+no tick: lockstep never takes it for one), and warns; it resumes when inputs come back.
 Parameters: ``usv_id``, ``leader_id``, ``team`` (ids), ``method`` (unweighted, aw, eaw),
 ``t_r_s``, ``v_max_mps``, ``dt_s``, ``map_yaml``, ``input_timeout_s``,
 ``marker_every_n_ticks``, every field of :class:`usv_guidance.params.GuidanceParams` under
@@ -248,7 +248,8 @@ class GuidanceNode(Node):
         self.marker_pub.publish(convert.marker_array(markers))
 
     def _watchdog(self) -> None:
-        if self._last_input_wall is None or self._stopped:
+        # Armed from the first answer on: before it the USV has had no command to stop.
+        if self._last_input_wall is None or self._stopped or self._answer is None:
             return
         if time.monotonic() - self._last_input_wall > self.input_timeout_s:
             self._stopped = True

@@ -3,15 +3,18 @@
 
 It discovers topics as they appear (every ``discovery_period_s``), subscribes to each as serialized
 messages (``raw=True``: the CDR bytes, no decoding) with a QoS matched to the publishers'
-(transient local for the latched map and path), and writes them through
+(transient local where they offer it: the latched map and path, and the last 100 ticks of every
+per-tick topic, so a writer it matched late loses it nothing), and writes them through
 :class:`usv_sim.bag.BagWriter`. Log and publish times are sim-time nanoseconds: a message's own
 header stamp where it has one, else the latest ``/clock``, and never before the run's start (tick
-0, from the simulator's status: latched messages, published before it, are held until it is known),
+0, from the simulator's status or first /clock: latched and headerless messages wait for it),
 so the bag spans the run and not the decades since a clock that had not started. From the odometry
 of each tick it adds one ``/tf`` message (tf2_msgs/TFMessage holding every transform of the tick,
 map -> usv_<i>/base_link and obstacle_<k>, encoded with rosbags' Jazzy typestore since tf2_msgs
 does not install here for rclpy; see :class:`usv_sim.bag.TfBatcher`), so the bag replays with the
-whole frame tree on any Jazzy machine, after any seek.
+whole frame tree on any Jazzy machine, after any seek. A message byte for byte equal to the one
+before it on its topic (a lockstep tick the simulator sent again, a guidance node's repeated
+answer to it) is written once; the log says how many were.
 
 It closes the bag properly (last chunk, summary, index, metadata) when the simulator reports
 ``done`` on ``sim/status`` and every tick's odometry is in, and on SIGINT or SIGTERM; chunks are
@@ -45,6 +48,10 @@ from usv_sim.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, 
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 
 
+HOLD_S = 2.0
+"""Longest wall time messages wait for the run's start before they are written anyway [s]."""
+
+
 class RecorderNode(Node):
     """See the module docstring."""
 
@@ -64,8 +71,11 @@ class RecorderNode(Node):
         self.bag = BagWriter(self.output, flush)
         self._tf = TfBatcher()
         self._pending: List[Tuple[str, bytes]] = []
+        self._last: Dict[str, bytes] = {}
+        self._durable: set = set()
+        self._held_since: Optional[float] = None
+        self.repeats = 0
         self._held: List[Tuple[str, bytes]] = []
-        self._latched: set = set()
         self._subs: Dict[str, object] = {}
         self._clock_ns = 0
         self._odom_counts: Dict[str, int] = {}
@@ -86,22 +96,41 @@ class RecorderNode(Node):
             return False
         self.bag.add_topic(info.topic, info.msgtype,
                            [qos_of(info.reliable, info.durable, info.depth)])
-        if info.latched:
-            self._latched.add(info.topic)
+        if info.durable:
+            self._durable.add(info.topic)
         return True
 
     # The callback stores; the drain timer writes.
     def _on_message(self, topic: str, data: bytes) -> None:
+        if self._last.get(topic) == data:
+            # The same bytes again on a topic: the simulator sending a waiting tick again, a
+            # guidance node answering it again (same stamp, same content). Written once.
+            self.repeats += 1
+            return
+        self._last[topic] = data
         self._pending.append((topic, data))
 
     def _drain(self) -> None:
         pending, self._pending = self._pending, []
         if self._start_ns is None and not self._find_start(self._held + pending):
-            # Latched topics (map, path, status) are published before tick 0, stamped by a
-            # clock that has not started: held until the run's start is known. Everything
-            # else is written at once (a SIGKILL still loses at most flush_period_s of it).
-            self._held += [(t, d) for t, d in pending if t in self._latched]
-            pending = [(t, d) for t, d in pending if t not in self._latched]
+            # Before the run's start is known (the simulator's latched status or its first
+            # /clock), what has no time of its own yet is held: messages of durable topics (the
+            # latched map and path, stamped by a clock that had not started; ticks a writer
+            # kept for a late reader) and messages without a header (markers), which would be
+            # logged at the latest /clock, still 0. Stamped messages are written at once. On a
+            # graph without our simulator the start never comes: after HOLD_S of wall time
+            # the held messages are written with the time there is.
+            now = time.monotonic()
+            keep = [(t, d) for t, d in pending
+                    if t in self._durable or header_stamp_ns(self.bag.types[t], d) is None]
+            if keep and self._held_since is None:
+                self._held_since = now
+            self._held += keep
+            pending = [(t, d) for t, d in pending
+                       if not (t in self._durable
+                               or header_stamp_ns(self.bag.types[t], d) is None)]
+            if self._held_since is not None and now - self._held_since > HOLD_S:
+                pending, self._held = self._held + pending, []
         else:
             pending, self._held = self._held + pending, []
         for topic, data in pending:
@@ -174,7 +203,8 @@ class RecorderNode(Node):
             self.bag.set_custom_data(run_custom_data(self._status))
         self.bag.close()
         self.get_logger().info(f'bag closed: {self.bag.count} messages in '
-                               f'{self.bag.mcap_path}')
+                               f'{self.bag.mcap_path} ({self.repeats} repeated messages, '
+                               'byte for byte the one before on their topic, written once)')
 
     def _drain_all(self) -> None:
         pending, self._pending, self._held = self._held + self._pending, [], []

@@ -30,8 +30,11 @@ class TopicInfo:
     """
     A discovered topic: its type ('nav_msgs/msg/Odometry') and its publishers' QoS.
 
-    ``durable``: a publisher offers transient local; ``latched``: durable with a history of one
-    (a state such as the map, whose last message is all a late subscriber needs).
+    ``durable``: a publisher offers transient local (the latched map, path and status, and every
+    per-tick topic, whose writers keep their last 100 samples). ``depth`` is the largest history
+    depth the graph reports, which for a publisher in another process is 0 (DDS discovery does
+    not carry it): it cannot tell a latched state from a durable stream, so listeners subscribe
+    to both with a depth of 100.
     """
 
     topic: str
@@ -42,8 +45,8 @@ class TopicInfo:
 
     @property
     def latched(self) -> bool:
-        """Transient local with a history of one message (map, path, status)."""
-        return self.durable and self.depth == 1
+        """Durable: a late subscriber should get at least the last message (the bridge)."""
+        return self.durable
 
 
 def message_class(msgtype: str) -> type:
@@ -87,7 +90,7 @@ class RawTopics:
                 self.subscriptions[topic] = None
                 continue
             profile = QoSProfile(
-                depth=1 if info.latched else max(info.depth, qos.LOCKSTEP_DEPTH),
+                depth=max(info.depth, qos.LOCKSTEP_DEPTH),
                 reliability=(ReliabilityPolicy.RELIABLE if info.reliable
                              else ReliabilityPolicy.BEST_EFFORT),
                 durability=(DurabilityPolicy.TRANSIENT_LOCAL if info.durable

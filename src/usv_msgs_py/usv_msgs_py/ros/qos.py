@@ -22,7 +22,9 @@ QoS profiles of the graph, chosen once, on purpose.
   that reached it; the repair speed is a transport matter, set by config/fastdds_radio.xml
   (a 50 ms heartbeat), not by weakening these. Paced mode would tolerate best-effort
   odometry, but the same profile serves both modes and a late sample is still recorded.
-* ``CLOCK``: reliable keep last 10; rclpy's time source subscribes best effort, which matches.
+* ``CLOCK``: reliable keep last 10, transient local (like ``TICK``: a recorder that matches
+  late still gets tick 0's clock); rclpy's time source subscribes best effort and volatile,
+  which matches.
 * ``GOAL``: ``/goal_pose``, reliable and volatile, keep last 10: any publisher matches it
   (Foxglove's publish tool offers volatile; a transient-local subscription would refuse it).
 """
@@ -45,7 +47,7 @@ LOCKSTEP = QoSProfile(
 
 CLOCK = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 GOAL = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
