@@ -238,13 +238,21 @@ def test_simplify_keeps_only_the_corners_line_of_sight_allows():
 def test_the_octile_heuristic_guides_the_search_and_the_result_reports_it():
     harbor = HarborMap(np.zeros((60, 60), dtype=np.int8), 1.0)
     # On open water the heuristic is exact: a straight query expands the 51 cells of the line.
-    plan = plan_path(harbor, (5.5, 2.5), (5.5, 52.5), PlannerConfig(0.0))
+    astar = PlannerConfig(0.0, search='astar')
+    plan = plan_path(harbor, (5.5, 2.5), (5.5, 52.5), astar)
     assert plan.expanded == 51 and plan.grid_cost_m == 50.0
     assert 0.0 < plan.search_time_s <= plan.plan_time_s
-    diagonal = plan_path(harbor, (2.5, 2.5), (42.5, 32.5), PlannerConfig(0.0))
+    diagonal = plan_path(harbor, (2.5, 2.5), (42.5, 32.5), astar)
     assert diagonal.grid_cost_m == pytest.approx(10.0 + 30.0 * math.sqrt(2.0))
     assert diagonal.expanded <= 70  # a weaker heuristic would flood the open water
     assert diagonal.path_length_m == pytest.approx(50.0)  # one straight segment
+    # JPS on open water: no obstacle, no jump point but the goal: start and goal expanded
+    # (the diagonal one turns once, where it meets the goal's column).
+    jps = plan_path(harbor, (5.5, 2.5), (5.5, 52.5), PlannerConfig(0.0))
+    assert jps.expanded == 2 and jps.grid_cost_m == 50.0
+    jps = plan_path(harbor, (2.5, 2.5), (42.5, 32.5), PlannerConfig(0.0))
+    assert jps.expanded == 3 and jps.grid_cost_m == pytest.approx(10.0 + 30.0 * math.sqrt(2.0))
+    assert 0.0 < jps.search_time_s <= jps.plan_time_s
 
 
 def test_planner_config_and_an_all_water_map():

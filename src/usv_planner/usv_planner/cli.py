@@ -2,12 +2,14 @@
 ``usv-plan``: plan waypoints on a harbor map from the command line.
 
     usv-plan --map MAP.yaml --start X,Y --goal X,Y [--safety-distance 72] [--max-spacing M]
-             [--export-free-mask FILE.npy] [--json]
+             [--search jps|astar] [--export-free-mask FILE.npy] [--json]
 
 With ``--json`` one JSON object goes to stdout: ``waypoints`` ([[x, y], ...] in metres, map
-frame), ``path_length_m``, ``grid_cost_m``, ``expanded``, ``plan_time_s`` (and
-``search_time_s``). Bad input (unreadable map, a start or goal off the map, on land or inside
-the safety distance, no path) prints one line on stderr and exits 2.
+frame), ``path_length_m``, ``grid_cost_m``, ``expanded`` (JPS: jump points, A*: cells),
+``search_s`` (the search alone), ``clearance_s`` (clearance transform and mask), ``tables_s``
+(JPS's jump tables), ``plan_time_s`` (the total, from a cold start; ``search_time_s`` is kept
+as an alias of ``search_s``). Bad input (unreadable map, a start or goal off the map, on land or
+inside the safety distance, no path) prints one line on stderr and exits 2.
 """
 
 import argparse
@@ -19,8 +21,7 @@ from typing import List, Optional, Tuple
 import numpy as np
 from usv_planner.map_io import load_map, MapError
 from usv_planner.maps import DEFAULT_MAP
-from usv_planner.planner import (clearance_m, plan_path, PlannerConfig, PlanningError,
-                                 traversable_mask)
+from usv_planner.planner import Planner, PlannerConfig, PlanningError, SEARCHES
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -63,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help='safety circle radius d_s [m] (default 72, the paper)')
     p.add_argument('--max-spacing', type=_non_negative, default=0.0,
                    help='split waypoint segments longer than this [m] (0: off)')
+    p.add_argument('--search', choices=SEARCHES, default='jps',
+                   help='jps (jump point search, default) or astar (the reference A*)')
     p.add_argument('--export-free-mask', metavar='FILE.npy',
                    help='save the traversable mask (bool, row 0 = image bottom)')
     p.add_argument('--json', action='store_true', help='print one JSON object on stdout')
@@ -74,12 +77,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         harbor = load_map(args.map)
-        config = PlannerConfig(args.safety_distance, args.max_spacing)
-        clearance = clearance_m(harbor)
-        if args.export_free_mask:
-            np.save(args.export_free_mask, traversable_mask(harbor, config.safety_distance_m,
-                                                            clearance))
-        plan = plan_path(harbor, args.start, args.goal, config, clearance=clearance)
+        config = PlannerConfig(args.safety_distance, args.max_spacing, args.search)
+        planner = Planner(harbor)
+        if args.export_free_mask:  # before planning: the mask helps to see why a plan fails
+            np.save(args.export_free_mask, planner.mask(config.safety_distance_m))
+            planner = Planner(harbor)  # the plan's times stay those of a cold start
+        plan = planner.plan(args.start, args.goal, config)
     except (MapError, PlanningError, ValueError, OSError) as exc:
         print(f'usv-plan: error: {exc}', file=sys.stderr)
         return 2
@@ -87,12 +90,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(json.dumps({
             'waypoints': [[x, y] for x, y in plan.waypoints],
             'path_length_m': plan.path_length_m, 'grid_cost_m': plan.grid_cost_m,
-            'expanded': plan.expanded, 'plan_time_s': plan.plan_time_s,
+            'expanded': plan.expanded, 'search': config.search,
+            'search_s': plan.search_time_s, 'clearance_s': plan.clearance_time_s,
+            'tables_s': plan.tables_time_s, 'plan_time_s': plan.plan_time_s,
             'search_time_s': plan.search_time_s}))
     else:
         print(f'{len(plan.waypoints)} waypoints, path {plan.path_length_m:.1f} m, grid cost '
-              f'{plan.grid_cost_m:.1f} m, {plan.expanded} expanded, '
-              f'{plan.plan_time_s:.3f} s')
+              f'{plan.grid_cost_m:.1f} m, {plan.expanded} expanded ({config.search}), '
+              f'{plan.plan_time_s:.3f} s (search {plan.search_time_s:.4f} s)')
         for x, y in plan.waypoints:
             print(f'{x:.2f},{y:.2f}')
     return 0

@@ -9,8 +9,12 @@ chart, and a plan never leaves the grid anyway. Unknown cells count as land (con
 
 The search graph: 8-connected cells, a straight move costs ``res`` and a diagonal one
 ``res * sqrt(2)`` metres, and a diagonal move is allowed only when both cells it passes between
-are traversable (no corner cutting). The octile heuristic is consistent on that graph, so the
-A* cost is the optimal cost (checked in the tests against scipy's Dijkstra).
+are traversable (no corner cutting). The search is jump point search (:mod:`usv_planner.jps`),
+exact on this graph; :func:`astar_cells`, A* over every cell with the octile heuristic, is the
+reference it is tested against (both against scipy's Dijkstra), and ``PlannerConfig.search =
+'astar'`` selects it. :class:`Planner` keeps what depends only on the map and d_s (the
+clearance transform, the traversable mask, the jump tables), so a replan on the same map pays
+for the search alone.
 
 Waypoints: the cell path is reduced greedily to the fewest points such that each straight
 segment crosses only traversable cells (an exact supercover of the segment), then optionally
@@ -27,10 +31,13 @@ from typing import List, Optional, Sequence, Tuple
 import numpy as np
 from scipy import ndimage
 
+from usv_planner.jps import jps_cells, JumpTables
 from usv_planner.map_io import HarborMap
 
 SQRT2 = math.sqrt(2.0)
 Point = Tuple[float, float]
+SEARCHES = ('jps', 'astar')
+"""The searches :class:`PlannerConfig` accepts."""
 
 
 class PlanningError(ValueError):
@@ -57,10 +64,13 @@ class PlannerConfig:
 
     :ivar safety_distance_m: radius d_s of the safety circle [m] (paper: 72 m).
     :ivar max_spacing_m: longest waypoint segment [m]; 0 keeps the simplified path as it is.
+    :ivar search: ``jps`` (jump point search, the default) or ``astar`` (the reference A* on
+        every cell); both return an optimal cell path, not always the same one.
     """
 
     safety_distance_m: float = 72.0
     max_spacing_m: float = 0.0
+    search: str = 'jps'
 
     def __post_init__(self) -> None:
         """Refuse out-of-range values."""
@@ -68,6 +78,8 @@ class PlannerConfig:
             raise ValueError(f'safety_distance_m must be >= 0, got {self.safety_distance_m}')
         if not (math.isfinite(self.max_spacing_m) and self.max_spacing_m >= 0.0):
             raise ValueError(f'max_spacing_m must be >= 0, got {self.max_spacing_m}')
+        if self.search not in SEARCHES:
+            raise ValueError(f"search must be one of {', '.join(SEARCHES)}, got {self.search!r}")
 
 
 @dataclass(frozen=True)
@@ -79,9 +91,12 @@ class Plan:
     :ivar cells: the optimal cell path ((row, col), ...).
     :ivar grid_cost_m: cost of the optimal 8-connected cell path [m].
     :ivar path_length_m: length of the waypoint polyline [m].
-    :ivar expanded: number of nodes A* expanded.
+    :ivar expanded: nodes the search expanded (JPS: jump points; A*: cells).
     :ivar search_time_s: time of the search alone [s].
     :ivar plan_time_s: total time, clearance transform included [s].
+    :ivar clearance_time_s: time of the clearance transform and the mask in this call [s]
+        (0 when a :class:`Planner` had them already).
+    :ivar tables_time_s: time of the jump tables in this call [s] (0 when cached, or A*).
     """
 
     waypoints: Tuple[Point, ...]
@@ -91,6 +106,8 @@ class Plan:
     expanded: int
     search_time_s: float
     plan_time_s: float
+    clearance_time_s: float = 0.0
+    tables_time_s: float = 0.0
 
 
 def clearance_m(harbor: HarborMap) -> np.ndarray:
@@ -245,13 +262,18 @@ def simplify(harbor: HarborMap, mask: np.ndarray, points: Sequence[Point]) -> Li
     """
     Reduce a polyline to waypoints whose segments stay on traversable cells.
 
-    Greedy line of sight: from each kept point, the farthest later point still in sight is
-    found by galloping then bisection (each accepted segment is checked, so the result is
-    always valid even though sight along a path is not monotone).
+    Greedy line of sight: from each kept point, the last point if it is in sight, else the
+    farthest later point still in sight, found by galloping then bisection (each accepted
+    segment is checked, so the result is always valid even though sight along a path is not
+    monotone). Trying the last point first makes the result the same for every optimal cell
+    path when the goal is in sight (A* and JPS return different ones of equal cost).
     """
     out = [points[0]]
     i, last = 0, len(points) - 1
     while i < last:
+        if segment_clear(harbor, mask, points[i], points[last]):
+            out.append(points[last])
+            break
         step, good = 1, i + 1
         while good + step <= last and segment_clear(harbor, mask, points[i], points[good + step]):
             good += step
@@ -287,38 +309,101 @@ def polyline_length(points: Sequence[Point]) -> float:
                      for (ax, ay), (bx, by) in zip(points[:-1], points[1:])))
 
 
+class Planner:
+    """
+    Layer 1 on one map: plans any query, keeping what depends only on (map, d_s).
+
+    The clearance transform is computed once per map, the traversable mask and the jump tables
+    once per safety distance (the few last ones kept), so ``planner_node`` answers a
+    ``/goal_pose`` replan with the search alone.
+    """
+
+    KEEP = 4
+    """How many safety distances' masks and tables are kept."""
+
+    def __init__(self, harbor: HarborMap, clearance: Optional[np.ndarray] = None) -> None:
+        """Plan on ``harbor``; ``clearance``: its :func:`clearance_m`, if already computed."""
+        self.harbor = harbor
+        self._clearance = clearance
+        self._masks: dict = {}
+        self._tables: dict = {}
+
+    def clearance(self) -> np.ndarray:
+        """Return the clearance [m] of every cell (computed on the first call)."""
+        if self._clearance is None:
+            self._clearance = clearance_m(self.harbor)
+        return self._clearance
+
+    def mask(self, d_s: float) -> np.ndarray:
+        """Return the traversable mask for safety distance ``d_s`` [m] (cached)."""
+        if d_s not in self._masks:
+            self._masks[d_s] = traversable_mask(self.harbor, d_s, self.clearance())
+            _trim(self._masks, self.KEEP)
+        return self._masks[d_s]
+
+    def tables(self, d_s: float) -> JumpTables:
+        """Return the jump tables for safety distance ``d_s`` [m] (cached)."""
+        if d_s not in self._tables:
+            self._tables[d_s] = JumpTables(self.mask(d_s))
+            _trim(self._tables, self.KEEP)
+        return self._tables[d_s]
+
+    def plan(self, start: Point, goal: Point, config: PlannerConfig = PlannerConfig()) -> Plan:
+        """
+        Plan waypoints from ``start`` to ``goal`` (map frame, metres).
+
+        :raises EndpointError: start or goal off the map, not finite, on land or inside d_s.
+        :raises NoPathError: no traversable path joins them.
+        """
+        harbor = self.harbor
+        t0 = time.perf_counter()
+        d_s = config.safety_distance_m
+        clearance = self.clearance()
+        mask = self.mask(d_s)
+        t1 = time.perf_counter()
+        start = (float(start[0]), float(start[1]))
+        goal = (float(goal[0]), float(goal[1]))
+        s_cell = _check_endpoint(harbor, mask, clearance, 'start', start, d_s)
+        g_cell = _check_endpoint(harbor, mask, clearance, 'goal', goal, d_s)
+        if config.search == 'jps':
+            tables = self.tables(d_s)
+            t2 = time.perf_counter()
+            cells, cost_cells, expanded = jps_cells(tables, s_cell, g_cell)
+        else:
+            t2 = time.perf_counter()
+            cells, cost_cells, expanded = astar_cells(mask, s_cell, g_cell)
+        t3 = time.perf_counter()
+        if not cells:
+            raise NoPathError(
+                f'no path from start ({start[0]:.1f}, {start[1]:.1f}) m to goal ({goal[0]:.1f}, '
+                f'{goal[1]:.1f}) m keeps the safety distance d_s = {d_s:.1f} m '
+                f'({expanded} {"jump points" if config.search == "jps" else "cells"} '
+                'searched)', 'no_path')
+        centres = [harbor.cell_to_world(r, c) for r, c in cells[1:-1]]
+        polyline = [start] + centres + [goal]
+        waypoints = resample(simplify(harbor, mask, polyline), config.max_spacing_m)
+        t4 = time.perf_counter()
+        return Plan(waypoints=tuple(waypoints), cells=tuple(cells),
+                    grid_cost_m=cost_cells * harbor.resolution,
+                    path_length_m=polyline_length(waypoints), expanded=expanded,
+                    search_time_s=t3 - t2, plan_time_s=t4 - t0, clearance_time_s=t1 - t0,
+                    tables_time_s=t2 - t1)
+
+
+def _trim(cache: dict, keep: int) -> None:
+    """Drop the oldest entries of ``cache`` beyond ``keep``."""
+    while len(cache) > keep:
+        del cache[next(iter(cache))]
+
+
 def plan_path(harbor: HarborMap, start: Point, goal: Point,
               config: PlannerConfig = PlannerConfig(),
               clearance: Optional[np.ndarray] = None) -> Plan:
     """
-    Plan waypoints from ``start`` to ``goal`` (map frame, metres).
+    Plan waypoints from ``start`` to ``goal`` (map frame, metres), from a cold start.
 
     :param clearance: a precomputed :func:`clearance_m` of ``harbor`` (saves the transform).
     :raises EndpointError: start or goal off the map, not finite, on land or inside d_s.
     :raises NoPathError: no traversable path joins them.
     """
-    t0 = time.perf_counter()
-    if clearance is None:
-        clearance = clearance_m(harbor)
-    d_s = config.safety_distance_m
-    mask = traversable_mask(harbor, d_s, clearance)
-    start = (float(start[0]), float(start[1]))
-    goal = (float(goal[0]), float(goal[1]))
-    s_cell = _check_endpoint(harbor, mask, clearance, 'start', start, d_s)
-    g_cell = _check_endpoint(harbor, mask, clearance, 'goal', goal, d_s)
-    t1 = time.perf_counter()
-    cells, cost_cells, expanded = astar_cells(mask, s_cell, g_cell)
-    t2 = time.perf_counter()
-    if not cells:
-        raise NoPathError(
-            f'no path from start ({start[0]:.1f}, {start[1]:.1f}) m to goal ({goal[0]:.1f}, '
-            f'{goal[1]:.1f}) m keeps the safety distance d_s = {d_s:.1f} m '
-            f'({expanded} cells searched)', 'no_path')
-    centres = [harbor.cell_to_world(r, c) for r, c in cells[1:-1]]
-    polyline = [start] + centres + [goal]
-    waypoints = resample(simplify(harbor, mask, polyline), config.max_spacing_m)
-    t3 = time.perf_counter()
-    return Plan(waypoints=tuple(waypoints), cells=tuple(cells),
-                grid_cost_m=cost_cells * harbor.resolution,
-                path_length_m=polyline_length(waypoints), expanded=expanded,
-                search_time_s=t2 - t1, plan_time_s=t3 - t0)
+    return Planner(harbor, clearance).plan(start, goal, config)

@@ -26,7 +26,7 @@ from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import declare, ParameterError
 from usv_planner.map_io import load_map, MapError
 from usv_planner.maps import DEFAULT_MAP
-from usv_planner.planner import clearance_m, plan_path, PlannerConfig, PlanningError
+from usv_planner.planner import Planner, PlannerConfig, PlanningError
 
 
 class PlannerNode(Node):
@@ -51,7 +51,8 @@ class PlannerNode(Node):
         except ValueError as exc:
             raise ParameterError(f'parameter: {exc}') from None
         self.harbor = load_map(self.map_yaml)
-        self._clearance = clearance_m(self.harbor)
+        # Clearance, mask and jump tables are kept: a /goal_pose replan pays for the search.
+        self.planner = Planner(self.harbor)
         self._pending_goal: Optional[List[float]] = None
         self.path_pub = self.create_publisher(Path, names.TOPIC_PATH, qos.LATCHED)
         self.map_pub = self.create_publisher(OccupancyGrid, names.TOPIC_MAP, qos.LATCHED)
@@ -65,11 +66,12 @@ class PlannerNode(Node):
         self._publish_path()
 
     def _plan(self, goal: List[float]) -> WaypointPath:
-        plan = plan_path(self.harbor, tuple(self.start), tuple(goal), self.config,
-                         clearance=self._clearance)
+        plan = self.planner.plan(tuple(self.start), tuple(goal), self.config)
+        self.last_plan = plan
         self.get_logger().info(
             f'planned {len(plan.waypoints)} waypoints, {plan.path_length_m:.1f} m '
-            f'({plan.expanded} expanded, {plan.plan_time_s:.2f} s)')
+            f'({plan.expanded} jump points expanded, {plan.plan_time_s * 1e3:.1f} ms: search '
+            f'{plan.search_time_s * 1e3:.1f} ms)')
         return WaypointPath.from_points(plan.waypoints)
 
     def _publish_path(self) -> None:
