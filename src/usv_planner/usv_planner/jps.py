@@ -23,15 +23,17 @@ cutting the rules are (the variant of Harabor and Grastien 2014, as in PathFindi
   diagonally forward both ways; from one reached diagonally, diagonally on and along both of
   its components; from the start, in all eight directions.
 
-The tables (per traversable mask, so per map and d_s): for each cell and each of the 8
-directions, how far the next jump point is along that direction (or none before a wall), and how
-many free cells the run has, computed with numpy in a few array passes each: in the flat grid
-(a blocked one-cell border, row width w), a run in a direction with index offset o visits i,
-i + o, i + 2o, ..., one residue class modulo |o|, so reshaping the flat array to rows of |o|
-makes every run a column, and a reversed ``minimum.accumulate`` down the columns gives every
-cell its next stop in one pass. The search is then O(1) per direction tried. The goal is handled
-at search time: a run that passes the goal, or a diagonal run that meets the goal's row or
-column from where a straight run reaches it, stops there.
+What is precomputed (per traversable mask, so per map and d_s; :class:`JumpTables`): for each
+straight direction, the forced cells (jump points of runs along it) and whether a run from a
+cell meets one before a wall; for each diagonal direction, the *turn* cells (jump points of
+diagonal runs) and where a diagonal run must stop. All are boolean arrays made with numpy in a
+few elementwise passes; "a run meets a forced cell first" needs no scan per cell, because
+forced cells are few: the cells of a free segment that lead to its forced cell are marked with
+a +1 and a -1 at the stretch's ends and one cumulative sum. At search time a run's first stop
+is found in C, never cell by cell in Python: ``bytes.find`` (memchr) on the row, or on a
+transposed copy for a column, and ``argmax`` on a strided view for a diagonal. The goal is
+handled at search time: a run that passes the goal, or a diagonal run that meets the goal's row
+or column from where a straight run reaches it, stops there.
 
 The reference A* on every cell (:func:`usv_planner.planner.astar_cells`) stays, and the tests
 compare the two costs against scipy's Dijkstra.
@@ -55,31 +57,33 @@ def _now_and_before(step: int) -> Tuple[slice, slice]:
     return slice(None, -1), slice(1, None)
 
 
-def _first_is(target: np.ndarray, events: np.ndarray, axis: int, forward: bool) -> np.ndarray:
+def _reaches_forced(forced: np.ndarray, blocked_at: np.ndarray, along_rows: bool,
+                    forward: bool) -> np.ndarray:
     """
-    Return, per cell, whether the first event scanning from it is a target.
+    Return, per cell, whether a straight run from it (inclusive) meets a forced cell first.
 
-    The scan is inclusive, along ``axis``, towards higher indices if ``forward``; ``target`` is
-    a subset of ``events``. Two running minima of positions, no gather: the first target
-    equals the first event.
+    The run goes along rows (``along_rows``) or columns, towards higher indices if ``forward``;
+    ``blocked_at``: the sorted flat indices of the blocked cells in the same layout (rows as
+    they are, or the transposed grid for columns). Forced cells are few: in each free segment
+    the cells that lead to its last (forward; else its first) forced cell are marked, a +1 and
+    a -1 at the stretch's ends and one cumulative sum of bytes, no scan per cell.
     """
-    n = events.shape[axis]
-    dtype = np.int16 if n < 2 ** 15 - 1 else np.int32
-    shape = [1, 1]
-    shape[axis] = n
-    pos = np.arange(n, dtype=dtype).reshape(shape)
-    if forward:
-        big = np.array(n, dtype=dtype)
-        sl = [slice(None), slice(None)]
-        sl[axis] = slice(None, None, -1)
-        sl = tuple(sl)
-        first_event = np.minimum.accumulate(np.where(events, pos, big)[sl], axis=axis)[sl]
-        first_target = np.minimum.accumulate(np.where(target, pos, big)[sl], axis=axis)[sl]
-    else:
-        small = np.array(-1, dtype=dtype)
-        first_event = np.maximum.accumulate(np.where(events, pos, small), axis=axis)
-        first_target = np.maximum.accumulate(np.where(target, pos, small), axis=axis)
-    return first_target == first_event
+    f = forced if along_rows else np.ascontiguousarray(forced.T)
+    shape, n = f.shape, f.size
+    fi = np.flatnonzero(f)
+    found = np.zeros(n + 1, dtype=np.int8)
+    if fi.size:
+        at = np.searchsorted(blocked_at, fi)  # the border is blocked: at >= 1, < len
+        if forward:
+            last = np.r_[at[1:] != at[:-1], True]
+            found[blocked_at[at[last] - 1] + 1] = 1
+            found[fi[last] + 1] = -1
+        else:
+            first = np.r_[True, at[1:] != at[:-1]]
+            found[fi[first]] = 1
+            found[blocked_at[at[first]]] = -1
+    out = (np.cumsum(found[:n], dtype=np.int8) > 0).reshape(shape)
+    return out if along_rows else out.T
 
 
 class JumpTables:
@@ -91,11 +95,10 @@ class JumpTables:
     ``turn[k]`` (a straight run along one of its components, started from the next cell, finds
     a jump point: a jump point for diagonal runs) and ``diagonal_stop[k]`` (a turn, or a cell
     from which the diagonal step is not allowed). All are flat boolean arrays over the padded
-    grid (a blocked one-cell border, row width w), so a run from cell i along direction offset
-    o is the strided view ``a[i::o]`` and its first stop one ``argmax``, which stops at the
-    first True: the search pays for the cells of a run in C, never in Python. Only the
-    ``turn`` arrays need a scan over the grid (two running minima per straight direction);
-    everything else is elementwise.
+    grid (a blocked one-cell border, row width w). A straight run's first stop is one
+    ``bytes.find`` on a bytes copy (rows as they are, columns transposed), a diagonal run's one
+    ``argmax`` on the strided view ``a[i:end:o]``, bounded by the grid's side: the search pays
+    for the cells of a run in C, never in Python.
 
     :ivar width: row width of the padded flat grid (columns + 2).
     :ivar free: padded flat mask (bytes: 1 traversable).
@@ -110,13 +113,14 @@ class JumpTables:
         t2 = np.zeros((rows + 2, w), dtype=bool)
         t2[1:-1, 1:-1] = mask
         self.free = t2.tobytes()
-        self.blocked = ~t2.reshape(-1)
         self.offsets = tuple(dr * w + dc for dr, dc in DIRECTIONS)
         # No run is longer than the padded grid's side along it (the border stops every run):
         # a view of that many cells holds its stop, and argmax scans no further.
         self.spans = tuple(o * (w if dr == 0 else rows + 2 if dc == 0 else min(w, rows + 2))
                            for o, (dr, dc) in zip(self.offsets, DIRECTIONS))
         b2 = ~t2
+        b2_cols = np.ascontiguousarray(b2.T)
+        blocked_rows, blocked_cols = np.flatnonzero(b2), np.flatnonzero(b2_cols)
         self.forced: List[np.ndarray] = []
         self.straight_stop: List[np.ndarray] = []
         found: List[np.ndarray] = []
@@ -136,7 +140,8 @@ class JumpTables:
             stop = f | b2
             self.forced.append(f.reshape(-1))
             self.straight_stop.append(stop.reshape(-1))
-            found.append(_first_is(f, stop, 1 if dr == 0 else 0, (dc if dr == 0 else dr) > 0))
+            found.append(_reaches_forced(f, blocked_rows if dr == 0 else blocked_cols,
+                                         dr == 0, (dc if dr == 0 else dr) > 0))
         t = t2.reshape(-1)
         self.turn: List[np.ndarray] = [None] * 8  # type: ignore[list-item]
         self.diagonal_stop: List[np.ndarray] = [None] * 8  # type: ignore[list-item]
@@ -154,6 +159,18 @@ class JumpTables:
             self.turn[k] = turn.reshape(-1)
             self.diagonal_stop[k] = (turn | ~step_ok | b2).reshape(-1)
         del t
+        # Straight scans by bytes.find (memchr): rows as they are, columns from a transposed
+        # copy, where a step of +-w is a step of +-1.
+        self.rows_padded = rows + 2
+        self._forced_bytes = [f.tobytes() for f in self.forced]
+        self._stop_bytes = []
+        for k, (dr, _) in enumerate(DIRECTIONS[:4]):
+            stop = self.straight_stop[k]
+            self._stop_bytes.append(
+                stop.tobytes() if dr == 0
+                else stop.reshape(rows + 2, w).T.tobytes())
+        self._blocked_rows = b2.tobytes()
+        self._blocked_cols = b2_cols.tobytes()
 
     def straight(self, k: int, v1: int, goal_steps: int):
         """
@@ -162,15 +179,27 @@ class JumpTables:
         ``goal_steps``: steps from u to the goal if the goal is on this ray, else 0.
         :returns: the steps to the goal or the run's jump point, whichever comes first, or None.
         """
-        o = self.offsets[k]
-        m = int(np.argmax(self.straight_stop[k][v1:_end(v1, self.spans[k]):o]))
+        m = _scan(self._stop_bytes[k], k, v1, self.width, self.rows_padded)
         if goal_steps and goal_steps - 1 <= m:
             return goal_steps
-        return m + 1 if self.forced[k][v1 + m * o] else None
+        return m + 1 if self._forced_bytes[k][v1 + m * self.offsets[k]] else None
 
     def free_run(self, k: int, q: int) -> int:
         """Return how many cells from q (inclusive) along straight direction k are free."""
-        return int(np.argmax(self.blocked[q:_end(q, self.spans[k]):self.offsets[k]]))
+        return _scan(self._blocked_rows if k >= 2 else self._blocked_cols, k, q, self.width,
+                     self.rows_padded)
+
+
+def _scan(data: bytes, k: int, i: int, w: int, rows: int) -> int:
+    """Return m >= 0, the steps from flat cell i to the first 1 of ``data`` along k (0-3)."""
+    if k >= 2:  # east, west: the flat layout
+        if k == 2:
+            return data.find(b'\x01', i) - i
+        return i - data.rfind(b'\x01', 0, i + 1)
+    p = (i % w) * rows + i // w  # north, south: the transposed layout
+    if k == 0:
+        return data.find(b'\x01', p) - p
+    return p - data.rfind(b'\x01', 0, p + 1)
 
 
 def jps_cells(tables: JumpTables, start: Tuple[int, int],

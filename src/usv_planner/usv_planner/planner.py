@@ -262,18 +262,17 @@ def simplify(harbor: HarborMap, mask: np.ndarray, points: Sequence[Point]) -> Li
     """
     Reduce a polyline to waypoints whose segments stay on traversable cells.
 
-    Greedy line of sight: from each kept point, the last point if it is in sight, else the
-    farthest later point still in sight, found by galloping then bisection (each accepted
-    segment is checked, so the result is always valid even though sight along a path is not
-    monotone). Trying the last point first makes the result the same for every optimal cell
+    Greedy line of sight: the goal alone if it is in sight of the start, else from each kept
+    point the farthest later point still in sight, found by galloping then bisection (each
+    accepted segment is checked, so the result is always valid even though sight along a path
+    is not monotone). Trying the goal first makes the result the same for every optimal cell
     path when the goal is in sight (A* and JPS return different ones of equal cost).
     """
     out = [points[0]]
     i, last = 0, len(points) - 1
+    if last > 0 and segment_clear(harbor, mask, points[0], points[last]):
+        return [points[0], points[last]]
     while i < last:
-        if segment_clear(harbor, mask, points[i], points[last]):
-            out.append(points[last])
-            break
         step, good = 1, i + 1
         while good + step <= last and segment_clear(harbor, mask, points[i], points[good + step]):
             good += step

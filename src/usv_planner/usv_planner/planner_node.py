@@ -42,12 +42,13 @@ class PlannerNode(Node):
         spacing = declare(self, 'max_waypoint_spacing_m', 100.0,
                           'longest waypoint segment [m], 0 = off', 0.0, 1e5)
         self.frame_id = declare(self, 'frame_id', names.FRAME_MAP, 'frame of map and path')
+        search = declare(self, 'search', 'jps', 'jps (jump point search) or astar (reference)')
         for name in ('start', 'goal'):
             if len(getattr(self, name)) != 2:
                 raise ParameterError(f"parameter '{name}': expected [x, y], got "
                                      f'{getattr(self, name)}')
         try:
-            self.config = PlannerConfig(float(d_s), float(spacing))
+            self.config = PlannerConfig(float(d_s), float(spacing), str(search))
         except ValueError as exc:
             raise ParameterError(f'parameter: {exc}') from None
         self.harbor = load_map(self.map_yaml)
