@@ -7,8 +7,6 @@ import sys
 
 import numpy as np
 import pytest
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 from usv_planner.cli import main as cli_main
 from usv_planner.map_io import HarborMap, load_map
 from usv_planner.maps import DEFAULT_MAP
@@ -20,27 +18,9 @@ START, GOAL = (2160.0, 1430.0), (1690.0, 6000.0)
 
 def dijkstra_cost(mask, start, goal, res):
     """Shortest 8-connected path cost [m] by scipy's Dijkstra (no corner cutting)."""
-    rows, cols = mask.shape
-    idx = np.arange(rows * cols).reshape(rows, cols)
-    src, dst, w = [], [], []
-    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
-        r0, r1 = max(0, -dr), rows - max(0, dr)
-        c0, c1 = max(0, -dc), cols - max(0, dc)
-        a = mask[r0:r1, c0:c1]
-        b = mask[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
-        ok = a & b
-        if dr and dc:
-            ok &= mask[r0 + dr:r1 + dr, c0:c1] & mask[r0:r1, c0 + dc:c1 + dc]
-        u = idx[r0:r1, c0:c1][ok]
-        v = idx[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
-        cost = res * (math.sqrt(2.0) if dr and dc else 1.0)
-        src += [u, v]
-        dst += [v, u]
-        w += [np.full(u.size, cost)] * 2
-    graph = coo_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))),
-                       shape=(rows * cols, rows * cols)).tocsr()
-    dist = dijkstra(graph, indices=idx[start], min_only=True)
-    return dist[idx[goal]]
+    from test_jps import graph_costs
+
+    return graph_costs(mask, start)[goal] * res
 
 
 def random_harbor(rng, rows=60, cols=80, land=0.25):
