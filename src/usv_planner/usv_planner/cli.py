@@ -86,6 +86,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     except (MapError, PlanningError, ValueError, OSError) as exc:
         print(f'usv-plan: error: {exc}', file=sys.stderr)
         return 2
+    try:
+        _print(args, config, plan)
+    except BrokenPipeError:  # `usv-plan ... | head`: the reader is gone, nothing is wrong
+        sys.stderr.close()
+    return 0
+
+
+def _print(args: argparse.Namespace, config: PlannerConfig, plan) -> None:
     if args.json:
         print(json.dumps({
             'waypoints': [[x, y] for x, y in plan.waypoints],
@@ -100,7 +108,7 @@ def main(argv: Optional[List[str]] = None) -> int:
               f'{plan.plan_time_s:.3f} s (search {plan.search_time_s:.4f} s)')
         for x, y in plan.waypoints:
             print(f'{x:.2f},{y:.2f}')
-    return 0
+        sys.stdout.flush()
 
 
 if __name__ == '__main__':
