@@ -4,7 +4,7 @@ Benchmark: layer-1 planning on the shipped map against other shortest-path solve
 
 Default start, goal and d_s = 72 m; every solver gets the same traversable mask. Times (median
 of REPEATS runs each): this planner's jump point search alone, its total from a cold start
-(clearance transform, mask, jump tables, search and waypoints: a new ``Planner`` each time), a
+(safety-distance mask, jump tables, search and waypoints: a new ``Planner`` each time), a
 warm replan (the same ``Planner``, another goal: what ``planner_node`` pays on /goal_pose), the
 reference A* over every cell, pyastar2d (C++ A*), tcod's A* and scikit-image's
 MCP_Geometric, with each one's path cost in metres (peers may cut corners, which we forbid, so
@@ -64,7 +64,7 @@ def main() -> None:
         for _ in range(REPEATS))
     rows.append(('usv_planner JPS (search)', ours, plan.grid_cost_m))
     rows.append(('usv_planner total, cold', total, plan.grid_cost_m))
-    rows.append(('  of which clearance + mask', clearance, math.nan))
+    rows.append(('  of which the d_s mask', clearance, math.nan))
     rows.append(('  of which jump tables', tables, math.nan))
     rows.append(('usv_planner replan, warm', warm, math.nan))
     rows.append(('usv_planner A* (reference)', astar, plan.grid_cost_m))

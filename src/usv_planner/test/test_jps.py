@@ -136,21 +136,33 @@ def test_same_cost_as_the_reference_astar_on_the_shipped_map():
         assert expanded <= cells_expanded  # jump points are cells A* expands, and fewer
 
 
-def test_planner_keeps_clearance_and_tables_for_replans():
+def test_planner_keeps_mask_and_tables_for_replans(monkeypatch):
+    import usv_planner.planner as planner_module
+
+    made = []
+
+    class Counted(JumpTables):
+        def __init__(self, mask):
+            made.append(mask)
+            super().__init__(mask)
+
+    monkeypatch.setattr(planner_module, 'JumpTables', Counted)
     harbor = load_map(DEFAULT_MAP)
     planner = Planner(harbor)
     start, goal_a, goal_b = (2160.0, 1430.0), (1690.0, 6000.0), (1664.0, 3859.0)
     cold = planner.plan(start, goal_a)
+    mask, tables = planner.mask(72.0), planner.tables(72.0)
     warm = planner.plan(start, goal_b)
-    assert cold.clearance_time_s > 0.0 and cold.tables_time_s > 0.0
-    # The second query reuses both: what is left is the endpoint checks and dictionary lookups.
-    assert warm.clearance_time_s < 0.01 * cold.clearance_time_s
-    assert warm.tables_time_s < 0.01 * cold.tables_time_s
+    # One set of tables for both queries, the same mask object: the replan searched only.
+    assert len(made) == 1 and made[0] is mask
+    assert planner.mask(72.0) is mask and planner.tables(72.0) is tables
+    assert cold.tables_time_s > 0.0 and cold.clearance_time_s > 0.0
     assert warm.grid_cost_m == pytest.approx(
         plan_path(harbor, start, goal_b, PlannerConfig(search='astar')).grid_cost_m, rel=1e-9)
-    # Another safety distance is another mask: never the cached one.
+    # Another safety distance is another mask and other tables, never the cached ones.
     other = planner.plan(start, goal_b, PlannerConfig(40.0))
-    assert other.tables_time_s > 0.0 and other.grid_cost_m <= warm.grid_cost_m + 1e-9
+    assert len(made) == 2 and made[1] is not mask
+    assert other.grid_cost_m <= warm.grid_cost_m + 1e-9
 
 
 def test_unreachable_goals_raise_no_path_error_and_unknown_searches_are_refused():

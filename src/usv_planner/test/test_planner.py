@@ -49,6 +49,18 @@ def test_the_safety_distance_mask_equals_a_brute_force_one(seed):
     assert traversable_mask(harbor, 7.5).sum() < 0.8 * harbor.water.sum()
 
 
+def test_the_fast_mask_equals_the_distance_transform_one_on_the_shipped_map():
+    harbor = load_map(DEFAULT_MAP)
+    clearance = clearance_m(harbor)
+    for d_s in (0.0, 3.6, 36.0, 72.0, 72.1, 150.0):
+        fast = traversable_mask(harbor, d_s)
+        assert np.array_equal(fast, traversable_mask(harbor, d_s, clearance)), d_s
+    # The planner's mask is the fast one, and an endpoint inside d_s still names its clearance.
+    near = np.argwhere(harbor.water & (clearance > 10.0) & (clearance < 60.0))[0]
+    with pytest.raises(EndpointError, match=r'clearance \d+\.\d m < d_s = 72.0 m'):
+        plan_path(harbor, harbor.cell_to_world(*near), GOAL)
+
+
 @pytest.mark.parametrize('seed', range(12))
 def test_optimal_on_random_maps(seed):
     rng = np.random.default_rng(seed)

@@ -6,7 +6,7 @@
 
 With ``--json`` one JSON object goes to stdout: ``waypoints`` ([[x, y], ...] in metres, map
 frame), ``path_length_m``, ``grid_cost_m``, ``expanded`` (JPS: jump points, A*: cells),
-``search_s`` (the search alone), ``clearance_s`` (clearance transform and mask), ``tables_s``
+``search_s`` (the search alone), ``clearance_s`` (the safety-distance mask), ``tables_s``
 (JPS's jump tables), ``plan_time_s`` (the total, from a cold start; ``search_time_s`` is kept
 as an alias of ``search_s``). Bad input (unreadable map, a start or goal off the map, on land or
 inside the safety distance, no path) prints one line on stderr and exits 2.

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import heapq
 import math
 import time
-from typing import List, Optional, Sequence, Tuple
+from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
 from scipy import ndimage
@@ -94,8 +94,8 @@ class Plan:
     :ivar expanded: nodes the search expanded (JPS: jump points; A*: cells).
     :ivar search_time_s: time of the search alone [s].
     :ivar plan_time_s: total time, clearance transform included [s].
-    :ivar clearance_time_s: time of the clearance transform and the mask in this call [s]
-        (0 when a :class:`Planner` had them already).
+    :ivar clearance_time_s: time of the safety-distance mask in this call [s] (0 when a
+        :class:`Planner` had it already).
     :ivar tables_time_s: time of the jump tables in this call [s] (0 when cached, or A*).
     """
 
@@ -120,14 +120,49 @@ def clearance_m(harbor: HarborMap) -> np.ndarray:
 
 def traversable_mask(harbor: HarborMap, safety_distance_m: float,
                      clearance: Optional[np.ndarray] = None) -> np.ndarray:
-    """Return the cells A* may use: water with clearance >= d_s (row 0 = image bottom)."""
+    """
+    Return the cells the search may use: water with clearance >= d_s (row 0 = image bottom).
+
+    With ``clearance`` (a :func:`clearance_m`) the test is read off it; without, it is made by
+    :func:`near_land`, without the full distance transform. Both give the same mask.
+    """
     if clearance is None:
-        clearance = clearance_m(harbor)
+        return harbor.water & ~near_land(harbor, safety_distance_m)
     return harbor.water & (clearance >= safety_distance_m)
 
 
-def _check_endpoint(harbor: HarborMap, mask: np.ndarray, clearance: np.ndarray, name: str,
-                    point: Point, d_s: float) -> Tuple[int, int]:
+def near_land(harbor: HarborMap, distance_m: float) -> np.ndarray:
+    """
+    Return the cells whose centre is closer than ``distance_m`` [m] to a land cell's centre.
+
+    The same test as ``clearance_m(harbor) < distance_m``, made as a count: land convolved (by
+    FFT, float32) with the disk of offsets (dy, dx) with ``sqrt(dy^2 + dx^2) * res <
+    distance_m``, the very float expression the distance transform's value is compared by, so
+    the two masks are equal cell for cell (a test checks it). The counts are integers; float32
+    rounding moves them by about 1e-3 on the shipped map, far from the 0.5 threshold, and
+    should the largest deviation from an integer ever exceed 0.05, the count is redone in
+    float64. Outside the image is not land, as for the transform. About 3x faster than the
+    transform on the shipped map.
+    """
+    from scipy import signal
+
+    water = harbor.water
+    reach = int(math.ceil(distance_m / harbor.resolution)) if distance_m > 0.0 else 0
+    dy, dx = np.mgrid[-reach:reach + 1, -reach:reach + 1]
+    disk = np.sqrt(dy * dy + dx * dx) * harbor.resolution < distance_m
+    if water.all() or not disk.any():
+        return np.zeros(water.shape, dtype=bool)
+    land = ~water
+    for dtype in (np.float32, np.float64):
+        count = signal.fftconvolve(land.astype(dtype), disk.astype(dtype), mode='same')
+        if np.abs(count - np.rint(count)).max() <= 0.05:
+            break
+    return count > 0.5
+
+
+def _check_endpoint(harbor: HarborMap, mask: np.ndarray,
+                    clearance: Callable[[], np.ndarray], name: str, point: Point,
+                    d_s: float) -> Tuple[int, int]:
     x, y = point
     if not (math.isfinite(x) and math.isfinite(y)):
         raise EndpointError(f'{name} ({x}, {y}) is not a finite point', 'not_finite')
@@ -142,7 +177,7 @@ def _check_endpoint(harbor: HarborMap, mask: np.ndarray, clearance: np.ndarray, 
     if not mask[cell]:
         raise EndpointError(
             f'{name} ({x:.1f}, {y:.1f}) m is inside the safety distance: clearance '
-            f'{clearance[cell]:.1f} m < d_s = {d_s:.1f} m', 'inside_safety_distance')
+            f'{clearance()[cell]:.1f} m < d_s = {d_s:.1f} m', 'inside_safety_distance')
     return cell
 
 
@@ -334,9 +369,14 @@ class Planner:
         return self._clearance
 
     def mask(self, d_s: float) -> np.ndarray:
-        """Return the traversable mask for safety distance ``d_s`` [m] (cached)."""
+        """
+        Return the traversable mask for safety distance ``d_s`` [m] (cached).
+
+        Made by :func:`near_land` unless the clearance is known already; the full transform
+        is needed only to say by how much an endpoint misses d_s.
+        """
         if d_s not in self._masks:
-            self._masks[d_s] = traversable_mask(self.harbor, d_s, self.clearance())
+            self._masks[d_s] = traversable_mask(self.harbor, d_s, self._clearance)
             _trim(self._masks, self.KEEP)
         return self._masks[d_s]
 
@@ -357,13 +397,12 @@ class Planner:
         harbor = self.harbor
         t0 = time.perf_counter()
         d_s = config.safety_distance_m
-        clearance = self.clearance()
         mask = self.mask(d_s)
         t1 = time.perf_counter()
         start = (float(start[0]), float(start[1]))
         goal = (float(goal[0]), float(goal[1]))
-        s_cell = _check_endpoint(harbor, mask, clearance, 'start', start, d_s)
-        g_cell = _check_endpoint(harbor, mask, clearance, 'goal', goal, d_s)
+        s_cell = _check_endpoint(harbor, mask, self.clearance, 'start', start, d_s)
+        g_cell = _check_endpoint(harbor, mask, self.clearance, 'goal', goal, d_s)
         if config.search == 'jps':
             tables = self.tables(d_s)
             t2 = time.perf_counter()
