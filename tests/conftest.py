@@ -135,12 +135,16 @@ def analyze_json(bag, env=None):
     return json.loads(out)[0]
 
 
+def record_measurement(name, row):
+    """Append one measured figure (a dict) to log/<name>.jsonl in the checkout (for the README)."""
+    os.makedirs(os.path.join(ROOT, 'log'), exist_ok=True)
+    with open(os.path.join(ROOT, 'log', f'{name}.jsonl'), 'a', encoding='utf-8') as f:
+        f.write(json.dumps(row) + '\n')
+
+
 def record_fault(fault, **values):
     """Append one measured fault figure to log/fault_measurements.jsonl (for the README)."""
-    os.makedirs(os.path.join(ROOT, 'log'), exist_ok=True)
-    with open(os.path.join(ROOT, 'log', 'fault_measurements.jsonl'), 'a',
-              encoding='utf-8') as f:
-        f.write(json.dumps({'fault': fault, **values}) + '\n')
+    record_measurement('fault_measurements', {'fault': fault, **values})
 
 
 def free_port():

@@ -12,13 +12,12 @@ the figures are measured. Every figure goes to ``log/link_measurements.jsonl`` f
 encounter (closest approach at 17.7 s) falls inside a 25 s run.
 """
 
-import json
 import os
 
 import numpy as np
 import pytest
 
-from conftest import analyze_json, batch_row, ROOT, short_scenario
+from conftest import analyze_json, batch_row, record_measurement, ROOT, short_scenario
 from hosts import Hosts, netns_available, network_env, run_team, sh
 
 DURATION_S = 25.0
@@ -43,10 +42,7 @@ def encounter_scenario(tmp_path, duration_s=DURATION_S):
 
 def record_link(case, **values):
     """Append one measured link figure to log/link_measurements.jsonl (for the README)."""
-    os.makedirs(os.path.join(ROOT, 'log'), exist_ok=True)
-    with open(os.path.join(ROOT, 'log', 'link_measurements.jsonl'), 'a',
-              encoding='utf-8') as f:
-        f.write(json.dumps({'case': case, **values}) + '\n')
+    record_measurement('link_measurements', {'case': case, **values})
 
 
 def bag_losses(bag, ticks, ids, commands_of=None):

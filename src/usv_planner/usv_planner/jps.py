@@ -90,8 +90,8 @@ class JumpTables:
     """
     What the search needs of one traversable mask (see the module docstring).
 
-    Per straight direction k: ``forced[k]`` (a jump point for runs along k) and
-    ``straight_stop[k]`` (forced or blocked: where a run along k stops); per diagonal direction:
+    Per straight direction k: the forced cells (jump points of runs along k) and the stops of
+    runs along k (forced or blocked), both kept as bytes; per diagonal direction:
     ``turn[k]`` (a straight run along one of its components, started from the next cell, finds
     a jump point: a jump point for diagonal runs) and ``diagonal_stop[k]`` (a turn, or a cell
     from which the diagonal step is not allowed). All are flat boolean arrays over the padded
@@ -107,7 +107,6 @@ class JumpTables:
     def __init__(self, mask: np.ndarray) -> None:
         """Compute the arrays of ``mask`` (rows x cols, True = traversable)."""
         rows, cols = mask.shape
-        self.shape = (rows, cols)
         w = cols + 2
         self.width = w
         t2 = np.zeros((rows + 2, w), dtype=bool)
@@ -121,8 +120,11 @@ class JumpTables:
         b2 = ~t2
         b2_cols = np.ascontiguousarray(b2.T)
         blocked_rows, blocked_cols = np.flatnonzero(b2), np.flatnonzero(b2_cols)
-        self.forced: List[np.ndarray] = []
-        self.straight_stop: List[np.ndarray] = []
+        # Straight scans by bytes.find (memchr): rows as they are, columns from a transposed
+        # copy, where a step of +-w is a step of +-1.
+        self.rows_padded = rows + 2
+        self._forced_bytes: List[bytes] = []
+        self._stop_bytes: List[bytes] = []
         found: List[np.ndarray] = []
         for dr, dc in DIRECTIONS[:4]:
             f = np.zeros_like(t2)
@@ -138,11 +140,10 @@ class JumpTables:
                 w_now, w_prev = t2[a, :-2], t2[p, :-2]
                 f[a, 1:-1] = t2[a, 1:-1] & ((e_now & ~e_prev) | (w_now & ~w_prev))
             stop = f | b2
-            self.forced.append(f.reshape(-1))
-            self.straight_stop.append(stop.reshape(-1))
+            self._forced_bytes.append(f.tobytes())
+            self._stop_bytes.append(stop.tobytes() if dr == 0 else stop.T.tobytes())
             found.append(_reaches_forced(f, blocked_rows if dr == 0 else blocked_cols,
                                          dr == 0, (dc if dr == 0 else dr) > 0))
-        t = t2.reshape(-1)
         self.turn: List[np.ndarray] = [None] * 8  # type: ignore[list-item]
         self.diagonal_stop: List[np.ndarray] = [None] * 8  # type: ignore[list-item]
         for k in range(4, 8):
@@ -158,17 +159,6 @@ class JumpTables:
             step_ok[rs, rs] = t2[rs, c_next] & t2[r_next, rs] & t2[r_next, c_next]
             self.turn[k] = turn.reshape(-1)
             self.diagonal_stop[k] = (turn | ~step_ok | b2).reshape(-1)
-        del t
-        # Straight scans by bytes.find (memchr): rows as they are, columns from a transposed
-        # copy, where a step of +-w is a step of +-1.
-        self.rows_padded = rows + 2
-        self._forced_bytes = [f.tobytes() for f in self.forced]
-        self._stop_bytes = []
-        for k, (dr, _) in enumerate(DIRECTIONS[:4]):
-            stop = self.straight_stop[k]
-            self._stop_bytes.append(
-                stop.tobytes() if dr == 0
-                else stop.reshape(rows + 2, w).T.tobytes())
         self._blocked_rows = b2.tobytes()
         self._blocked_cols = b2_cols.tobytes()
 

@@ -82,7 +82,7 @@ class BridgeNode(Node):
                                       'typestore, not served', once=True)
             return False
         self._channel(info.topic, info.msgtype)
-        if info.latched:
+        if info.durable:  # the last message of a durable topic goes to each new client
             self.latched.setdefault(info.topic, (b'', -1))
         return True
 

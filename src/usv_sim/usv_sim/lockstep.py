@@ -95,8 +95,8 @@ class Lockstep:
         self._latest[usv_id] = (cmd, now)
         if cmd.stamp_ns == STOP_STAMP_NS:
             return False
-        # The first answer for the tick is the one applied: a later command with the same stamp
-        # (a guidance node's input watchdog stopping its USV while the run is paused) is not.
+        # The first answer for the tick is the one applied: a later one with the same stamp
+        # (a guidance node answering a re-sent tick again) is not.
         if cmd.stamp_ns == self.stamp_ns and usv_id not in self._commands:
             self._commands[usv_id] = cmd
         self.live[usv_id] = True

@@ -121,14 +121,15 @@ class RecorderNode(Node):
             # graph without our simulator the start never comes: after HOLD_S of wall time
             # the held messages are written with the time there is.
             now = time.monotonic()
-            keep = [(t, d) for t, d in pending
-                    if t in self._durable or header_stamp_ns(self.bag.types[t], d) is None]
-            if keep and self._held_since is None:
+            stamped = []
+            for t, d in pending:
+                if t in self._durable or header_stamp_ns(self.bag.types[t], d) is None:
+                    self._held.append((t, d))
+                else:
+                    stamped.append((t, d))
+            if self._held and self._held_since is None:
                 self._held_since = now
-            self._held += keep
-            pending = [(t, d) for t, d in pending
-                       if not (t in self._durable
-                               or header_stamp_ns(self.bag.types[t], d) is None)]
+            pending = stamped
             if self._held_since is not None and now - self._held_since > HOLD_S:
                 pending, self._held = self._held + pending, []
         else:

@@ -74,7 +74,7 @@ GUIDANCE_NODE = 'guidance_node'
 RECORDER_NODE = 'recorder_node'
 """Node names the start of a run waits for (every USV's guidance; the recorder if asked)."""
 PAUSE_WARN_EVERY_S = 5.0
-"""Pause mode: the warning (and the tick's inputs sent again) every this many wall seconds."""
+"""Pause mode: the warning every this many wall seconds."""
 PROGRESS_EVERY_TICKS = 100
 """A progress line in the log every this many ticks (10 s of sim time at dt = 0.1 s)."""
 

@@ -43,11 +43,6 @@ class TopicInfo:
     durable: bool
     depth: int
 
-    @property
-    def latched(self) -> bool:
-        """Durable: a late subscriber should get at least the last message (the bridge)."""
-        return self.durable
-
 
 def message_class(msgtype: str) -> type:
     """Return the rclpy message class of ``pkg/msg/Name``."""
