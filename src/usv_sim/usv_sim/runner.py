@@ -185,7 +185,8 @@ class RunResult:
 def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = None,
         keep_predictions: bool = False,
         on_tick: Optional[Callable[[World], None]] = None, family: bool = False,
-        guard: Optional[bool] = None) -> RunResult:
+        guard: Optional[bool] = None, path: Optional[WaypointPath] = None,
+        land: Optional[LandField] = None) -> RunResult:
     """
     Run one scenario with one method and trial in-process.
 
@@ -195,9 +196,14 @@ def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = N
     :param keep_predictions: keep each tick's EAW points of the leader (for figures).
     :param family: trials >= 1 draw from the obstacles' erratic families.
     :param guard: the safety guard on or off (None: the scenario's ``guard`` key).
+    :param path: the scenario's planned path, and ``land`` its map's land field, when the
+        caller has them (a cluster worker is sent them, it may not have the files); by default
+        both are made from the scenario's files once per process.
     """
-    path = scenario_path(scenario)
-    _, land = cached_map(scenario.map_yaml)
+    if path is None:
+        path = scenario_path(scenario)
+    if land is None:
+        _, land = cached_map(scenario.map_yaml)
     world = World(scenario, path, trial, seed, family)
     guidance = make_guidance(scenario, method, path, land, guard)
     trace = RunTrace(scenario.usv_ids, tuple(o.obstacle_id for o in world.obstacles),

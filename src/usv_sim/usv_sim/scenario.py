@@ -34,9 +34,24 @@ Schema (defaults in brackets)::
           turn_direction: port | starboard | either [either]
           lane_offset_m: [lo, hi] [0, 0]   start and goal shifted to port (+) of the course
     guidance: {any field of usv_guidance.params.GuidanceParams}
+    params: str [none]             a parameter file (below, e.g. usv-tune's) applied over
+                                   ``guidance`` and ``guard_params``; relative to the folder
     guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
     guard_params: {any field of usv_guidance.guard.GuardParams}
     sensing: {noise_std_m [0], drop_probability [0]}
+
+A parameter file is a ROS 2 parameter file for every node (``/**``), so the guidance nodes
+read it with ``--ros-args --params-file FILE`` as well as ``usv-batch --params FILE``,
+``usv-params --params FILE`` and a scenario's ``params`` key::
+
+    /**:
+      ros__parameters:
+        eta_2: 0.031            # any field of GuidanceParams
+        guard.radius_m: 25.0    # any field of GuardParams, as guard.<field>
+
+It changes the guidance (and the sensing radius, ``fov_radius_m``, that the simulator shares
+with it), never the world: starts, formation offsets and the obstacles' trigger ranges keep
+the values the scenario file gave them.
 
 Ids are 1..n. USV ids are positive integers; ``offset_m`` is relative to the leader's start in
 the frame of the path's first segment (along = forward, across = to port).
@@ -229,7 +244,7 @@ class _Reader:
 
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
-        'guard_params', 'start_time')
+        'guard_params', 'start_time', 'params')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m')
 _OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',
@@ -420,7 +435,7 @@ def load_scenario(name_or_path: str) -> Scenario:
             path_file = os.path.join(os.path.dirname(os.path.abspath(path)), path_file)
         if not os.path.isfile(path_file):
             raise top.error('path_file', f'no such file {path_file}')
-    return Scenario(
+    scenario = Scenario(
         name=top.string('name', os.path.splitext(os.path.basename(path))[0]),
         description=top.string('description', ''),
         map_yaml=_resolve_map(path, top.string('map', required=True)),
@@ -439,6 +454,105 @@ def load_scenario(name_or_path: str) -> Scenario:
             noise_std_m=sensing.number('noise_std_m', 0.0, lo=0.0),
             drop_probability=sensing.number('drop_probability', 0.0, lo=0.0, hi=0.999)),
         source=os.path.abspath(path), guard=guard, guard_params=guard_params)
+    params_file = top.raw('params')
+    if params_file is not None:
+        params_file = top.string('params')
+        if not os.path.isabs(params_file):
+            params_file = os.path.join(os.path.dirname(os.path.abspath(path)), params_file)
+        scenario = apply_params(scenario, load_params_file(params_file))
+    return scenario
+
+
+PARAMS_NODE_KEY = '/**'
+"""A parameter file's node key: every node reads it (rcl's wildcard)."""
+
+
+def params_fields() -> Dict[str, type]:
+    """Return every key a parameter file may set and its type (``guard.<field>`` for the guard)."""
+    def typed(f: Any) -> type:
+        return {'int': int, 'str': str, 'float': float}.get(f.type, f.type)
+
+    out = {f.name: typed(f) for f in fields(GuidanceParams)}
+    out.update({f'guard.{f.name}': typed(f) for f in fields(GuardParams)})
+    return out
+
+
+def check_params(overrides: Dict[str, Any], where: str) -> Dict[str, Any]:
+    """
+    Return ``overrides`` typed (ints as int, numbers as float), or raise naming the key.
+
+    :param where: the file (or option) the values come from, for the message.
+    :raises ScenarioError: an unknown key, a value of the wrong type or out of range.
+    """
+    known = params_fields()
+    out: Dict[str, Any] = {}
+    for key, value in overrides.items():
+        if key not in known:
+            raise ScenarioError(f"{where}: key '{key}': not a guidance parameter (any field "
+                                'of GuidanceParams, or guard.<field of GuardParams>)')
+        kind = known[key]
+        if kind is str:
+            ok = isinstance(value, str)
+        elif kind is int:
+            ok = isinstance(value, int) and not isinstance(value, bool)
+        else:
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        if not ok:
+            raise ScenarioError(f"{where}: key '{key}': expected {kind.__name__}, got "
+                                f'{value!r}')
+        out[key] = float(value) if kind is float else value
+    try:
+        GuidanceParams(**{k: v for k, v in out.items() if not k.startswith('guard.')})
+        GuardParams(**{k[6:]: v for k, v in out.items() if k.startswith('guard.')})
+    except ValueError as exc:
+        name = str(exc).split(' ', 1)[0]
+        key = name if name in out else f'guard.{name}'
+        raise ScenarioError(f"{where}: key '{key}': {exc}") from None
+    return out
+
+
+def load_params_file(path: str) -> Dict[str, Any]:
+    """
+    Read a parameter file (ROS 2 format, node key ``/**``): {key: value}, checked.
+
+    :raises ScenarioError: naming the file and the key.
+    """
+    try:
+        with open(path, 'r', encoding='utf-8') as f:
+            doc = yaml.safe_load(f)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
+            from None
+    if not isinstance(doc, dict) or set(doc) != {PARAMS_NODE_KEY} \
+            or not isinstance(doc[PARAMS_NODE_KEY], dict) \
+            or set(doc[PARAMS_NODE_KEY]) != {'ros__parameters'} \
+            or not isinstance(doc[PARAMS_NODE_KEY]['ros__parameters'], dict):
+        raise ScenarioError(f"{path}: key '{PARAMS_NODE_KEY}': expected a ROS 2 parameter "
+                            f"file with the one mapping '{PARAMS_NODE_KEY}: ros__parameters: "
+                            "{...}'")
+    return check_params(doc[PARAMS_NODE_KEY]['ros__parameters'], path)
+
+
+def write_params_file(path: str, overrides: Dict[str, Any], comment: str = '') -> None:
+    """Write ``overrides`` as a parameter file (``comment`` lines first, as YAML comments)."""
+    body = yaml.safe_dump({PARAMS_NODE_KEY: {'ros__parameters': dict(overrides)}},
+                          sort_keys=False)
+    head = ''.join(f'# {line}\n' if line else '#\n' for line in comment.splitlines())
+    tmp = path + '.part'
+    with open(tmp, 'w', encoding='utf-8') as f:
+        f.write(head + body)
+    os.replace(tmp, path)
+
+
+def apply_params(scenario: Scenario, overrides: Dict[str, Any]) -> Scenario:
+    """Return ``scenario`` with checked parameter overrides applied to guidance and guard."""
+    g = {k: v for k, v in overrides.items() if not k.startswith('guard.')}
+    gp = {k[6:]: v for k, v in overrides.items() if k.startswith('guard.')}
+    try:
+        return replace(scenario, guidance=replace(scenario.guidance, **g),
+                       guard_params=replace(scenario.guard_params, **gp))
+    except ValueError as exc:
+        raise ScenarioError(f'{scenario.source}: with the parameter file: {exc}') from None
 
 
 def parse_start_time(text: Any, error: Optional[Callable[[str], Exception]] = None) -> int:

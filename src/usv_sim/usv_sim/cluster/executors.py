@@ -1,0 +1,185 @@
+"""Where runs execute: this process, forked local processes, or the workers of a Dask cluster."""
+
+import hashlib
+import multiprocessing
+import os
+import re
+from typing import Dict, Iterator, List, Optional, Sequence
+import uuid
+
+from usv_sim.cluster.runs import chunks, execute, Payload, Result, run_chunk, RunSpec
+
+CONNECT_TIMEOUT_S = 10.0
+"""How long ``--scheduler`` waits for the scheduler to answer and for a first worker [s]."""
+
+
+ADDRESS = re.compile(r'^([a-z]+://)?(\[[0-9a-fA-F:.]+\]|[^\s:/\[\]]+):\d{1,5}$')
+"""A scheduler address: ``[scheme://]host:port`` (an IPv6 host in brackets)."""
+
+
+class ClusterError(RuntimeError):
+    """A cluster that cannot be used (unreachable, no workers, other code); one line."""
+
+
+_CODE_PACKAGES = ('usv_guidance', 'usv_msgs_py', 'usv_planner', 'usv_sim')
+
+
+def code_fingerprint() -> str:
+    """
+    Return a digest of the project's Python sources and numpy's version in this process.
+
+    A worker whose digest differs from the client's would not give the same numbers: the
+    batch refuses it instead of mixing results.
+    """
+    import importlib
+
+    import numpy
+    h = hashlib.sha256(numpy.__version__.encode())
+    for name in _CODE_PACKAGES:
+        root = os.path.dirname(importlib.import_module(name).__file__)
+        for folder, dirs, files in sorted(os.walk(root)):
+            dirs[:] = sorted(d for d in dirs if d != '__pycache__')
+            for f in sorted(files):
+                if f.endswith('.py'):
+                    rel = os.path.relpath(os.path.join(folder, f), root)
+                    h.update(f'{name}/{rel}'.encode())
+                    with open(os.path.join(folder, f), 'rb') as fh:
+                        h.update(fh.read())
+    return h.hexdigest()[:16]
+
+
+_FORK_PAYLOADS: Sequence[Payload] = ()
+_FORK_SPECS: Sequence[RunSpec] = ()
+
+
+def _fork_one(i: int) -> Result:
+    spec = _FORK_SPECS[i]
+    return (i, *execute(_FORK_PAYLOADS[spec.scenario], spec))
+
+
+class LocalExecutor:
+    """Runs in this process (``jobs`` 1) or in ``jobs`` forked processes, a run per task."""
+
+    def __init__(self, jobs: int) -> None:
+        """Use ``jobs`` processes (1: this one)."""
+        self.jobs = max(1, jobs)
+
+    @property
+    def workers(self) -> int:
+        """Return the number of processes runs execute in."""
+        return self.jobs
+
+    def describe(self) -> str:
+        """Return where the runs execute, for logs."""
+        return f'{self.jobs} local process(es)'
+
+    def run(self, payloads: Sequence[Payload], specs: Sequence[RunSpec]) -> Iterator[Result]:
+        """Yield (index, row, arrays) of every spec, in the order they finish."""
+        global _FORK_PAYLOADS, _FORK_SPECS
+        if self.jobs <= 1 or len(specs) <= 1:
+            for i, spec in enumerate(specs):
+                yield (i, *execute(payloads[spec.scenario], spec))
+            return
+        _FORK_PAYLOADS, _FORK_SPECS = payloads, specs  # the forks inherit them
+        try:
+            with multiprocessing.get_context('fork').Pool(min(self.jobs, len(specs))) as pool:
+                yield from pool.imap_unordered(_fork_one, range(len(specs)))
+        finally:
+            _FORK_PAYLOADS, _FORK_SPECS = (), ()
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+class DaskExecutor:
+    """
+    Runs on a Dask distributed cluster: chunks of runs as tasks, payloads sent once per worker.
+
+    Each scenario's payload is scattered to every worker (``broadcast``) once per executor,
+    and tasks refer to it; a worker that joins later fetches it from a peer. A worker that
+    dies costs its tasks only: the scheduler runs them again elsewhere (Dask's
+    ``allowed-failures``, 3 by default, bounds how often one task may take a worker down).
+    """
+
+    def __init__(self, address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+        """
+        Connect to the scheduler at ``address`` and check its workers.
+
+        :raises ClusterError: Dask missing, the scheduler unreachable, no worker within
+            ``timeout_s``, or a worker running other code than this client.
+        """
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ClusterError('--scheduler needs dask[distributed] (pip install '
+                               "'dask[distributed]')") from None
+        self.address = address
+        if not ADDRESS.match(address):
+            raise ClusterError(f'not a scheduler address: {address!r} (expected '
+                               'tcp://HOST:PORT, tls://HOST:PORT or HOST:PORT)')
+        try:
+            self.client = Client(address, timeout=f'{timeout_s}s', set_as_default=False)
+        except Exception as exc:  # noqa: B902 - OSError, TimeoutError, ValueError (address)
+            raise ClusterError(f'cannot reach the Dask scheduler at {address}: '
+                               f'{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}'
+                               ) from None
+        try:
+            self.client.wait_for_workers(1, timeout=timeout_s)
+        except Exception:  # noqa: B902 - TimeoutError
+            self.client.close()
+            raise ClusterError(f'the Dask scheduler at {address} has no worker '
+                               f'(waited {timeout_s:.0f} s)') from None
+        mine = code_fingerprint()
+        theirs = self.client.run(code_fingerprint)
+        other = sorted(w for w, fp in theirs.items() if fp != mine)
+        if other:
+            self.client.close()
+            raise ClusterError(f'worker {other[0]} runs other code or numpy than this client '
+                               f'(fingerprint {theirs[other[0]]} != {mine}): install the '
+                               'same version on every worker')
+        self._scattered: Dict[str, object] = {}
+        self._token = uuid.uuid4().hex[:8]
+        self._n = 0
+
+    @property
+    def workers(self) -> int:
+        """Return the number of workers connected now."""
+        return max(1, len(self.client.scheduler_info(n_workers=-1)['workers']))
+
+    def describe(self) -> str:
+        """Return where the runs execute, for logs."""
+        return f'Dask scheduler {self.address} ({self.workers} worker(s))'
+
+    def _payloads(self, payloads: Sequence[Payload]) -> List[object]:
+        out = []
+        for p in payloads:
+            if p.key not in self._scattered:
+                self._scattered[p.key] = self.client.scatter(p, broadcast=True, hash=False)
+            out.append(self._scattered[p.key])
+        return out
+
+    def run(self, payloads: Sequence[Payload], specs: Sequence[RunSpec]) -> Iterator[Result]:
+        """Yield (index, row, arrays) of every spec, a chunk at a time as chunks finish."""
+        from distributed import as_completed
+
+        remote = self._payloads(payloads)
+        futures = []
+        for chunk in chunks(specs, self.workers):
+            self._n += 1
+            futures.append(self.client.submit(run_chunk, remote, chunk, pure=False,
+                                              key=f'usv-runs-{self._token}-{self._n}'))
+        try:
+            for fut in as_completed(futures, loop=self.client.loop):
+                yield from fut.result()
+                fut.release()
+        finally:
+            self.client.cancel([f for f in futures if not f.done()])
+
+    def close(self) -> None:
+        """Close the connection (the cluster keeps running)."""
+        self.client.close()
+
+
+def make_executor(jobs: int, scheduler: Optional[str]):
+    """Return a :class:`DaskExecutor` on ``scheduler`` if given, else a :class:`LocalExecutor`."""
+    return DaskExecutor(scheduler) if scheduler else LocalExecutor(jobs)
