@@ -15,7 +15,8 @@
 # (restart a guidance node that dies, as launch's respawn would), USV_LIVE=1 (serve the graph
 # live to Foxglove/Lichtblick with bridge_node on ws://127.0.0.1:${USV_LIVE_PORT:-8765}; the
 # run is then paced, USV_RTF default 2, unless USV_LOCKSTEP=true), USV_ON_MISSING=pause (lockstep
-# waits for a guidance node that stopped answering instead of failsafing its USV).
+# waits for a guidance node that stopped answering instead of failsafing its USV), USV_PARAMS=FILE
+# (a parameter file, e.g. usv-tune's params.yaml, over the scenario's guidance parameters).
 set -uo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -32,7 +33,8 @@ LOG_DIR=${USV_LOG_DIR:-log/demo/$name-$METHOD-$stamp}
 PARAMS="$LOG_DIR/params"
 mkdir -p "$LOG_DIR"
 ids=$(usv-params "$SCENARIO" --out "$PARAMS" --method "$METHOD" --trial "${USV_TRIAL:-0}" \
-      ${USV_SEED:+--seed "$USV_SEED"} ${USV_FAMILY:+--family} ${USV_GUARD:+--guard}) || exit 2
+      ${USV_SEED:+--seed "$USV_SEED"} ${USV_FAMILY:+--family} ${USV_GUARD:+--guard} \
+      ${USV_PARAMS:+--params "$USV_PARAMS"}) || exit 2
 
 pids=()
 names=()

@@ -62,8 +62,8 @@ from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
 from usv_sim.lockstep import Lockstep, ON_MISSING
 from usv_sim.runner import check_scenario
-from usv_sim.scenario import (format_start_time, load_scenario, parse_start_time,
-                              ScenarioError)
+from usv_sim.scenario import (apply_params, format_start_time, load_params_file, load_scenario,
+                              parse_start_time, ScenarioError)
 from usv_sim.world import Observation, World
 from visualization_msgs.msg import MarkerArray
 
@@ -113,7 +113,12 @@ class SimNode(Node):
                                  f"{', '.join(ON_MISSING)}, got {self.on_missing!r}")
         start_time = declare(self, 'start_time', '',
                              "date of tick 0, ISO 8601 (empty: the scenario's start_time)")
+        params_file = declare(self, 'params_file', '',
+                              'parameter file applied over the guidance parameters (usv-tune '
+                              "writes one; empty: the scenario's own)")
         self.scenario = load_scenario(scenario)
+        if params_file:
+            self.scenario = apply_params(self.scenario, load_params_file(params_file))
         if start_time:
             self.scenario = replace(self.scenario, start_ns=parse_start_time(start_time))
         self.path = check_scenario(self.scenario)

@@ -1,0 +1,1 @@
+"""usv-tune: guidance parameters searched with Optuna on training trials, reported on others."""
