@@ -2,7 +2,6 @@
 
 from dataclasses import dataclass
 import hashlib
-import math
 import pickle
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
@@ -118,6 +117,6 @@ def chunks(specs: Sequence[RunSpec], workers: int) -> List[List[Tuple[int, RunSp
     run while other workers are idle, to a few seconds; a lost worker costs its tasks only.
     Consecutive specs go together (same scenario, so similar durations).
     """
-    size = max(1, min(MAX_CHUNK, math.ceil(len(specs) / (CHUNKS_PER_WORKER * max(1, workers)))))
+    size = max(1, min(MAX_CHUNK, len(specs) // (CHUNKS_PER_WORKER * max(1, workers))))
     indexed = list(enumerate(specs))
     return [indexed[k:k + size] for k in range(0, len(indexed), size)]
