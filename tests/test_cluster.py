@@ -1,0 +1,145 @@
+"""
+usv-batch on a real Dask cluster across hosts: a scheduler, two workers and the client each in
+a network namespace of its own on a test bridge. The rows are bit-identical to a local run;
+a worker killed mid-batch costs only its tasks; a client killed mid-batch is resumed with
+``--resume`` and gives the same rows. Skipped, saying why, where namespaces cannot be made.
+"""
+
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from hosts import Hosts, netns_available, sh
+
+PORT = 8786
+BATCH = ['--scenario', 's1_n3', '--scenario', 's1_n6', '--methods', 'unweighted,aw,eaw',
+         '--trials', '4', '--seed', '321', '--no-figures']
+RUNS = 24
+
+
+def _rows(out):
+    try:
+        with open(os.path.join(out, 'rows.jsonl'), 'rb') as f:
+            return f.read().count(b'\n')
+    except FileNotFoundError:
+        return 0
+
+
+def _wait_rows(out, n, proc, timeout_s=120.0):
+    t0 = time.monotonic()
+    while _rows(out) < n:
+        assert proc.poll() is None, f'the batch ended before {n} rows'
+        assert time.monotonic() - t0 < timeout_s, f'fewer than {n} rows after {timeout_s} s'
+        time.sleep(0.05)
+
+
+class Cluster:
+    """A scheduler on host ``sched`` and one worker on each host ``w<k>``."""
+
+    def __init__(self, hosts, env, logs):
+        self.hosts, self.env, self.logs = hosts, env, logs
+        self.address = f'tcp://{hosts.addr["sched"]}:{PORT}'
+        self.procs = {}
+
+    def start(self, name):
+        if name == 'sched':
+            cmd = ['dask', 'scheduler', '--host', self.hosts.addr['sched'], '--port',
+                   str(PORT), '--no-dashboard']
+        else:
+            cmd = ['dask', 'worker', self.address, '--nworkers', '1', '--nthreads', '1',
+                   '--host', self.hosts.addr[name], '--no-dashboard', '--name', name]
+        self.procs[name] = self.hosts.run(name, cmd, self.env, str(self.logs / f'{name}.log'))
+
+    def kill(self, name):
+        """Kill every process of a host at once (the worker and its nanny): a lost machine."""
+        for pid in sh('ip', 'netns', 'pids', self.hosts.ns[name], check=False).stdout.split():
+            subprocess.run(['kill', '-9', pid], capture_output=True)
+        self.procs[name].wait(timeout=10)
+
+    def batch(self, out, *extra):
+        cmd = ['usv-batch', *BATCH, '--out', str(out), '--scheduler', self.address, *extra]
+        return self.hosts.run('client', cmd, self.env, str(out) + '.log')
+
+    def wait_workers(self, n, timeout_s=60.0):
+        code = ('import sys; from distributed import Client; c = Client(sys.argv[1], timeout=20); '
+                f'c.wait_for_workers({n}, timeout={timeout_s}); c.close()')
+        proc = self.hosts.run('client', [sys.executable, '-c', code, self.address], self.env,
+                              str(self.logs / 'wait.log'))
+        assert proc.wait(timeout=timeout_s + 30) == 0, (self.logs / 'wait.log').read_text()
+
+
+@pytest.fixture(scope='module')
+def cluster(tmp_path_factory):
+    why = netns_available()
+    if why:
+        pytest.skip(f'network namespaces cannot be made here: {why}')
+    from conftest import acquire_domain
+    env, handle = acquire_domain()
+    logs = tmp_path_factory.mktemp('cluster')
+    with Hosts(['sched', 'w1', 'w2', 'client'],
+               f'10.212.{int(env["ROS_DOMAIN_ID"])}') as hosts:
+        c = Cluster(hosts, env, logs)
+        for name in ('sched', 'w1', 'w2'):
+            c.start(name)
+            if name == 'sched':
+                time.sleep(1.0)
+        c.wait_workers(2)
+        yield c
+    handle.close()
+
+
+@pytest.fixture(scope='module')
+def local_rows(tmp_path_factory):
+    out = tmp_path_factory.mktemp('local')
+    subprocess.run(['usv-batch', *BATCH, '--jobs', '2', '--out', str(out)], check=True,
+                   capture_output=True)
+    return (out / 'runs.json').read_bytes(), (out / 'runs.csv').read_bytes()
+
+
+def _same(out, local_rows):
+    assert (out / 'runs.json').read_bytes() == local_rows[0]
+    assert (out / 'runs.csv').read_bytes() == local_rows[1]
+
+
+def test_cluster_rows_are_the_local_rows_bit_for_bit(cluster, local_rows, tmp_path):
+    out = tmp_path / 'dask'
+    proc = cluster.batch(out)
+    assert proc.wait(timeout=300) == 0, open(str(out) + '.log').read()
+    assert '(2 worker(s))' in open(str(out) + '.log').read()
+    _same(out, local_rows)
+
+
+def test_a_worker_killed_mid_batch_costs_only_its_tasks(cluster, local_rows, tmp_path):
+    out = tmp_path / 'dask'
+    proc = cluster.batch(out)
+    try:
+        _wait_rows(out, 4, proc)
+        cluster.kill('w1')
+        done_at_kill = _rows(out)
+        assert proc.wait(timeout=300) == 0, open(str(out) + '.log').read()
+    finally:
+        cluster.start('w1')
+    assert done_at_kill < RUNS
+    _same(out, local_rows)
+    cluster.wait_workers(2)
+
+
+def test_a_killed_client_is_resumed_to_the_same_rows(cluster, local_rows, tmp_path):
+    out = tmp_path / 'dask'
+    proc = cluster.batch(out)
+    _wait_rows(out, 4, proc)
+    proc.kill()
+    proc.wait(timeout=10)
+    kept = _rows(out)
+    assert 4 <= kept < RUNS
+    assert not (out / 'runs.json').exists()
+    log = tmp_path / 'resume.log'
+    resume = cluster.hosts.run('client', ['usv-batch', '--resume', str(out), '--scheduler',
+                                          cluster.address], cluster.env, str(log))
+    assert resume.wait(timeout=300) == 0, log.read_text()
+    assert 'rows already written' in log.read_text()
+    _same(out, local_rows)
+    assert _rows(out) == RUNS
