@@ -151,3 +151,15 @@ def test_a_local_dask_cluster_gives_the_local_rows_bit_for_bit(tmp_path):
     assert (remote / 'runs.json').read_bytes() == (local / 'runs.json').read_bytes()
     assert (remote / 'runs.csv').read_bytes() == (local / 'runs.csv').read_bytes()
     assert os.path.getsize(remote / 'rows.jsonl') > 0
+
+
+def test_usv_params_passes_the_parameter_file_to_every_node(tmp_path):
+    from usv_sim.node_params import node_parameters
+
+    p = tmp_path / 'p.yaml'
+    write_params_file(str(p), {'eta_3': 0.09, 'fov_radius_m': 160.0, 'guard.radius_m': 22.0})
+    sc = apply_params(load_scenario('s1_n3'), load_params_file(str(p)))
+    files = node_parameters(sc, 'eaw', 0, None, params_file=str(p))
+    assert files['sim']['/sim_node']['ros__parameters']['params_file'] == str(p)
+    g = files['guidance_1']['/usv_1/guidance_node']['ros__parameters']
+    assert g['eta_3'] == 0.09 and g['fov_radius_m'] == 160.0 and g['guard.radius_m'] == 22.0

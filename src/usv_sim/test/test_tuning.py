@@ -110,7 +110,7 @@ def test_resumes_an_interrupted_study_as_if_never_stopped(space, tmp_path):
     st.ask(study, spec, 4, 10)
     assert len(study.get_trials(states=(optuna.trial.TrialState.RUNNING,))) == 1
     assert _tune(space, cut) == 0
-    kept = [r for r in _trials(cut)]
+    kept = _trials(cut)
     assert [r[1:] for r in kept] == [r[1:] for r in _trials(full)]  # numbers differ by one
     assert load_params_file(str(cut / 'params.yaml')) == load_params_file(
         str(full / 'params.yaml'))
@@ -136,3 +136,17 @@ def test_bad_storage_or_other_spec_is_exit_2_and_writes_nothing(space, tmp_path,
     assert main([str(space), '--candidates', '1', '--seed', '4', '--out', str(ok)]) == 2
     assert 'another search space' in capsys.readouterr().err
     assert os.path.exists(ok / 'params.yaml')
+
+
+def test_on_a_dask_cluster_the_search_is_the_local_one(space, tmp_path):
+    distributed = pytest.importorskip('distributed')
+    local, remote = tmp_path / 'local', tmp_path / 'dask'
+    args = ['--candidates', '2', '--seed', '9']
+    assert main([str(space), *args, '--jobs', '1', '--out', str(local)]) == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=':0') as cluster:
+        assert main([str(space), *args, '--scheduler', cluster.scheduler_address, '--out',
+                     str(remote)]) == 0
+    assert _trials(local) == _trials(remote)
+    assert (local / 'eval' / 'chosen' / 'runs.csv').read_bytes() == (
+        remote / 'eval' / 'chosen' / 'runs.csv').read_bytes()
