@@ -347,6 +347,16 @@ def _family(path: str, reader: _Reader) -> Family:
         lane_offset_m=_range(f, 'lane_offset_m', [0.0, 0.0]))
 
 
+def read_yaml(path: str) -> Any:
+    """Return a YAML file's document; :class:`ScenarioError` naming the file if unreadable."""
+    try:
+        with open(path, 'r', encoding='utf-8') as f:
+            return yaml.safe_load(f)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
+            from None
+
+
 def load_scenario(name_or_path: str) -> Scenario:
     """
     Load and validate a scenario by shipped name or file path.
@@ -355,12 +365,7 @@ def load_scenario(name_or_path: str) -> Scenario:
         of the wrong type or out of range.
     """
     path = resolve_scenario(name_or_path)
-    try:
-        with open(path, 'r', encoding='utf-8') as f:
-            doc = yaml.safe_load(f)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
-            from None
+    doc = read_yaml(path)
     top = _Reader(path, doc, '', _TOP)
     guidance = _params(path, top, 'guidance', GuidanceParams)
     guard_params = _params(path, top, 'guard_params', GuardParams)
@@ -517,12 +522,7 @@ def load_params_file(path: str) -> Dict[str, Any]:
 
     :raises ScenarioError: naming the file and the key.
     """
-    try:
-        with open(path, 'r', encoding='utf-8') as f:
-            doc = yaml.safe_load(f)
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
-            from None
+    doc = read_yaml(path)
     if not isinstance(doc, dict) or set(doc) != {PARAMS_NODE_KEY} \
             or not isinstance(doc[PARAMS_NODE_KEY], dict) \
             or set(doc[PARAMS_NODE_KEY]) != {'ros__parameters'} \
