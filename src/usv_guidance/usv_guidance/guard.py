@@ -196,19 +196,24 @@ class SafetyGuard:
         return all(self.land_distance(float(x), float(y)) >= margin for x, y in path[::2])
 
     def check(self, me: UsvState, nominal: Command, nominal_dpsi: float,
-              motions: Sequence[Motion]) -> GuardResult:
+              motions: Sequence[Motion],
+              clearance: Optional[Sequence[float]] = None) -> GuardResult:
         """
         Return the command to apply instead of ``nominal`` (or ``nominal`` itself).
 
         :param nominal_dpsi: the heading change [rad] the guidance steers toward.
         :param motions: the tracked obstacles' motions (empty: nothing to check).
+        :param clearance: per motion, the sum of the two hull radii [m] (ship-sized
+            obstacles): ``radius_m`` is then kept between the hulls, centre distance less
+            the clearance. None or 0: point obstacles, the guard as it was.
         """
         if not motions:
             return GuardResult(nominal, 'pass', math.inf)
         p, lim = self.params, self.limits
         obstacles, ob_vel, owner = self.obstacle_paths(motions)
-        now = np.array([math.hypot(m.x - me.x, m.y - me.y) for m in motions])
-        need = np.minimum(p.radius_m, p.inside_ratio * now[owner])
+        c = np.zeros(len(motions)) if clearance is None else np.asarray(clearance, dtype=float)
+        now = np.array([math.hypot(m.x - me.x, m.y - me.y) for m in motions]) - c
+        need = c[owner] + np.minimum(p.radius_m, p.inside_ratio * now[owner])
         t_ext = p.cpa_extension_tr * lim.t_r_s
 
         def margins(dpsi: np.ndarray,

@@ -87,10 +87,11 @@ class ObstacleTerm:
     The repulsive points of one obstacle as this step used them.
 
     :ivar obstacle_id: k.
-    :ivar distance_m: d_k from the USV [m].
+    :ivar distance_m: d_k from the USV [m] (between the hulls for ship-sized obstacles).
     :ivar w_s: the obstacle's adaptive weight (Eq. (2)).
     :ivar points: (Z + 1, 2) for EAW with a prediction, else (1, 2) [m].
     :ivar weights: weight of each point (sums to w_s for AW and EAW; 1 unweighted).
+    :ivar clearance_m: the sum of the two hull radii (0: point obstacles, the paper) [m].
     """
 
     obstacle_id: int
@@ -98,6 +99,7 @@ class ObstacleTerm:
     w_s: float
     points: np.ndarray
     weights: np.ndarray
+    clearance_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -135,12 +137,17 @@ class UsvGuidance:
 
     def __init__(self, usv_id: int, leader_id: int, limits: UsvLimits, method: str,
                  params: GuidanceParams, path: WaypointPath, dt_s: float,
-                 land: Optional[LandField] = None, guard: Optional[GuardParams] = None) -> None:
+                 land: Optional[LandField] = None, guard: Optional[GuardParams] = None,
+                 clearance: Optional[Mapping[int, float]] = None) -> None:
         """
         Set up the guidance of USV ``usv_id``.
 
         :param dt_s: the control period [s] over which the acceleration is applied.
         :param guard: the safety guard's parameters, or None for no guard (the paper).
+        :param clearance: per obstacle id, the sum of this USV's and the obstacle's hull
+            radii [m] (ship-sized obstacles, beyond the paper): d_m of Eq. (2) and rho of
+            Eq. (7) become distances between the hulls, the centre distance less it. An
+            obstacle not named (or None) is a point, as in the paper.
         :raises ValueError: unknown method or non-positive dt.
         """
         if method not in METHODS:
@@ -154,6 +161,8 @@ class UsvGuidance:
         self.params = params
         self.dt_s = float(dt_s)
         self.land = land
+        self._clearance: Dict[int, float] = {int(k): float(v)
+                                             for k, v in (clearance or {}).items()}
         self._tracks: Dict[int, ObstacleTrack] = {}
         self._origin_ns: Optional[int] = None
         self.guard: Optional[SafetyGuard] = None
@@ -202,6 +211,9 @@ class UsvGuidance:
             d_k = math.hypot(x - det.x, y - det.y)
             if not d_k <= p.fov_radius_m:  # (NaN too: a position of its own not finite)
                 continue
+            c = self._clearance.get(oid, 0.0)
+            if c:
+                d_k = max(d_k - c, 0.0)  # between the hulls
             w_k = adaptive_weight(d_k, self.limits.t_r_s, p.k_w)
             points, weights = m[None, :], np.array([w_k])
             if self.method == 'unweighted':
@@ -212,7 +224,7 @@ class UsvGuidance:
                 if predicted is not None:
                     points = np.vstack([m[None, :], predicted])
                     weights = series_weights(w_k, p.z_points)
-            terms.append(ObstacleTerm(oid, d_k, w_k, points, weights))
+            terms.append(ObstacleTerm(oid, d_k, w_k, points, weights, c))
         return tuple(terms)
 
     def _seconds(self, stamp_ns: int) -> float:
@@ -276,7 +288,7 @@ class UsvGuidance:
         for term in terms:
             _, tx, ty = potentials.moving_terms(x, y, term.points.tolist(),
                                                 term.weights.tolist(), p.eta_3,
-                                                p.repel_radius_m)
+                                                p.repel_radius_m, term.clearance_m)
             gmx += tx
             gmy += ty
         gs = (0.0, 0.0)
@@ -298,7 +310,8 @@ class UsvGuidance:
             # (A state of its own that is not finite has the gentle stop already; the guard
             # cannot roll out from an unknown state.)
             motions = [self._tracks[t.obstacle_id].motion() for t in terms]
-            verdict = self.guard.check(me, nominal, error, motions)
+            verdict = self.guard.check(me, nominal, error, motions,
+                                       [t.clearance_m for t in terms])
             command, state = verdict.command, verdict.state
         return GuidanceOutput(
             command=command, w_s=float(w_s), force_inter=f_inter,

@@ -41,13 +41,16 @@ def _wrap_array(a: np.ndarray) -> np.ndarray:
 
 
 def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
-                path: np.ndarray) -> Dict[str, float]:
+                path: np.ndarray, clearance: Optional[np.ndarray] = None) -> Dict[str, float]:
     """
     Return the metrics of one USV.
 
     :param positions: (T, 2) [m]. :param yaws: (T,) [rad].
     :param obstacles: (T, m, 2) [m], NaN where an obstacle is absent; m may be 0.
     :param path: (M, 2) planned path [m].
+    :param clearance: (m,) per obstacle, the sum of this USV's and the obstacle's hull radii
+        [m]: ``min_obstacle_distance_m`` is then between the hulls (centre distance less
+        it). None: points, the centre distance (the paper).
     """
     xte, course = project_to_polyline(positions, path)
     swing = np.abs(_wrap_array(yaws - course))
@@ -55,6 +58,8 @@ def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
     steps = np.hypot(*np.diff(positions, axis=0).T)
     d = np.hypot(obstacles[..., 0] - positions[:, None, 0],
                  obstacles[..., 1] - positions[:, None, 1])
+    if clearance is not None:
+        d = d - np.asarray(clearance, dtype=float)[None, :]
     seen = d[np.isfinite(d)]
     d_min = float(seen.min()) if seen.size else math.inf
     return {
@@ -94,7 +99,8 @@ def nearest_distances(positions: np.ndarray,
 def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
                 obstacles: np.ndarray, path: np.ndarray, goal_time_s: Optional[float],
                 collision_distance_m: float = 10.0,
-                guard: Optional[np.ndarray] = None) -> Dict[str, object]:
+                guard: Optional[np.ndarray] = None,
+                clearance: Optional[np.ndarray] = None) -> Dict[str, object]:
     """
     Return the team metrics of a run (the fields of :data:`ROW_FIELDS`) and ``per_usv``.
 
@@ -104,6 +110,9 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
     :param path: (M, 2) the planned path [m].
     :param goal_time_s: the time the leader reached the goal, or None.
     :param guard: (T, n) the guard's state index per tick and USV (NaN where none), or None.
+    :param clearance: (n, m) the sum of USV i's and obstacle k's hull radii [m], or None
+        (points): ``min_obstacle_distance_m`` and ``collided`` then count between the hulls,
+        a collision being hulls closer than ``collision_distance_m`` (the safety margin).
     """
     positions = np.asarray(positions, dtype=float)
     yaws = np.asarray(yaws, dtype=float)
@@ -111,7 +120,9 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
     path = np.asarray(path, dtype=float)
     n = positions.shape[1]
     per: List[Dict[str, float]] = [
-        usv_metrics(positions[:, i], yaws[:, i], obstacles, path) for i in range(n)]
+        usv_metrics(positions[:, i], yaws[:, i], obstacles, path,
+                    None if clearance is None else np.asarray(clearance, dtype=float)[i])
+        for i in range(n)]
     if n > 1:
         iu, ju = np.triu_indices(n, 1)
         gaps = np.hypot(positions[:, iu, 0] - positions[:, ju, 0],

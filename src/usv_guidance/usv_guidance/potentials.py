@@ -56,20 +56,26 @@ def waypoint_terms(x: float, y: float, wx: float, wy: float, eta_2: float) -> Te
 
 
 def moving_terms(x: float, y: float, points: Iterable[Sequence[float]],
-                 weights: Iterable[float], eta_3: float, d_repel: float) -> Terms:
+                 weights: Iterable[float], eta_3: float, d_repel: float,
+                 clearance: float = 0.0) -> Terms:
     """
     Moving-obstacle repulsion of Eq. (7), the weighted sum over the obstacle's points.
 
     U = sum_z 1/2 w_z eta_3 (d_repel - rho_z)^2 for 0 < rho_z <= d_repel (0 beyond), with
     w_z = a p^(z-1) for EAW (the points are m_{k,0} .. m_{k,Z}), w_s for AW (one point) and 1
-    for the unweighted field. grad = -w_z eta_3 (d_repel - rho_z) (r - m_z) / rho_z.
+    for the unweighted field. grad = -w_z eta_3 (d_repel - rho_z) (r - m_z) / |r - m_z|.
+
+    Ship-sized obstacles (beyond the paper, whose vessels are points): rho_z is the distance
+    between the hulls, the centre distance less ``clearance`` (the sum of the two hull
+    radii [m]); the force still points away from the obstacle's centre. ``clearance`` 0 is
+    the paper's field exactly.
     """
     u = gx = gy = 0.0
     for (ox, oy), w in zip(points, weights):
         dx, dy, rho = _offset(x, y, ox, oy)
-        if rho >= d_repel:
+        if rho - clearance >= d_repel:
             continue
-        gap = d_repel - rho
+        gap = d_repel - (rho - clearance)
         u += 0.5 * w * eta_3 * gap * gap
         k = -w * eta_3 * gap / rho
         gx += k * dx
@@ -117,10 +123,10 @@ def waypoint_attraction(r: np.ndarray, waypoint: np.ndarray,
 
 
 def moving_repulsion(r: np.ndarray, points: np.ndarray, weights: np.ndarray, eta_3: float,
-                     d_repel: float) -> Tuple[float, np.ndarray]:
+                     d_repel: float, clearance: float = 0.0) -> Tuple[float, np.ndarray]:
     """Eq. (7), array form: (U, grad_r U) of weighted points (k, 2)."""
     return _array(moving_terms(float(r[0]), float(r[1]), np.asarray(points).tolist(),
-                               np.asarray(weights).tolist(), eta_3, d_repel))
+                               np.asarray(weights).tolist(), eta_3, d_repel, clearance))
 
 
 def static_repulsion(r: np.ndarray, points: np.ndarray, eta_4: float,

@@ -24,8 +24,10 @@ from usv_sim.world import Observation, start_states, World
 
 
 @lru_cache(maxsize=8)
-def cached_map(map_yaml: str) -> Tuple[HarborMap, LandField]:
-    """Load a map and its land field once per process."""
+def cached_map(map_yaml: Optional[str]) -> Tuple[Optional[HarborMap], Optional[LandField]]:
+    """Load a map and its land field once per process; (None, None) for open water."""
+    if map_yaml is None:
+        return None, None
     harbor = load_map(map_yaml)
     return harbor, LandField(harbor)
 
@@ -72,6 +74,8 @@ def check_scenario(scenario: Scenario) -> WaypointPath:
     harbor, _ = cached_map(scenario.map_yaml)
 
     def on_water(x: float, y: float) -> bool:
+        if harbor is None:  # open water
+            return True
         cell = harbor.world_to_cell(x, y)
         return cell is not None and bool(harbor.water[cell])
 
@@ -98,7 +102,8 @@ def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
     use_guard = scenario.guard if guard is None else guard
     guard_params = scenario.guard_params if use_guard else None
     return {u.usv_id: UsvGuidance(u.usv_id, scenario.leader_id, u.limits, method,
-                                  scenario.guidance, path, scenario.dt_s, land, guard_params)
+                                  scenario.guidance, path, scenario.dt_s, land, guard_params,
+                                  scenario.clearance(u.usv_id) or None)
             for u in scenario.usvs}
 
 
@@ -163,11 +168,13 @@ class RunTrace:
             out[name] = diag[:, :, k]
         return out
 
-    def metrics(self, collision_distance_m: float) -> Dict[str, object]:
-        """Return the metrics of the shared metrics module."""
+    def metrics(self, collision_distance_m: float,
+                clearance: Optional[List[List[float]]] = None) -> Dict[str, object]:
+        """Return the metrics of the shared metrics module (between hulls with ``clearance``)."""
         a = self.arrays()
         return run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
-                           self.goal_time_s, collision_distance_m, a['guard'])
+                           self.goal_time_s, collision_distance_m, a['guard'],
+                           None if clearance is None else np.asarray(clearance, dtype=float))
 
 
 @dataclass(frozen=True)
@@ -224,5 +231,6 @@ def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = N
         if on_tick is not None:
             on_tick(world)
     trace.goal_time_s = world.goal_time_s
-    metrics = trace.metrics(scenario.guidance.collision_distance_m)
+    metrics = trace.metrics(scenario.guidance.collision_distance_m,
+                            scenario.clearance_matrix())
     return RunResult(scenario.name, method, trial, world.seed, trace, metrics)

@@ -9,7 +9,10 @@ the duration and the seed. Unknown keys, wrong types and out-of-range values are
 Schema (defaults in brackets)::
 
     name: str                      description: str ['']
-    map: str      nav2 map YAML; relative to the scenario's folder, else a shipped map name
+    map: str      nav2 map YAML; relative to the scenario's folder, else a shipped map name;
+                  null: open water, no land (then ``path_file`` is required: nothing to plan
+                  on, and the ROS graph, whose planner and guidance nodes load the map, does
+                  not run it: usv-batch and usv-encounters do)
     start: [x, y]  goal: [x, y]    map frame [m]; the leader starts at ``start``
     path_file: str [none]          JSON or YAML with ``waypoints: [[x, y], ...]`` (usv-plan
                                    --json output) used instead of planning
@@ -22,11 +25,13 @@ Schema (defaults in brackets)::
       n: int >= 1   leader: id [1]   t_r_s > 0   v_max_mps > 0   (defaults for every USV)
       d_ij_m: > 0 [guidance.d_ij_m]  equilibrium distance, also the formation spacing
       formation: wedge | line | column [wedge]   followers placed around the leader's start
-      usvs: [{id, t_r_s, v_max_mps, offset_m: [along, across]}]   per-USV overrides
+      hull_radius_m: >= 0 [0]        the circle around each hull (0: a point, as in the paper)
+      usvs: [{id, t_r_s, v_max_mps, offset_m: [along, across], hull_radius_m}]   per-USV
     obstacles:
       - id, start [x, y], goal [x, y], speed_mps [8], max_turn_rate_radps [1.4],
         behavior: erratic | straight [erratic], turn_rad [0.8], hold_s [8],
-        trigger_range_m [guidance.fov_radius_m],
+        trigger_range_m [guidance.fov_radius_m], hull_radius_m [0] (the circle around its
+        hull: repulsion, guard and collision count between hulls), name [''],
         region: {center: [x, y], semi_axes_m: [a, b], angle_rad [0]}  lambda, for trials >= 1
         family:                      the erratic family, for trials >= 1 of ``--family`` runs
           behaviors: [erratic, swerve, zigzag]   drawn uniformly from this list
@@ -95,11 +100,17 @@ class Region:
 
 @dataclass(frozen=True)
 class UsvSpec:
-    """One USV of the team: id, limits and start offset (along, across) [m] from the leader."""
+    """
+    One USV of the team.
+
+    Its id, limits, start offset (along, across) [m] from the leader and the radius of the
+    circle around its hull [m] (0: a point, the paper).
+    """
 
     usv_id: int
     limits: UsvLimits
     offset_m: Tuple[float, float]
+    hull_radius_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -126,11 +137,17 @@ class Family:
 
 @dataclass(frozen=True)
 class ObstacleSpec:
-    """One moving obstacle: its nominal configuration, region lambda and family (or None)."""
+    """
+    One moving obstacle.
+
+    Its nominal configuration, region lambda and family (or None), and the radius of the
+    circle around its hull [m] (0: a point, the paper).
+    """
 
     config: ObstacleConfig
     region: Optional[Region]
     family: Optional[Family] = None
+    hull_radius_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -139,7 +156,7 @@ class Scenario:
 
     name: str
     description: str
-    map_yaml: str
+    map_yaml: Optional[str]
     start: Tuple[float, float]
     goal: Tuple[float, float]
     path_file: Optional[str]
@@ -167,6 +184,16 @@ class Scenario:
     def limits(self, usv_id: int) -> UsvLimits:
         """Return the limits of USV ``usv_id``."""
         return next(u.limits for u in self.usvs if u.usv_id == usv_id)
+
+    def clearance(self, usv_id: int) -> Dict[int, float]:
+        """Return, per obstacle id, USV ``usv_id``'s and the obstacle's hull radii summed [m]."""
+        own = next(u.hull_radius_m for u in self.usvs if u.usv_id == usv_id)
+        return {o.config.obstacle_id: own + o.hull_radius_m for o in self.obstacles}
+
+    def clearance_matrix(self) -> Optional[List[List[float]]]:
+        """Return the (n, m) hull clearances, team x obstacles in order; None if all points."""
+        rows = [[u.hull_radius_m + o.hull_radius_m for o in self.obstacles] for u in self.usvs]
+        return rows if any(v for r in rows for v in r) else None
 
 
 class _Reader:
@@ -245,10 +272,11 @@ class _Reader:
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
         'guard_params', 'start_time', 'params')
-_TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs')
-_USV = ('id', 't_r_s', 'v_max_mps', 'offset_m')
+_TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m')
+_USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m')
 _OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',
-             'turn_rad', 'hold_s', 'trigger_range_m', 'region', 'family')
+             'turn_rad', 'hold_s', 'trigger_range_m', 'region', 'family', 'hull_radius_m',
+             'name')
 _REGION = ('center', 'semi_axes_m', 'angle_rad')
 _FAMILY = ('behaviors', 'trigger_range_m', 'turn_rad', 'turn_direction', 'hold_s',
            'lane_offset_m')
@@ -388,6 +416,8 @@ def load_scenario(name_or_path: str) -> Scenario:
     offsets = dict(zip(followers, _formation(formation, len(followers), d_ij)))
     offsets[leader] = (0.0, 0.0)
     limits = {i: (t_r, v_max) for i in ids}
+    hull = team.number('hull_radius_m', 0.0, lo=0.0)
+    hulls = {i: hull for i in ids}
     overrides = team.raw('usvs', [])
     if not isinstance(overrides, list):
         raise team.error('usvs', f'expected a list, got {type(overrides).__name__}')
@@ -400,7 +430,8 @@ def load_scenario(name_or_path: str) -> Scenario:
                        u.number('v_max_mps', limits[uid][1], lo=0.0, lo_open=True))
         if u.has('offset_m'):
             offsets[uid] = u.point('offset_m')
-    usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i]) for i in ids)
+        hulls[uid] = u.number('hull_radius_m', hulls[uid], lo=0.0)
+    usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i], hulls[i]) for i in ids)
 
     obstacles = []
     items = top.raw('obstacles', [])
@@ -428,7 +459,9 @@ def load_scenario(name_or_path: str) -> Scenario:
         if family is not None and max(family.turn_rad) > math.pi:
             raise ScenarioError(f"{path}: key 'obstacles[{j}].family.turn_rad': must be "
                                 f'<= pi, got {list(family.turn_rad)}')
-        obstacles.append(ObstacleSpec(config, region, family))
+        o.string('name', '')
+        obstacles.append(ObstacleSpec(config, region, family,
+                                      o.number('hull_radius_m', 0.0, lo=0.0)))
     oids = [o.config.obstacle_id for o in obstacles]
     if len(set(oids)) != len(oids):
         raise top.error('obstacles', f'obstacle ids must be unique, got {oids}')
@@ -440,10 +473,14 @@ def load_scenario(name_or_path: str) -> Scenario:
             path_file = os.path.join(os.path.dirname(os.path.abspath(path)), path_file)
         if not os.path.isfile(path_file):
             raise top.error('path_file', f'no such file {path_file}')
+    if top.has('map') and top.raw('map') is None and path_file is None:
+        raise top.error('path_file', 'open water (map: null) has nothing to plan on: give the '
+                        'path as a path_file')
     scenario = Scenario(
         name=top.string('name', os.path.splitext(os.path.basename(path))[0]),
         description=top.string('description', ''),
-        map_yaml=_resolve_map(path, top.string('map', required=True)),
+        map_yaml=_resolve_map(path, top.string('map', required=True))
+        if top.raw('map', '') is not None else None,
         start=top.point('start', required=True), goal=top.point('goal', required=True),
         path_file=path_file,
         safety_distance_m=planner.number('safety_distance_m', 72.0, lo=0.0),

@@ -50,7 +50,7 @@ class Payload:
 
     key: str
     scenario: Scenario
-    harbor: HarborMap
+    harbor: Optional[HarborMap]
     path: WaypointPath
 
 
@@ -58,16 +58,19 @@ def make_payload(scenario: Scenario) -> Payload:
     """Return the payload of a scenario (planned here, once: the path goes with it)."""
     path = check_scenario(scenario)
     harbor, _ = cached_map(scenario.map_yaml)
-    key = hashlib.sha256(pickle.dumps((scenario, harbor.resolution, harbor.origin,
-                                       harbor.occupancy.tobytes(), path))).hexdigest()[:16]
+    grid = None if harbor is None else (harbor.resolution, harbor.origin,
+                                        harbor.occupancy.tobytes())
+    key = hashlib.sha256(pickle.dumps((scenario, grid, path))).hexdigest()[:16]
     return Payload(key, scenario, harbor, path)
 
 
 _LAND: Dict[str, LandField] = {}
 
 
-def _land(payload: Payload) -> LandField:
+def _land(payload: Payload) -> Optional[LandField]:
     """Return the payload's land field, made once per worker process from its map."""
+    if payload.harbor is None:
+        return None  # open water
     if payload.key not in _LAND:
         _LAND[payload.key] = LandField(payload.harbor)
     return _LAND[payload.key]
