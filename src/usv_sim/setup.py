@@ -30,6 +30,7 @@ setup(
             'usv-calibrate = usv_sim.experiments.calibrate:main',
             'usv-prediction-study = usv_sim.experiments.prediction_study:main',
             'usv-tune = usv_sim.tuning.cli:main',
+            'usv-encounters = usv_sim.encounters.cli:main',
             'sim_node = usv_sim.sim_node:main',
             'recorder_node = usv_sim.recorder_node:main',
             'bridge_node = usv_sim.bridge_node:main',

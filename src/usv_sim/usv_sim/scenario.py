@@ -44,6 +44,9 @@ Schema (defaults in brackets)::
     guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
     guard_params: {any field of usv_guidance.guard.GuardParams}
     sensing: {noise_std_m [0], drop_probability [0]}
+    encounter: {...}               metadata of a scenario imported by usv-encounters (the
+                                   situation file, encounter types, planned CPAs): not read
+                                   here, read by its scorecard
 
 A parameter file is a ROS 2 parameter file for every node (``/**``), so the guidance nodes
 read it with ``--ros-args --params-file FILE`` as well as ``usv-batch --params FILE``,
@@ -271,7 +274,7 @@ class _Reader:
 
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
-        'guard_params', 'start_time', 'params')
+        'guard_params', 'start_time', 'params', 'encounter')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m')
 _OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',

@@ -1,0 +1,1 @@
+"""DNV trafficgen encounter situations: import, ship-sized runs and a COLREGs scorecard."""
