@@ -25,7 +25,8 @@ class Ship:
 
     :ivar track: (x, y) of its waypoints [m], the first its position at the situation's start.
     :ivar speed_mps: speed over ground on its first leg [m/s].
-    :ivar course_deg: course over ground of its first leg, clockwise from north [deg].
+    :ivar course_deg: course over ground of its first leg in the local frame, clockwise from
+        north [deg] (what the simulation sails).
     :ivar length_m: hull length [m]; :ivar width_m: hull width [m].
     """
 
@@ -105,15 +106,22 @@ def _classify(own, target, settings) -> str:
 
     p0 = rad(own.waypoints[0].position)
     beta, alpha = calculate_relative_bearing(
-        p0, math.radians(_course(own)), rad(target.waypoints[0].position),
-        math.radians(_course(target)), p0)
+        p0, math.radians(_heading(own)), rad(target.waypoints[0].position),
+        math.radians(_heading(target)), p0)
     c = settings.classification
     return determine_colreg(alpha, beta, c.theta13_criteria, c.theta14_criteria,
                             c.theta15_criteria, c.theta15).value
 
 
+def _heading(ship) -> float:
+    """Return the ship's heading as trafficgen wrote it [deg], else its first leg's azimuth."""
+    if ship.initial is not None and ship.initial.heading is not None:
+        return float(ship.initial.heading)
+    return _course(ship)
+
+
 def _course(ship) -> float:
-    """Course of the first leg [deg], from the waypoints (geodesic azimuth)."""
+    """Return the course of the first leg [deg], from the waypoints (geodesic azimuth)."""
     from pyproj import Geod
 
     a, b = ship.waypoints[0].position, ship.waypoints[1].position
@@ -193,8 +201,11 @@ def load_situation(path: str, warn=None) -> Situation:
                                [w.position.lat for w in s.waypoints])
         name = (s.static.name if s.static is not None and s.static.name else f'ship {k}')
         sid = s.static.id if s.static is not None else k
-        return Ship(int(sid), str(name), tuple(zip(map(float, xs), map(float, ys))),
-                    float(sog) * KNOT_MPS, _course(s), float(length), float(width))
+        track = tuple(zip(map(float, xs), map(float, ys)))
+        (x0, y0), (x1, y1) = track[0], track[1]
+        course = math.degrees(math.atan2(x1 - x0, y1 - y0)) % 360.0  # in the local frame
+        return Ship(int(sid), str(name), track, float(sog) * KNOT_MPS, course, float(length),
+                    float(width))
 
     targets = tuple(ship(t, k + 1, f'targetShips[{k}]') for k, t in enumerate(ts.target_ships))
     types = tuple(_classify(own, t, settings) for t in ts.target_ships)

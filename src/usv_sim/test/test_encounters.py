@@ -1,0 +1,174 @@
+"""usv-encounters: the importer against trafficgen's values, the scale rule, the scorecard."""
+
+import glob
+import json
+import math
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip('trafficgen')
+pytest.importorskip('pyproj')
+
+from usv_guidance.params import GuidanceParams  # noqa: E402
+from usv_sim.encounters import colregs  # noqa: E402
+from usv_sim.encounters.build import scenario_doc, TeamOptions, write_scenario  # noqa: E402
+from usv_sim.encounters.cli import main  # noqa: E402
+from usv_sim.encounters.importer import (EncounterError, load_situation,  # noqa: E402
+                                         projector)
+from usv_sim.encounters.scaling import encounter_guidance  # noqa: E402
+from usv_sim.runner import check_scenario  # noqa: E402
+from usv_sim.scenario import load_scenario  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.abspath(__file__)))))
+SET = os.path.join(ROOT, 'data', 'encounters', 'dnv_baseline', 'situations')
+FILES = sorted(glob.glob(os.path.join(SET, '*.json')))
+
+
+def test_the_committed_set_is_the_55_baseline_situations():
+    assert len(FILES) == 55
+    types = [t for f in FILES for t in load_situation(f).encounter_types]
+    assert len(types) == 140 and 'no-risk-collision' not in types
+
+
+@pytest.mark.parametrize('name', ['traffic_situation_01.json', 'traffic_situation_12.json',
+                                  'traffic_situation_44.json'])
+def test_positions_and_courses_round_trip_against_trafficgens_values(name):
+    from pyproj import Geod
+
+    path = os.path.join(SET, name)
+    s = load_situation(path)
+    doc = json.load(open(path))
+    _, inv = projector(*s.origin)
+    geod = Geod(ellps='WGS84')
+    for raw, ship in zip([doc['ownShip']] + doc['targetShips'], [s.own] + list(s.targets)):
+        for wp, (x, y) in zip(raw['waypoints'], ship.track):
+            lon, lat = inv.transform(x, y)
+            _, _, d = geod.inv(wp['position']['lon'], wp['position']['lat'], lon, lat)
+            assert d < 1.0
+            # and the distance from the origin is the geodesic one (an equidistant frame)
+            _, _, r = geod.inv(s.origin[1], s.origin[0], wp['position']['lon'],
+                               wp['position']['lat'])
+            assert abs(math.hypot(x, y) - r) < 1.0
+        heading = raw['initial']['heading']
+        assert abs((ship.course_deg - heading + 180.0) % 360.0 - 180.0) < 0.1
+        assert math.isclose(ship.speed_mps, raw['waypoints'][0]['leg']['sog'] * 1852 / 3600)
+
+
+def test_hulls_and_the_hand_checked_clearance(tmp_path):
+    s = load_situation(os.path.join(SET, 'traffic_situation_21.json'))  # HO, HO, HO
+    sizes = {(t.length_m, t.width_m) for t in s.targets}
+    assert sizes <= {(50.0, 10.0), (122.0, 20.0), (178.0, 30.0)}
+    big = [t for t in s.targets if t.length_m == 178.0]
+    if big:
+        assert math.isclose(big[0].hull_radius_m, 0.5 * math.hypot(178.0, 30.0))  # 90.26 m
+    sc = load_scenario(write_scenario(s, str(tmp_path), TeamOptions()))
+    check_scenario(sc)
+    r_usv = 0.5 * math.hypot(5.0, 2.0)
+    assert sc.usvs[0].hull_radius_m == pytest.approx(r_usv, abs=1e-3)
+    assert sc.clearance(1) == {k + 1: pytest.approx(r_usv + t.hull_radius_m, abs=2e-3)
+                               for k, t in enumerate(s.targets)}
+    assert sc.map_yaml is None and sc.path_file.endswith('.path.json')
+
+
+def test_the_scale_rule_gives_the_harbor_values_at_harbor_speeds():
+    base = GuidanceParams()
+    assert encounter_guidance(base, 7.0, 8.0, 0.0) == {'fov_radius_m': 150.0,
+                                                        'delta_s_m': 98.74}
+    sea = encounter_guidance(base, 6.43, 9.8, 93.0)
+    assert sea['fov_radius_m'] == pytest.approx(10.0 * (6.43 + 9.8) + 93.0)
+    assert sea['delta_s_m'] == pytest.approx(98.74 / 8.0 * 9.8, abs=1e-3)
+
+
+def test_the_window_starts_before_the_first_planned_cpa():
+    s = load_situation(os.path.join(SET, 'traffic_situation_07.json'))
+    doc, path = scenario_doc(s, 'x', TeamOptions(lead_s=120.0, tail_s=60.0))
+    t0, t1 = doc['encounter']['window_s']
+    assert min(doc['encounter']['planned_tcpa_s']) == pytest.approx(120.0, abs=1e-3)
+    assert max(doc['encounter']['planned_tcpa_s']) <= t1 - t0
+    # the team's route is the own ship's track between the two times
+    (x0, y0), (x1, y1) = path['waypoints'][0], path['waypoints'][-1]
+    assert math.hypot(x1 - x0, y1 - y0) == pytest.approx(s.own.speed_mps * (t1 - t0), abs=0.01)
+
+
+def _arrays(turn_deg, turn_at_s, target_from='starboard'):
+    """A leader sailing north at 5 m/s that turns by ``turn_deg`` at ``turn_at_s``; a target
+    crossing from the starboard (east) side, closest at 60 s."""
+    t = np.arange(0.0, 90.0, 0.5)
+    yaw = np.where(t >= turn_at_s, math.pi / 2 + math.radians(turn_deg), math.pi / 2)
+    x = np.cumsum(5.0 * np.cos(yaw)) * 0.5
+    y = np.cumsum(5.0 * np.sin(yaw)) * 0.5
+    side = 1.0 if target_from == 'starboard' else -1.0
+    ox = side * (300.0 - 5.0 * t)  # crosses the route ahead at about 60 s
+    oy = np.full_like(t, 300.0)
+    return {'times_s': t, 'positions': np.stack([x, y], axis=1)[:, None, :],
+            'yaws': yaw[:, None], 'speeds': np.full((len(t), 1), 5.0),
+            'obstacles': np.stack([ox, oy], axis=1)[:, None, :]}
+
+
+ROUTE = np.array([[0.0, 0.0], [0.0, 2000.0]])
+
+
+def _card(arrays, kind, fov_m=500.0):
+    return colregs.scorecard(arrays, [2.7], [25.0], [kind], 0, ROUTE, fov_m, 6.0, 5.0)[0]
+
+
+def test_a_constructed_starboard_give_way_passes_and_a_port_one_fails():
+    # Detected at once (500 m sensing range), turns at 15 s, 45 s before the crossing.
+    good = _card(_arrays(-40.0, 15.0), 'crossing-give-way')
+    assert good['alteration_deg'] == pytest.approx(-40.0) and good['readable']
+    assert good['early'] and good['clear'] and good['gave_way'] is True
+    port = _card(_arrays(40.0, 15.0), 'crossing-give-way')
+    assert port['alteration_deg'] == pytest.approx(40.0) and port['gave_way'] is False
+    late = _card(_arrays(-40.0, 200.0), 'crossing-give-way')
+    assert late['onset_s'] is None and late['gave_way'] is False
+    # Overtaking give-way may pass on either side (Rule 13).
+    assert _card(_arrays(40.0, 15.0), 'overtaking-give-way')['gave_way'] is True
+
+
+def test_a_constructed_stand_on_keeps_course_and_does_not_turn_to_port_for_a_port_vessel():
+    kept = _card(_arrays(-40.0, 15.0, 'port'), 'crossing-stand-on')
+    assert kept['relative_bearing_deg'] > 0 and kept['stood_on'] is True
+    to_port = _card(_arrays(40.0, 15.0, 'port'), 'crossing-stand-on')
+    assert to_port['stood_on'] is False
+    # With a 250 m range the target is seen at about 25 s: a turn at 2 s is no stand-on.
+    early = _card(_arrays(-40.0, 2.0, 'port'), 'crossing-stand-on', fov_m=250.0)
+    assert early['detected_s'] > 2.0 and early['stood_on'] is False
+
+
+def _bad(tmp_path, name, doc):
+    f = tmp_path / name
+    f.write_text(doc if isinstance(doc, str) else json.dumps(doc))
+    return f
+
+
+def test_bad_situations_are_one_line_naming_file_and_field(tmp_path, capsys):
+    good = json.load(open(os.path.join(SET, 'traffic_situation_01.json')))
+    no_targets = dict(good, targetShips=[])
+    no_wps = json.loads(json.dumps(good))
+    no_wps['ownShip']['waypoints'] = no_wps['ownShip']['waypoints'][:1]
+    cases = [('scenario.json', '{"name": "s1_n3", "map": "x"}', "'ownShip'"),
+             ('text.json', 'not json at all', 'not a readable JSON file'),
+             ('no_targets.json', no_targets, "'targetShips'"),
+             ('one_wp.json', no_wps, "'ownShip.waypoints'")]
+    for name, doc, field in cases:
+        f = _bad(tmp_path, name, doc)
+        with pytest.raises(EncounterError) as exc:
+            load_situation(str(f))
+        assert str(f) in str(exc.value) and field in str(exc.value)
+        out = tmp_path / f'out_{name}'
+        assert main(['import', str(f), '--out', str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err.count('\n') == 1 and field in err and not out.exists()
+
+
+def test_a_target_without_dimensions_gets_the_default_and_a_warning(tmp_path):
+    doc = json.load(open(os.path.join(SET, 'traffic_situation_01.json')))
+    del doc['targetShips'][0]['static']['dimensions']
+    f = _bad(tmp_path, 'nodims.json', doc)
+    warnings = []
+    s = load_situation(str(f), warn=warnings.append)
+    assert (s.targets[0].length_m, s.targets[0].width_m) == (50.0, 10.0)
+    assert len(warnings) == 1 and "targetShips[0].static.dimensions" in warnings[0]
