@@ -2,6 +2,8 @@
 ``usv-batch``: many scenarios x methods x seeded trials, on local processes or a Dask cluster.
 
     usv-batch --scenario NAME_OR_FILE [--scenario ...] [--methods unweighted,aw,eaw]
+              (a trafficgen situation .json is imported as usv-encounters does, into
+              DIR/scenarios)
               [--trials N] [--seed S] [--params FILE] [--family] [--guard]
               [--jobs J | --scheduler ADDRESS] [--out DIR] [--json] [--no-figures]
     usv-batch --resume DIR [--jobs J | --scheduler ADDRESS] [--json] [--no-figures]
@@ -271,6 +273,25 @@ def write_scenario_figures(out_dir: str, paths: Sequence[str], arrays: Dict[tupl
         return [f for files in pool.map(_figures_of, tasks) for f in files]
 
 
+def _imported(paths: List[str], folder: str) -> List[str]:
+    """
+    Return ``paths`` with each trafficgen situation (``*.json``) imported as a scenario.
+
+    The import is ``usv-encounters import``'s, with its defaults, into ``folder``.
+    """
+    if not any(p.endswith('.json') for p in paths):
+        return paths
+    from usv_sim.encounters.build import TeamOptions, write_scenario
+    from usv_sim.encounters.importer import EncounterError, load_situation
+
+    try:
+        loaded = {p: load_situation(p) for p in paths if p.endswith('.json')}
+    except EncounterError as exc:
+        raise ScenarioError(str(exc)) from None
+    return [write_scenario(loaded[p], folder, TeamOptions()) if p in loaded else p
+            for p in paths]
+
+
 def _fail(message: str) -> int:
     print(f'usv-batch: error: {message}', file=sys.stderr)
     return 2
@@ -327,6 +348,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     executor = None
     try:
         paths = [os.path.abspath(resolve_scenario(s)) for s in args.scenario]
+        paths = _imported(paths, os.path.join(out_dir, 'scenarios'))
         for p in paths:
             make_payload(_scenario(p, params))  # checks and plans before anything runs
         executor = make_executor(args.jobs, args.scheduler)

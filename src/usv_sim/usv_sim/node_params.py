@@ -80,6 +80,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         if params_file:
             scenario = apply_params(scenario, load_params_file(params_file))
         check_scenario(scenario)
+        if scenario.map_yaml is None:
+            raise ScenarioError(f"{scenario.source}: key 'map': open water (map: null) does "
+                                'not run on the ROS graph yet (planner_node and guidance_node '
+                                'load a map): run it with usv-batch or usv-encounters')
     except ScenarioError as exc:
         print(f'usv-params: error: {exc}', file=sys.stderr)
         return 2

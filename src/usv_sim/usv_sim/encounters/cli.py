@@ -156,7 +156,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             row, arrays = results[k * len(methods) + j]
             route = arrays['path']
             row = dict(row, title=meta.get('title', ''), **route_costs(
-                arrays, leader, route, cruise, float(row['time_to_goal_s'])))
+                arrays, leader, route, cruise, float(row['time_to_goal_s']),
+                sc.guidance.acceptance_radius_m))
             rows.append(row)
             c = scorecard(arrays, usv_hulls, target_hulls, meta['types'], leader, route,
                           sc.guidance.fov_radius_m, lim.t_r_s, cruise,

@@ -114,15 +114,18 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
 
 
 def route_costs(arrays: Dict[str, np.ndarray], leader: int, route: np.ndarray,
-                cruise_mps: float, time_to_goal_s: float) -> Dict[str, float]:
+                cruise_mps: float, time_to_goal_s: float,
+                acceptance_m: float = 0.0) -> Dict[str, float]:
     """
     Return what the encounter cost the leader against sailing its route straight.
 
-    ``time_lost_s``: time to the goal less route length / cruise speed (inf if it never
-    arrived); ``distance_lost_m``: distance sailed less the route's length.
+    The straight run: the route's length less the goal's acceptance radius (the leader is at
+    its goal that far from the last waypoint), at the cruise speed. ``time_lost_s``: time to
+    the goal less that (inf if it never arrived; the start from rest counts a few seconds);
+    ``distance_lost_m``: distance sailed less that length.
     """
     p = np.asarray(arrays['positions'], dtype=float)[:, leader]
     sailed = float(np.hypot(*np.diff(p, axis=0).T).sum())
-    length = float(np.hypot(*np.diff(route, axis=0).T).sum())
+    length = float(np.hypot(*np.diff(route, axis=0).T).sum()) - acceptance_m
     return {'time_lost_s': float(time_to_goal_s) - length / cruise_mps,
             'distance_lost_m': sailed - length}
