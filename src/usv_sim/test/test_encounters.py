@@ -172,3 +172,14 @@ def test_a_target_without_dimensions_gets_the_default_and_a_warning(tmp_path):
     s = load_situation(str(f), warn=warnings.append)
     assert (s.targets[0].length_m, s.targets[0].width_m) == (50.0, 10.0)
     assert len(warnings) == 1 and "targetShips[0].static.dimensions" in warnings[0]
+
+
+def test_erratic_targets_reuse_the_obstacle_family_triggered_at_the_field_of_view():
+    s = load_situation(os.path.join(SET, 'traffic_situation_01.json'))
+    doc, _ = scenario_doc(s, 'x', TeamOptions(behavior='zigzag'))
+    o = doc['obstacles'][0]
+    assert o['behavior'] == 'zigzag' and o['trigger_range_m'] == doc['guidance']['fov_radius_m']
+    assert o['max_turn_rate_radps'] == 0.1
+    straight, _ = scenario_doc(s, 'x', TeamOptions())
+    assert straight['obstacles'][0]['behavior'] == 'straight'
+    assert 'trigger_range_m' not in straight['obstacles'][0]

@@ -25,6 +25,10 @@ class TeamOptions:
     :ivar lead_s: the run starts this long before the earliest planned CPA [s].
     :ivar tail_s: and the route ends this long after the latest [s].
     :ivar dt_s: the time step [s].
+    :ivar behavior: the target ships' behaviour: ``straight`` (trafficgen's meaning) or one
+        of the erratic family of :mod:`usv_sim.obstacle` (``erratic``, ``swerve``,
+        ``zigzag``), triggered when a USV comes within the field of view d, with the
+        obstacle defaults' turn and hold and a ship's turn-rate limit, ``SHIP_TURN_RATE``.
     """
 
     n: int = 3
@@ -34,6 +38,12 @@ class TeamOptions:
     lead_s: float = 180.0
     tail_s: float = 180.0
     dt_s: float = 0.1
+    behavior: str = 'straight'
+
+
+SHIP_TURN_RATE = 0.1
+"""The turn-rate limit of an erratic target ship [rad/s] (about 6 deg/s: a nimble ship; the
+harbor vessel's 1.4 rad/s is a speedboat's)."""
 
 
 def window(s: Situation, opts: TeamOptions) -> Tuple[float, float, List[Tuple[float, float]]]:
@@ -66,10 +76,13 @@ def scenario_doc(s: Situation, name: str, opts: TeamOptions) -> Tuple[Dict[str, 
                            s, s.own.position_at(t1))] + [s.own.position_at(t1)]
     obstacles = []
     for k, (t, (d_cpa, t_cpa)) in enumerate(zip(s.targets, cpas), start=1):
-        obstacles.append({
-            'id': k, 'name': t.name, 'start': _r(t.position_at(t0)), 'goal': _r(t.track[-1]),
-            'speed_mps': round(t.speed_mps, 6), 'behavior': 'straight',
-            'hull_radius_m': round(t.hull_radius_m, 3)})
+        o = {'id': k, 'name': t.name, 'start': _r(t.position_at(t0)), 'goal': _r(t.track[-1]),
+             'speed_mps': round(t.speed_mps, 6), 'behavior': opts.behavior,
+             'hull_radius_m': round(t.hull_radius_m, 3)}
+        if opts.behavior != 'straight':
+            o.update({'trigger_range_m': guidance['fov_radius_m'],
+                      'max_turn_rate_radps': SHIP_TURN_RATE})
+        obstacles.append(o)
     start_ns = parse_start_time(s.start_time or DEFAULT_START_TIME) + int(round(t0 * 1e9))
     doc = {
         'name': name,

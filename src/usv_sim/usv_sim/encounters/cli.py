@@ -63,6 +63,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--lead', type=float, default=d.lead_s,
                    help=f'the run starts this long before the first planned CPA [s] '
                         f'(default {d.lead_s:g})')
+    p.add_argument('--target-behavior', default=d.behavior,
+                   choices=('straight', 'erratic', 'swerve', 'zigzag'),
+                   help='the target ships: straight (default, as trafficgen means it) or a '
+                        'behaviour of the erratic family, triggered at the field of view')
     p.add_argument('--tail', type=float, default=d.tail_s,
                    help=f'the route ends this long after the last [s] (default {d.tail_s:g})')
     return p
@@ -108,7 +112,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if args.jobs < 1 or args.team_size < 1 or args.t_r <= 0 or args.lead < 0 or args.tail < 0:
         return _fail('--jobs and --team-size must be >= 1, --t-r > 0, --lead and --tail >= 0')
     opts = TeamOptions(args.team_size, args.t_r, args.usv_length, args.usv_width, args.lead,
-                       args.tail)
+                       args.tail, behavior=args.target_behavior)
     try:
         if args.command == 'import':
             files = situation_files(args.input)
