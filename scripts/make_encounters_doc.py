@@ -2,7 +2,7 @@
 """
 Write docs/ENCOUNTERS.md from runs of DNV's standard encounter set.
 
-    python scripts/make_encounters_doc.py [--jobs 2] [--out out/encounters]
+    python scripts/make_encounters_doc.py [--jobs 2] [--out out/encounters] [--reuse]
 
 Runs ``usv-encounters run`` on data/encounters/dnv_baseline/situations with the three methods,
 without and with the safety guard, and writes the tables of both runs, what they say (computed
@@ -59,23 +59,70 @@ def _observations(cards, runs, label: str):
     return lines
 
 
+def _share(cards, method, kind, key) -> str:
+    rows = [c for c in cards if c['method'] == method and c['type'] == kind]
+    return f'{sum(bool(key(c)) for c in rows)}/{len(rows)}'
+
+
+def _findings(pc, pr, gc, gr) -> str:
+    """Return the comparisons the tables support, computed from them."""
+    close = {m: sum(not c['clear'] for c in pc if c['method'] == m) for m in METHODS}
+    gclose = {m: sum(not c['clear'] for c in gc if c['method'] == m) for m in METHODS}
+    lost = {m: [r['time_lost_s'] for r in gr if r['method'] == m
+                and r['time_lost_s'] is not None and math.isfinite(r['time_lost_s'])]
+            for m in METHODS}
+    order = sorted(METHODS, key=lambda m: close[m])
+    lines = [
+        f'- **Safety without the guard**: hulls within the margin in {close["unweighted"]} '
+        f'(unweighted), {close["aw"]} (AW) and {close["eaw"]} (EAW) of '
+        f'{len(pc) // len(METHODS)} encounters each: the fewest for {order[0]}, then '
+        f'{order[1]}, then {order[2]}. EAW against AW: '
+        + ('fewer' if close['eaw'] < close['aw'] else 'not fewer') + ' infringements.',
+        '- **With the guard**: ' + (
+            'no method let the hulls come within the margin'
+            if not any(gclose.values()) else
+            ', '.join(f'{m} {gclose[m]}' for m in METHODS) + ' infringements')
+        + '; mean time lost ' + ', '.join(
+            f'{m} {sum(v) / max(1, len(v)):.0f} s' for m, v in lost.items()) + '.',
+        '- **Rule 14 (head-on, alter to starboard)**, the first alteration to starboard: '
+        + ', '.join(f'{m} {_share(pc, m, "head-on", lambda c: c["onset_s"] is not None and c["alteration_deg"] < 0)}'
+                    for m in METHODS) + ' without the guard; '
+        + ', '.join(f'{m} {_share(gc, m, "head-on", lambda c: c["onset_s"] is not None and c["alteration_deg"] < 0)}'
+                    for m in METHODS) + ' with it.',
+        '- **Rules 15-16 (crossing give-way: early, readable, to starboard, clear)** kept: '
+        + ', '.join(f'{m} {_share(pc, m, "crossing-give-way", lambda c: c["gave_way"])}'
+                    for m in METHODS) + ' without the guard; '
+        + ', '.join(f'{m} {_share(gc, m, "crossing-give-way", lambda c: c["gave_way"])}'
+                    for m in METHODS) + ' with it.',
+        '- **Rule 17 (stand-on)** kept, crossing and being overtaken: '
+        + ', '.join(f'{m} {_share(pc, m, "crossing-stand-on", lambda c: c["stood_on"])} and '
+                    f'{_share(pc, m, "overtaking-stand-on", lambda c: c["stood_on"])}'
+                    for m in METHODS) + ' without the guard.',
+    ]
+    return '\n'.join(lines)
+
+
 def main() -> None:
     """Run the set twice and write the document."""
     p = argparse.ArgumentParser()
     p.add_argument('--jobs', type=int, default=2)
     p.add_argument('--out', default=os.path.join(ROOT, 'out', 'encounters'))
+    p.add_argument('--reuse', action='store_true',
+                   help='write the document from the runs already in --out')
     args = p.parse_args()
     plain, guard = os.path.join(args.out, 'plain'), os.path.join(args.out, 'guard')
-    _run(plain, args.jobs, False)
-    _run(guard, args.jobs, True)
+    if not args.reuse:
+        _run(plain, args.jobs, False)
+        _run(guard, args.jobs, True)
     (pc, pr), (gc, gr) = _load(plain), _load(guard)
     figs = os.path.join(ROOT, 'docs', 'figures')
     os.makedirs(figs, exist_ok=True)
     for name in FIGS:
         shutil.copy(os.path.join(plain, 'figures', f'{name}.png'),
                     os.path.join(figs, f'encounter_{name[-2:]}.png'))
-    doc = TEMPLATE.format(
-        n_sit=len({x['situation'] for x in pr}), n_enc=len(pc) // len(METHODS),
+    findings = _findings(pc, pr, gc, gr)
+    doc = TEMPLATE.format(findings=findings, 
+        n_sit=len({x['scenario'] for x in pr}), n_enc=len(pc) // len(METHODS),
         plain=_table(plain), guard=_table(guard),
         obs='\n'.join(_observations(pc, pr, 'without the guard')
                       + _observations(gc, gr, 'with the guard')))
@@ -144,14 +191,24 @@ sailing the route straight, cross-track error and effort.
 
 ## What the numbers say
 
+Per method:
+
 {obs}
 
-Reading them: the potential fields were made for a harbor, where obstacles are points seen at
-150 m; at sea the team sees ships that are 50-180 m long only 150-260 m away, so it acts
-late (the "early" column) whatever the method, and its alteration's side is whatever the field
-pushes it to, not what the rules ask: the fields know no COLREGs. The guard keeps every hull
-clear, at the price of more manoeuvring. A COLREGs-aware term (a starboard bias for give-way
-roles, holding course as stand-on) is the open work this benchmark now measures.
+Compared:
+
+{findings}
+
+Why, from the design rather than the numbers: the fields were made for a harbor, where the
+obstacle is a point seen 150 m away at 15 m/s of closing speed; at sea the team sees ships
+of 50-180 m only 150-260 m away (the scale rule) at 10-20 m/s, 10-25 s of warning, so an
+alteration begins late by a ship's standard whatever the method. AW and EAW scale the
+repulsion by w_s = exp(-K_w d / t_r) <= 1 where the unweighted field uses 1: in the harbor
+that was the aim (less effort for an agile team), against ship-sized, fast targets the
+smaller margin shows as the infringements above. And no field knows COLREGs: the
+side of an alteration is whatever the field pushes the USV to. A COLREGs-aware term (a
+starboard bias for give-way roles, holding course as stand-on) is open work that this
+benchmark can now measure.
 
 ![Head-on (situation 01): tracks, hulls at the closest approach, CPA](figures/encounter_01.png)
 
