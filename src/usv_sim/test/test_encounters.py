@@ -75,8 +75,8 @@ def test_hulls_and_the_hand_checked_clearance(tmp_path):
 
 def test_the_scale_rule_gives_the_harbor_values_at_harbor_speeds():
     base = GuidanceParams()
-    assert encounter_guidance(base, 7.0, 8.0, 0.0) == {'fov_radius_m': 150.0,
-                                                        'delta_s_m': 98.74}
+    harbor = encounter_guidance(base, 7.0, 8.0, 0.0)
+    assert harbor == {'fov_radius_m': 150.0, 'delta_s_m': 98.74}
     sea = encounter_guidance(base, 6.43, 9.8, 93.0)
     assert sea['fov_radius_m'] == pytest.approx(10.0 * (6.43 + 9.8) + 93.0)
     assert sea['delta_s_m'] == pytest.approx(98.74 / 8.0 * 9.8, abs=1e-3)
@@ -94,8 +94,12 @@ def test_the_window_starts_before_the_first_planned_cpa():
 
 
 def _arrays(turn_deg, turn_at_s, target_from='starboard'):
-    """A leader sailing north at 5 m/s that turns by ``turn_deg`` at ``turn_at_s``; a target
-    crossing from the starboard (east) side, closest at 60 s."""
+    """
+    Return the arrays of a constructed encounter.
+
+    A leader sailing north at 5 m/s turns by ``turn_deg`` at ``turn_at_s``; a target crosses
+    from the starboard (east) or port side, the two meeting at about 60 s if nothing turns.
+    """
     t = np.arange(0.0, 90.0, 0.5)
     yaw = np.where(t >= turn_at_s, math.pi / 2 + math.radians(turn_deg), math.pi / 2)
     x = np.cumsum(5.0 * np.cos(yaw)) * 0.5
@@ -171,7 +175,7 @@ def test_a_target_without_dimensions_gets_the_default_and_a_warning(tmp_path):
     warnings = []
     s = load_situation(str(f), warn=warnings.append)
     assert (s.targets[0].length_m, s.targets[0].width_m) == (50.0, 10.0)
-    assert len(warnings) == 1 and "targetShips[0].static.dimensions" in warnings[0]
+    assert len(warnings) == 1 and 'targetShips[0].static.dimensions' in warnings[0]
 
 
 def test_erratic_targets_reuse_the_obstacle_family_triggered_at_the_field_of_view():
