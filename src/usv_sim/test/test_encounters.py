@@ -187,3 +187,16 @@ def test_erratic_targets_reuse_the_obstacle_family_triggered_at_the_field_of_vie
     straight, _ = scenario_doc(s, 'x', TeamOptions())
     assert straight['obstacles'][0]['behavior'] == 'straight'
     assert 'trigger_range_m' not in straight['obstacles'][0]
+
+
+def test_run_takes_a_folder_of_imported_scenarios(tmp_path):
+    scen = tmp_path / 'scenarios'
+    assert main(['import', os.path.join(SET, 'traffic_situation_03.json'), '--out',
+                 str(scen)]) == 0
+    assert sorted(os.listdir(scen)) == ['traffic_situation_03.path.json',
+                                        'traffic_situation_03.yaml']
+    out = tmp_path / 'out'
+    assert main(['run', str(scen), '--methods', 'aw', '--jobs', '1', '--no-figures',
+                 '--out', str(out)]) == 0
+    cards = json.load(open(out / 'scorecard.json'))
+    assert [c['type'] for c in cards] == ['crossing-stand-on']

@@ -84,17 +84,20 @@ def import_situations(inputs: List[str], out_dir: str, opts: TeamOptions) -> Lis
 
 
 def _scenarios(args: argparse.Namespace, opts: TeamOptions) -> List[str]:
-    files = situation_files(args.input)
-    if not files or not os.path.exists(args.input):
+    if not os.path.exists(args.input):
         raise EncounterError(f'{args.input}: no such file or folder of situations')
-    json_in = [f for f in files if f.endswith('.json')]
-    if os.path.isdir(args.input) and not json_in:
+    json_in = [f for f in situation_files(args.input) if f.endswith('.json')]
+    if json_in:
+        return import_situations(json_in, os.path.join(args.out, 'scenarios'), opts)
+    if os.path.isdir(args.input):
         yamls = sorted(os.path.join(args.input, f) for f in os.listdir(args.input)
                        if f.endswith('.yaml'))
-        if yamls:
-            return yamls
-        raise EncounterError(f'{args.input}: no situation (*.json) or scenario (*.yaml) files')
-    return import_situations(json_in, os.path.join(args.out, 'scenarios'), opts)
+    else:
+        yamls = [args.input] if args.input.endswith(('.yaml', '.yml')) else []
+    if not yamls:
+        raise EncounterError(f'{args.input}: no situation (*.json) or imported scenario '
+                             '(*.yaml) files')
+    return yamls
 
 
 def _figure(task) -> str:

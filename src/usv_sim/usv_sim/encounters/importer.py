@@ -230,9 +230,10 @@ def cpa(p_a: Tuple[float, float], v_a: Tuple[float, float], p_b: Tuple[float, fl
 
 
 def situation_files(path: str) -> List[str]:
-    """Return the situation files of a file or folder (``*.json``, sorted)."""
+    """Return the situation files of a file or folder (``*.json`` but routes, sorted)."""
     import os
 
-    if os.path.isdir(path):
-        return sorted(os.path.join(path, f) for f in os.listdir(path) if f.endswith('.json'))
+    if os.path.isdir(path):  # (an imported scenario's route, *.path.json, is no situation)
+        return sorted(os.path.join(path, f) for f in os.listdir(path)
+                      if f.endswith('.json') and not f.endswith('.path.json'))
     return [path]
