@@ -238,8 +238,11 @@ def test_paced_mode_holds_late_commands_then_failsafes(tmp_path, ros_env, case):
         assert sum(held.values()) > 0  # the delay alone makes every answer a tick or more late
     else:
         # 3 s without commands: held for command_timeout_s (1 s), then the failsafe, for the
-        # cut vessel only; the others go on.
-        assert failsafe['1'] <= 5 and failsafe['3'] <= 5, failsafe
+        # cut vessel only; the others go on: never a whole command timeout (10 ticks) of
+        # failsafe. (They usually see 0-1 failsafe ticks; one fresh-clone CI run saw 8 for a
+        # vessel whose link was up, while the cut one had 23: the userspace switch and the
+        # base station share 2 cores at RTF 1.)
+        assert failsafe['1'] < 10 and failsafe['3'] < 10, failsafe
         assert 10 <= failsafe['2'] <= 35, failsafe
     row, clean = analyze_json(run.bag, team.env), batch_row(team.scenario, 'eaw')
     assert not row['collided']
