@@ -49,7 +49,7 @@ from usv_planner.planner import PlanningError
 from usv_sim.cluster.executors import ClusterError, LocalExecutor, make_executor
 from usv_sim.cluster.journal import Journal, JournalError, optional_digest
 from usv_sim.cluster.runs import make_payload, RunSpec
-from usv_sim.runner import cached_map
+from usv_sim.runner import cached_map, check_scenario
 from usv_sim.scenario import (apply_params, load_params_file, load_scenario, resolve_scenario,
                               Scenario, ScenarioError)
 
@@ -350,7 +350,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         paths = [os.path.abspath(resolve_scenario(s)) for s in args.scenario]
         paths = _imported(paths, os.path.join(out_dir, 'scenarios'))
         for p in paths:
-            make_payload(_scenario(p, params))  # checks and plans before anything runs
+            check_scenario(_scenario(p, params))  # plans here, once, before anything runs
         executor = make_executor(args.jobs, args.scheduler)
         journal = Journal(out_dir)
         if args.resume:

@@ -54,17 +54,20 @@ class Payload:
     path: WaypointPath
 
 
+_LAND: Dict[str, LandField] = {}
+"""Land fields by payload key, made once per process."""
+
+
 def make_payload(scenario: Scenario) -> Payload:
     """Return the payload of a scenario (planned here, once: the path goes with it)."""
     path = check_scenario(scenario)
-    harbor, _ = cached_map(scenario.map_yaml)
+    harbor, land = cached_map(scenario.map_yaml)
     grid = None if harbor is None else (harbor.resolution, harbor.origin,
                                         harbor.occupancy.tobytes())
     key = hashlib.sha256(pickle.dumps((scenario, grid, path))).hexdigest()[:16]
+    if land is not None:
+        _LAND[key] = land  # this process's (and its forks'); a Dask worker makes its own
     return Payload(key, scenario, harbor, path)
-
-
-_LAND: Dict[str, LandField] = {}
 
 
 def _land(payload: Payload) -> Optional[LandField]:

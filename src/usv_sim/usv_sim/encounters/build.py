@@ -71,11 +71,15 @@ def scenario_doc(s: Situation, name: str, opts: TeamOptions) -> Tuple[Dict[str, 
     guidance = encounter_guidance(base, v_usv, max(t.speed_mps for t in s.targets),
                                   r_usv + max(t.hull_radius_m for t in s.targets))
     start = s.own.position_at(t0)
-    route = [start] + [p for p in s.own.track[1:-1]
-                       if _along(s, p) > _along(s, start) and _along(s, p) < _along(
-                           s, s.own.position_at(t1))] + [s.own.position_at(t1)]
+    # The own ship's waypoints sailed between t0 and t1, by distance along its track.
+    pts, sailed, inner = s.own.track, 0.0, []
+    for a, b in zip(pts[:-2], pts[1:-1]):
+        sailed += math.hypot(b[0] - a[0], b[1] - a[1])
+        if s.own.speed_mps * t0 < sailed < s.own.speed_mps * t1:
+            inner.append(b)
+    route = [start] + inner + [s.own.position_at(t1)]
     obstacles = []
-    for k, (t, (d_cpa, t_cpa)) in enumerate(zip(s.targets, cpas), start=1):
+    for k, t in enumerate(s.targets, start=1):
         o = {'id': k, 'name': t.name, 'start': _r(t.position_at(t0)), 'goal': _r(t.track[-1]),
              'speed_mps': round(t.speed_mps, 6), 'behavior': opts.behavior,
              'hull_radius_m': round(t.hull_radius_m, 3)}
@@ -111,13 +115,6 @@ def scenario_doc(s: Situation, name: str, opts: TeamOptions) -> Tuple[Dict[str, 
 
 def _r(p: Tuple[float, float]) -> List[float]:
     return [round(float(p[0]), 4), round(float(p[1]), 4)]
-
-
-def _along(s: Situation, p: Tuple[float, float]) -> float:
-    x0, y0 = s.own.track[0]
-    vx, vy = s.own.velocity()
-    v = math.hypot(vx, vy) or 1.0
-    return ((p[0] - x0) * vx + (p[1] - y0) * vy) / v
 
 
 def write_scenario(s: Situation, out_dir: str, opts: TeamOptions) -> str:

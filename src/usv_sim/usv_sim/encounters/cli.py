@@ -106,7 +106,7 @@ def _figure(task) -> str:
 
 def main(argv: Optional[List[str]] = None) -> int:
     """Run ``usv-encounters``; exit 0, or 2 on bad input."""
-    from usv_sim.batch import json_value, KEY_FIELDS, Progress, write_rows
+    from usv_sim.batch import json_value, KEY_FIELDS, Progress
 
     args = build_parser().parse_args(argv)
     methods = [m.strip() for m in args.methods.split(',') if m.strip()]
@@ -126,13 +126,12 @@ def main(argv: Optional[List[str]] = None) -> int:
             return 0
         paths = _scenarios(args, opts)
         scenarios = [load_scenario(p) for p in paths]
-        metas = []
-        for p in paths:
-            meta = (read_yaml(p) or {}).get('encounter')
+        docs = [read_yaml(p) or {} for p in paths]
+        for p, doc in zip(paths, docs):
+            meta = doc.get('encounter')
             if not isinstance(meta, dict) or 'types' not in meta:
                 return _fail(f"{p}: key 'encounter': missing: not a scenario imported by "
                              'usv-encounters')
-            metas.append(meta)
         payloads = [make_payload(sc) for sc in scenarios]
         executor = make_executor(args.jobs, args.scheduler)
     except (EncounterError, ScenarioError, ClusterError) as exc:
@@ -152,7 +151,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         progress.close()
         executor.close()
     rows, cards, figures = [], [], []
-    for k, (sc, meta) in enumerate(zip(scenarios, metas)):
+    for k, (sc, doc) in enumerate(zip(scenarios, docs)):
+        meta = doc['encounter']
         leader = list(sc.usv_ids).index(sc.leader_id)
         usv_hulls = [u.hull_radius_m for u in sc.usvs]
         target_hulls = [o.hull_radius_m for o in sc.obstacles]
@@ -176,12 +176,11 @@ def main(argv: Optional[List[str]] = None) -> int:
                              'planned_tcpa_s': meta['planned_tcpa_s'][card['target'] - 1]})
             cards += c
             per_method[m], per_cards[m] = arrays, c
-        names = [o.get('name', '') for o in read_yaml(paths[k]).get('obstacles', [])]
+        names = [o.get('name', '') for o in doc.get('obstacles', [])]
         figures.append((os.path.join(args.out, 'figures', f'{sc.name}.png'),
                         f"{sc.name}: {meta.get('title', '')}", per_method, per_cards,
                         usv_hulls, target_hulls, names))
     os.makedirs(args.out, exist_ok=True)
-    write_rows(args.out, rows)
     fields = list(KEY_FIELDS) + ['title'] + [f for f in rows[0] if f not in KEY_FIELDS
                                              and f != 'title']
     for name, data, cols in (('runs', rows, fields), ('scorecard', cards, _CARD_FIELDS)):

@@ -4,6 +4,7 @@ import math
 from typing import Any, Dict, List, Sequence
 
 import numpy as np
+from usv_msgs_py.geometry import wrap_to_pi
 
 GIVE_WAY = ('head-on', 'crossing-give-way', 'overtaking-give-way')
 STAND_ON = ('crossing-stand-on', 'overtaking-stand-on')
@@ -17,10 +18,6 @@ READABLE_SPEED = 0.7
 EARLY_TR = 5.0
 """Rule 16: 'early' = the alteration began at least this many t_r before the closest approach
 (30 s for t_r = 6 s: the team's own scale; a ship's bridge would count minutes)."""
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
@@ -57,7 +54,7 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     obs = np.asarray(arrays['obstacles'], dtype=float)
     seg = route[1] - route[0]
     course = math.atan2(seg[1], seg[0])
-    dev = np.degrees(_wrap(yaw - course))
+    dev = np.degrees(wrap_to_pi(yaw - course))  # (elementwise on the array)
     rows = []
     for k, kind in enumerate(types):
         centre = np.hypot(pos[:, :, 0] - obs[:, None, k, 0], pos[:, :, 1] - obs[:, None, k, 1])
@@ -91,8 +88,8 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
         # Where the target lies from the leader at detection: + port, - starboard.
         ref = i_det if i_det is not None else i_cpa
         lx, ly = pos[ref, leader]
-        bearing = math.degrees(_wrap(np.array(math.atan2(obs[ref, k, 1] - ly,
-                                                         obs[ref, k, 0] - lx) - yaw[ref])))
+        bearing = math.degrees(wrap_to_pi(math.atan2(obs[ref, k, 1] - ly, obs[ref, k, 0] - lx)
+                                          - float(yaw[ref])))
         row.update({'onset_s': onset,
                     'onset_before_cpa_s': None if onset is None else row['tcpa_s'] - onset,
                     'alteration_deg': alteration, 'min_speed_ratio': ratio,

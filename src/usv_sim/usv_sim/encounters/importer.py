@@ -1,6 +1,7 @@
 """Read trafficgen situation files with trafficgen's own models, in a local metric frame."""
 
 from dataclasses import dataclass
+import functools
 import json
 import math
 import sys
@@ -129,6 +130,7 @@ def _course(ship) -> float:
     return az % 360.0
 
 
+@functools.lru_cache(maxsize=1)
 def _settings():
     from importlib import resources
     from pathlib import Path

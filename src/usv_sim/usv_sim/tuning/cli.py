@@ -214,10 +214,10 @@ def _search(args, spec, name, url, study, out_dir, executor, payloads, index,
     evaluation, params_path = None, None
     if chosen is not None:
         c = cands[chosen]
+        best = check_params(dict(c['params']), 'chosen')
         evaluation = {}
-        for label, ov in (('chosen', c['params']), ('defaults', {})):
-            rows = _rows(executor, payloads, _specs(spec.evaluate, index, check_params(
-                dict(ov), 'chosen')))
+        for label, ov in (('chosen', best), ('defaults', {})):
+            rows = _rows(executor, payloads, _specs(spec.evaluate, index, ov))
             folder = os.path.join(out_dir, 'eval', label)
             os.makedirs(folder, exist_ok=True)
             write_rows(folder, rows)
@@ -228,7 +228,7 @@ def _search(args, spec, name, url, study, out_dir, executor, payloads, index,
         ev = evaluation['chosen']
         train = ', '.join(f'{n} {v:.4g}' for n, v in zip(spec.objectives, c['values']))
         unseen = ', '.join(f'{n} {ev[n]:.4g}' for n in spec.objectives)
-        write_params_file(params_path, check_params(dict(c['params']), 'chosen'), '\n'.join([
+        write_params_file(params_path, best, '\n'.join([
             f"usv-tune: study '{name}' ({url}), trial {c['number']}, seed {args.seed}",
             f'training: {train}',
             f"evaluation (unseen trials): {unseen}, collisions {ev['collisions']:.0f}, "
