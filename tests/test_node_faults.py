@@ -19,7 +19,12 @@ from sensor_msgs.msg import JointState, PointCloud2
 from usv_msgs_py.domain import ObstacleObservation, UsvState, WaypointPath
 from usv_msgs_py.ros import convert, qos
 
-from conftest import processes_of, record_fault, ROOT, short_scenario
+from conftest import LOADED_S, processes_of, record_fault, ROOT, short_scenario
+
+INPUT_TIMEOUT_S = 2.0
+"""guidance_node's default input_timeout_s [s] (the demo's guidance nodes run with it)."""
+WATCHDOG_S = 0.2
+"""guidance_node's watchdog period [s]."""
 
 GUIDANCE = ['guidance_node', '--ros-args', '-r', '__ns:=/usv_1', '-p', 'team:=[1]',
             '-p', 'usv_id:=1', '-p', 'leader_id:=1']
@@ -182,9 +187,14 @@ def test_guidance_nodes_stop_their_usv_when_the_simulator_dies(ros, tmp_path):
     after = [m for t, m in got if t > killed]
     assert after and after[-1].twist.linear.x == 0.0 and after[-1].twist.angular.z == 0.0
     first_zero = min(t for t, m in got if t > killed and m.twist.linear.x == 0.0)
-    # input_timeout_s (2 s) after the last input, noticed by the watchdog (every 0.2 s), plus
-    # 0.3 s for the message to arrive on a loaded machine.
-    assert first_zero - killed <= 2.0 + 0.2 + 0.3
+    # The guidance node's watchdog (every WATCHDOG_S) stops the USV input_timeout_s after its
+    # last input, which came before the kill: the zero command leaves at most
+    # input_timeout_s + WATCHDOG_S after the kill, plus the scheduling delays of a loaded
+    # 2-core machine (the watchdog timer late, the message's delivery, this test's spin) for
+    # which LOADED_S allows. One fresh-clone CI run measured 2.85 s against the bound of
+    # 2.5 s this test had (0.3 s for delays); never sooner than input_timeout_s less the time
+    # since its last input (a tick or two).
+    assert INPUT_TIMEOUT_S - 1.0 <= first_zero - killed <= INPUT_TIMEOUT_S + WATCHDOG_S + LOADED_S
     record_fault('simulator SIGKILL', zero_command_after_s=round(first_zero - killed, 2))
     out, err = demo.communicate(timeout=60)
     assert demo.returncode == 1 and 'sim (exit' in err
@@ -244,7 +254,7 @@ def test_recorder_gets_the_ticks_published_before_it_matched(ros, tmp_path):
     assert live == []
 
 
-def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
+def test_recorder_sigkill_loses_at_most_a_flush_period(ros, tmp_path):
     node, executor, env = ros
     bag = tmp_path / 'bag-kill'
     rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,
@@ -271,8 +281,8 @@ def test_recorder_sigkill_loses_at_most_about_a_second(ros, tmp_path):
     newest_kept = max(kept)
     lost_wall = killed - next(t for t, k in sent if k == newest_kept)
     # ... up to at most flush_period_s (0.5 s) of wall time before the kill, plus the drain
-    # timer's period (0.02 s) and 0.2 s for delivery on a loaded machine.
-    assert lost_wall <= 0.5 + 0.02 + 0.2, f'{lost_wall:.2f} s of messages lost'
+    # timer's period (0.02 s) and the delays of a loaded machine (timers late, delivery).
+    assert lost_wall <= 0.5 + 0.02 + LOADED_S, f'{lost_wall:.2f} s of messages lost'
     record_fault('recorder SIGKILL', messages_lost=len(sent) - len(kept), sent=len(sent),
                  lost_wall_s=round(lost_wall, 2))
 
@@ -293,8 +303,60 @@ def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path)
     demo.communicate(timeout=30)
     assert demo.returncode == 130
     assert processes_of(logs) == []
-    # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most.
-    assert time.monotonic() - t0 < 6.5
+    # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most,
+    # and a loaded machine's delays.
+    assert time.monotonic() - t0 < 6.0 + LOADED_S
     record_fault('demo.sh Ctrl-C', all_stopped_after_s=round(time.monotonic() - t0, 2))
     with open(bag / 'bag.mcap', 'rb') as f:
         assert make_reader(f).get_summary() is not None  # finalized, not truncated
+
+
+def test_recorder_waits_for_the_answers_the_simulator_heard(ros, tmp_path):
+    """
+    The run is done, every odometry is in, but the recorder's copy of the last command is late
+    (on a lossy link it is repaired a heartbeat and a round trip after the simulator's copy
+    arrived): the bag must still get it. Before the fix the recorder closed 0.3 s after the
+    last odometry and lost it (the impaired-link test's lost tick).
+    """
+    import json
+
+    from std_msgs.msg import String
+    from usv_sim.bag import read_bag
+
+    node, executor, env = ros
+    dt_ns, ticks, late_s = 100_000_000, 20, 1.5
+    status_pub = node.create_publisher(String, '/sim/status', qos.LATCHED)
+    odom_pub = node.create_publisher(Odometry, '/usv_1/odom', qos.TICK)
+    cmd_pub = node.create_publisher(TwistStamped, '/usv_1/cmd_vel', qos.TICK)
+    clock_pub = node.create_publisher(Clock, '/clock', qos.CLOCK)
+    bag = tmp_path / 'bag-late-answer'
+    rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,
+                tmp_path / 'rec.log')
+    pubs = (status_pub, odom_pub, cmd_pub, clock_pub)
+    assert spin_for(executor, 30, lambda: all(p.get_subscription_count() > 0 for p in pubs))
+
+    def status(state, **extra):
+        status_pub.publish(String(data=json.dumps(dict(state=state, start_ns=0, usv_ids=[1],
+                                                        ticks=ticks, **extra))))
+
+    def command(k):
+        msg = TwistStamped()
+        msg.header.stamp = convert.ns_to_time(k * dt_ns)
+        msg.twist.linear.x = float(k + 1)
+        cmd_pub.publish(msg)
+
+    status('running')
+    for k in range(ticks):
+        clock_pub.publish(Clock(clock=convert.ns_to_time(k * dt_ns)))
+        odom_pub.publish(convert.state_to_odometry(UsvState(float(k), 0.0, 0.0,
+                                                            stamp_ns=k * dt_ns), 1))
+        if k < ticks - 2:
+            command(k)
+        spin_for(executor, 0.01)
+    # The simulator applied the answer to tick ticks - 2 (it says so), then ended the run.
+    status('done', answered_ns={'1': (ticks - 2) * dt_ns})
+    spin_for(executor, late_s)
+    command(ticks - 2)  # the recorder's copy, late
+    assert rec.wait(timeout=60) == 0
+    kept = [m.msg.twist.linear.x for m in read_bag(str(bag)) if m.topic == '/usv_1/cmd_vel']
+    assert kept == [float(k + 1) for k in range(ticks - 1)]

@@ -205,3 +205,18 @@ def test_a_guidance_stop_command_answers_no_tick_and_readmits_no_one():
     steps.offer(1, Command(5.0, 0.5, T1), 2.7)
     steps.offer(1, stop, 2.8)
     assert steps.take_paced(2.9)[1] == Command(0.0, 0.0, T1)
+
+
+def test_answered_is_the_newest_tick_each_usv_answered_stops_left_out():
+    from usv_msgs_py.domain import STOP_STAMP_NS
+
+    steps = team()
+    assert steps.answered_ns == {}
+    for i in (1, 2, 3):
+        steps.offer(i, Command(1.0, 0.0, 0), 0.1)
+    steps.take()
+    steps.start_tick(1, T1, now=0.2)
+    steps.offer(1, Command(1.0, 0.0, T1), 0.3)
+    steps.offer(1, Command(1.0, 0.0, 0), 0.35)  # a late repeat of tick 0: not newer
+    steps.offer(2, Command(0.0, 0.0, STOP_STAMP_NS), 0.4)  # a stop answers no tick
+    assert steps.answered_ns == {1: T1, 2: 0, 3: 0}

@@ -46,6 +46,10 @@ class Lockstep:
         an earlier tick than the current one (the answer to the latest inputs was late or lost).
     :ivar stamp_ns: the stamp of the current tick t_k [ns].
     :ivar tick: the current tick k.
+    :ivar answered_ns: by USV id, the newest tick stamp [ns] of any command received from it
+        (a stop, :data:`usv_msgs_py.domain.STOP_STAMP_NS`, answers no tick and is not counted);
+        absent for a USV never heard. The recorder waits for these answers before it closes the
+        bag: what reached the simulator reached the base station, so the bag must hold it too.
     """
 
     def __init__(self, usv_ids: Iterable[int], command_timeout_s: float,
@@ -79,6 +83,7 @@ class Lockstep:
         self._tick_wall: Optional[float] = None
         self._commands: Dict[int, Command] = {}
         self._latest: Dict[int, Tuple[Command, float]] = {}
+        self.answered_ns: Dict[int, int] = {}
 
     def start_tick(self, tick: int, stamp_ns: int, now: float) -> None:
         """Record that tick ``tick`` (stamp t_k [ns]) was published at wall time ``now`` [s]."""
@@ -95,6 +100,7 @@ class Lockstep:
         self._latest[usv_id] = (cmd, now)
         if cmd.stamp_ns == STOP_STAMP_NS:
             return False
+        self.answered_ns[usv_id] = max(cmd.stamp_ns, self.answered_ns.get(usv_id, cmd.stamp_ns))
         # The first answer for the tick is the one applied: a later one with the same stamp
         # (a guidance node answering a re-sent tick again) is not.
         if cmd.stamp_ns == self.stamp_ns and usv_id not in self._commands:

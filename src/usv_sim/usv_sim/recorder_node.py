@@ -17,8 +17,14 @@ before it on its topic (a lockstep tick the simulator sent again, a guidance nod
 answer to it) is written once; the log says how many were.
 
 It closes the bag properly (last chunk, summary, index, metadata) when the simulator reports
-``done`` on ``sim/status`` and every tick's odometry is in, and on SIGINT or SIGTERM; chunks are
-closed every ``flush_period_s``, so a SIGKILL loses at most about that much. Parameters:
+``done`` on ``sim/status``, every tick's odometry is in and, of every USV, the command (and its
+diagnostics) answering the newest tick the simulator heard it answer (``answered_ns`` in the
+status; at most :data:`DONE_WAIT_S` of wall time), and on SIGINT or SIGTERM; chunks are closed
+every ``flush_period_s``, so a SIGKILL loses at most about that much. Waiting for the answers
+matters on a lossy link: the simulator and the recorder get their copies of a vessel's command
+in datagrams of their own, so the recorder's copy may still be under repair (a heartbeat and a
+round trip, 0.5 s and more at 200 ms each way) when the simulator publishes the last tick;
+closing on the odometry alone (local, at once) lost that command. Parameters:
 ``output`` (bag folder, must not exist; default ``bags/run-<time>``), ``discovery_period_s``,
 ``flush_period_s``, ``stop_on_done``.
 
@@ -50,6 +56,10 @@ _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 
 HOLD_S = 2.0
 """Longest wall time messages wait for the run's start before they are written anyway [s]."""
+DONE_WAIT_S = 30.0
+"""Longest wall time after ``done`` the recorder waits for the run's last messages [s]."""
+LINGER_S = 0.3
+"""Wall time after the last expected message, for the guidance nodes' answers to the last tick."""
 
 
 class RecorderNode(Node):
@@ -79,6 +89,7 @@ class RecorderNode(Node):
         self._subs: Dict[str, object] = {}
         self._clock_ns = 0
         self._odom_counts: Dict[str, int] = {}
+        self._newest: Dict[str, int] = {}
         self._done: Optional[dict] = None
         self._status: Optional[dict] = None
         self._start_ns: Optional[int] = None
@@ -166,6 +177,7 @@ class RecorderNode(Node):
             # by a clock that had not started) is logged at tick 0: the bag starts with the run.
             stamp = max(stamp, self._start_ns)
         self.bag.write(topic, stamp, data)
+        self._newest[topic] = max(stamp, self._newest.get(topic, stamp))
         if msgtype == 'nav_msgs/msg/Odometry':
             self._odom_counts[topic] = self._odom_counts.get(topic, 0) + 1
             self._write_tf(data, stamp)
@@ -186,15 +198,33 @@ class RecorderNode(Node):
             self.bag.write(names.TOPIC_TF, stamp, tf_message(frames))
 
     def _maybe_finish(self) -> None:
-        ticks = int(self._done.get('ticks', 0))
-        ids = self._done.get('usv_ids', [])
-        complete = all(self._odom_counts.get(f'/usv_{i}/odom', 0) >= ticks for i in ids)
         waited = time.monotonic() - self._done_wall
-        # A short linger after the last odometry lets the guidance nodes' last answers in.
-        if (complete and waited > 0.3) or waited > 10.0:
-            if not complete:
-                self.get_logger().warning('run done but odometry incomplete after 10 s')
+        missing = self.missing()
+        if (not missing and waited > LINGER_S) or waited > DONE_WAIT_S:
+            if missing:
+                self.get_logger().warning(f'run done but after {DONE_WAIT_S:.0f} s still '
+                                          f'missing: {", ".join(missing)}')
             self.finished = True
+
+    def missing(self) -> List[str]:
+        """
+        Return what the bag still lacks of a run the simulator reported done (empty: complete).
+
+        Every tick's odometry of every USV, and of every USV the simulator heard, ``cmd_vel``
+        and ``guidance/diagnostics`` up to the newest tick it answered (by header stamp; a
+        reliable reader gets a writer's samples in order, so the newest implies the rest).
+        """
+        ticks = int(self._done.get('ticks', 0))
+        out = [f'/usv_{i}/odom' for i in self._done.get('usv_ids', [])
+               if self._odom_counts.get(f'/usv_{i}/odom', 0) < ticks]
+        for i, stamp in sorted(self._done.get('answered_ns', {}).items()):
+            for name in (names.TOPIC_CMD_VEL, names.TOPIC_DIAGNOSTICS):
+                topic = '/' + names.usv_topic(int(i), name)
+                if name != names.TOPIC_CMD_VEL and topic not in self.bag.types:
+                    continue  # no diagnostics on this graph (a node of a test, not ours)
+                if self._newest.get(topic, -1) < stamp:
+                    out.append(f'{topic} @ {stamp} ns')
+        return out
 
     def close(self) -> None:
         """Write what is pending and finish the bag."""

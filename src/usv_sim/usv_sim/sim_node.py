@@ -36,7 +36,8 @@ commands. Before tick 0 it waits until every guidance node (and, with ``wait_for
 the recorder) is subscribed, so nothing of the run is missed. It logs a progress line every
 :data:`PROGRESS_EVERY_TICKS` ticks. When the scenario ends (leader at goal, or duration) it
 publishes ``sim/status`` (std_msgs/String, JSON, latched) with state
-``done`` and the tick count, and exits 0.
+``done``, the tick count and, per USV, the newest tick its commands answered (``answered_ns``:
+the recorder closes the bag only once it holds them), and exits 0.
 """
 
 from dataclasses import replace
@@ -360,6 +361,7 @@ class SimNode(Node):
             'on_missing_node': self.on_missing,
             'failsafe_ticks': {str(k): v for k, v in self.steps.failsafe_ticks.items()},
             'held_ticks': {str(k): v for k, v in self.steps.held_ticks.items()},
+            'answered_ns': {str(k): v for k, v in self.steps.answered_ns.items()},
             'resends': self.resends})))
 
 
