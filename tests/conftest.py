@@ -20,6 +20,13 @@ import yaml
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
+LOADED_S = 1.5
+"""
+Scheduling delay a loaded 2-core machine may add to one wall-time bound of a node [s]: a timer
+fired late, a message delivered late, the test's own spin. Bounds are the parameters they bound
+plus this; chosen so: CI here has seen 0.55 s over a bound of 0.3 s for delays.
+"""
+
 
 def _need_workspace():
     if shutil.which('sim_node') is None:

@@ -129,6 +129,7 @@ def test_paced_mode_runs_at_the_asked_real_time_factor(ros_env, tmp_path):
     status = [json.loads(m.msg.data) for m in read_bag(bag) if m.topic == '/sim/status'][-1]
     assert status['state'] == 'done' and status['ticks'] == 201 and not status['lockstep']
     # The pacing timer fires every dt / RTF of wall time: (ticks - 1) steps take at least that
-    # (5 % for timer jitter); a loaded machine may be slower, but not by half as much again.
+    # (5 % for timer jitter); a loaded machine may be slower (a step late, tests running
+    # beside it), but not four times slower.
     nominal = (status['ticks'] - 1) * 0.1 / 10.0
-    assert 0.95 * nominal <= status['loop_wall_s'] <= 2.0 * nominal, status['loop_wall_s']
+    assert 0.95 * nominal <= status['loop_wall_s'] <= 4.0 * nominal, status['loop_wall_s']

@@ -21,8 +21,10 @@ from usv_sim.encounters.scaling import encounter_guidance  # noqa: E402
 from usv_sim.runner import check_scenario  # noqa: E402
 from usv_sim.scenario import load_scenario  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(
-    os.path.abspath(__file__)))))
+# The repository root: USV_ROOT (scripts/env.sh sets it; benchmarks/mutation.sh, whose work
+# folder holds copies of the tests elsewhere, too), else four folders up from this file.
+ROOT = os.environ.get('USV_ROOT') or os.path.dirname(os.path.dirname(os.path.dirname(
+    os.path.dirname(os.path.abspath(__file__)))))
 SET = os.path.join(ROOT, 'data', 'encounters', 'dnv_baseline', 'situations')
 FILES = sorted(glob.glob(os.path.join(SET, '*.json')))
 
