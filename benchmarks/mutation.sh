@@ -8,6 +8,14 @@
 #
 #   bash benchmarks/mutation.sh            # every core module of mutation.cfg
 #   bash benchmarks/mutation.sh weights    # only modules whose path contains "weights"
+#   MUTATION_TESTS="tests/usv_sim/test_cluster.py" bash benchmarks/mutation.sh journal
+#                                          # only those test files (paths in the work folder)
+#
+# The unit tests run as colcon runs them, with the repository at USV_ROOT (scripts/env.sh sets
+# it: a test that reads the repository's data finds it from the work folder too). If mutmut's
+# clean run of the tests fails, every mutant would stay "not checked": the script stops there
+# with mutmut's output and exit 1 instead of reporting them (tests/test_mutation.py runs this
+# harness on one small module, so that cannot break silently again).
 #
 # Survivors are listed in out/mutation/survivors.txt (mutant name and diff); the ones judged
 # equivalent, with the reason, are in benchmarks/mutation_equivalent.txt and are reported
@@ -30,7 +38,7 @@ done
 rm -f "$WORK"/tests/*/test_flake8.py "$WORK"/tests/*/test_pep257.py \
   "$WORK"/tests/*/test_core_is_ros_free.py "$WORK"/tests/usv_planner/test_planner_node.py
 find "$WORK" -name __pycache__ -prune -exec rm -rf {} +
-python benchmarks/mutation_report.py config "${1:-}" > "$WORK/setup.cfg"
+python benchmarks/mutation_report.py config "${1:-}" ${MUTATION_TESTS:-} > "$WORK/setup.cfg"
 cd "$WORK"
 # The tests import the mutated copy (mutmut puts mutants/src first on sys.path); CLIs the
 # tests start as subprocesses run the installed, unmutated code.
@@ -41,5 +49,15 @@ from hypothesis import settings
 settings.register_profile('mutation', derandomize=True, database=None, deadline=None)
 settings.load_profile('mutation')
 PY
-mutmut run 2>&1 | tr '\r' '\n' | grep -v -E '^[⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏]' | grep -v '^ *$' | tail -n 5 >&2 || true
+set +e
+mutmut run ${MUTATION_CHILDREN:+--max-children "$MUTATION_CHILDREN"} > mutmut.log 2>&1
+rc=$?
+set -e
+tr '\r' '\n' < mutmut.log | grep -v -E '^[⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏]' | grep -v '^ *$' > mutmut.txt || true
+if [ $rc != 0 ] || grep -q -E 'failed to collect stats|clean tests failed|Traceback' mutmut.txt; then
+  tail -n 60 mutmut.txt >&2
+  echo "mutation.sh: mutmut's run failed (exit $rc; whole output in $WORK/mutmut.txt)" >&2
+  exit 1
+fi
+tail -n 5 mutmut.txt >&2
 python "$ROOT/benchmarks/mutation_report.py" report "$ROOT/benchmarks/mutation_equivalent.txt"

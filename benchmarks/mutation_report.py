@@ -1,8 +1,9 @@
 """
 Helper of ``benchmarks/mutation.sh``: writes mutmut's configuration and reports its results.
 
-``config [FILTER]`` prints the ``[mutmut]`` section of setup.cfg for the core modules of
-``benchmarks/mutation.cfg`` (only those whose path contains FILTER, if given).
+``config [FILTER [TEST ...]]`` prints the ``[mutmut]`` section of setup.cfg for the core modules
+of ``benchmarks/mutation.cfg`` (only those whose path contains FILTER, if not empty), their
+mutants checked by the unit tests (only the TEST files, if given).
 ``report EQUIVALENT`` reads ``mutmut results --all true`` in the work folder and prints the
 killed share per module, the survivors' diffs into ``survivors.txt``, and last the line
 ``mutation_killed_pct=..``. Mutants listed in EQUIVALENT (one name per line, then `` # reason``)
@@ -14,6 +15,7 @@ import collections
 import os
 import subprocess
 import sys
+from typing import Sequence
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 KILLED = {'killed', 'timeout', 'segfault', 'caught by type check'}
@@ -26,8 +28,8 @@ def modules(filter_text: str = '') -> list:
     return [p for p in paths if p and filter_text in p]
 
 
-def config(filter_text: str) -> str:
-    """Return the setup.cfg text for mutmut."""
+def config(filter_text: str, tests: Sequence[str] = ()) -> str:
+    """Return the setup.cfg text for mutmut (the unit tests, or only the files ``tests``)."""
     chosen = modules(filter_text)
     if not chosen:
         sys.exit(f'mutation.sh: no module of benchmarks/mutation.cfg matches {filter_text!r}')
@@ -36,8 +38,8 @@ def config(filter_text: str) -> str:
     # A mutant that loops forever (the A* loop) is killed after 3 x its tests' clean time
     # plus 10 s, not mutmut's default 15 x: that default made the planner take an hour.
     lines += ['timeout_multiplier=3.0', 'timeout_constant=10.0']
-    lines += ['pytest_add_cli_args_test_selection=', '    tests',
-              'pytest_add_cli_args=', '    -p', '    no:cacheprovider', '    -q']
+    lines += ['pytest_add_cli_args_test_selection='] + [f'    {t}' for t in tests or ['tests']]
+    lines += ['pytest_add_cli_args=', '    -p', '    no:cacheprovider', '    -q']
     return '\n'.join(lines) + '\n'
 
 
@@ -70,6 +72,10 @@ def report(equivalent_path: str) -> None:
     status = results()
     if not status:
         sys.exit('mutation.sh: mutmut produced no results (see its output above)')
+    unchecked = sum(s == 'not checked' for s in status.values())
+    if unchecked == len(status):
+        sys.exit(f'mutation.sh: all {unchecked} mutants are "not checked": mutmut never ran '
+                 'them (its clean run of the tests failed? see mutmut.txt in the work folder)')
     same = equivalent(equivalent_path)
     per_module = collections.defaultdict(collections.Counter)
     survivors = []
@@ -108,7 +114,7 @@ def report(equivalent_path: str) -> None:
 
 if __name__ == '__main__':
     if len(sys.argv) >= 2 and sys.argv[1] == 'config':
-        print(config(sys.argv[2] if len(sys.argv) > 2 else ''), end='')
+        print(config(sys.argv[2] if len(sys.argv) > 2 else '', sys.argv[3:]), end='')
     elif len(sys.argv) == 3 and sys.argv[1] == 'report':
         report(sys.argv[2])
     else:

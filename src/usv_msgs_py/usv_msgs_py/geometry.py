@@ -35,8 +35,14 @@ def quaternion_to_yaw(x: float, y: float, z: float, w: float) -> float:
     Return the yaw [rad] in [-pi, pi] of a quaternion (x, y, z, w), which need not be unit.
 
     Uses the z-y-x Euler convention of tf2, so a quaternion with roll or pitch still gives the
-    heading a vessel would show.
+    heading a vessel would show. The formula is that of a unit quaternion; one whose squared
+    norm is off 1 by more than 1e-9 is normalized first (a unit one is used as it is, so the
+    yaw of every message the simulator sends stays the same float).
     """
+    n = x * x + y * y + z * z + w * w
+    if abs(n - 1.0) > 1e-9 and n > 0.0:
+        k = 1.0 / math.sqrt(n)
+        x, y, z, w = x * k, y * k, z * k, w * k
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
