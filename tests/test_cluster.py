@@ -1,8 +1,11 @@
 """
 usv-batch on a real Dask cluster across hosts: a scheduler, two workers and the client each in
 a network namespace of its own on a test bridge. The rows are bit-identical to a local run;
-a worker killed mid-batch costs only its tasks; a client killed mid-batch is resumed with
-``--resume`` and gives the same rows. Skipped, saying why, where namespaces cannot be made.
+a worker killed at any moment (during the payload's broadcast, during a task, between tasks)
+costs only its tasks; a client killed mid-batch is resumed with ``--resume`` and gives the same
+rows. The moments are made, not hoped for: the worker to be killed runs with the preload
+``tests/dask_stall.py``, which holds it at the moment and says so in a file, and the test kills
+its host then. Skipped, saying why, where namespaces cannot be made.
 """
 
 import os
@@ -14,10 +17,14 @@ import pytest
 
 from hosts import Hosts, netns_available, sh
 
+# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+pytestmark = pytest.mark.xdist_group('cluster')
+
 PORT = 8786
 BATCH = ['--scenario', 's1_n3', '--scenario', 's1_n6', '--methods', 'unweighted,aw,eaw',
-         '--trials', '4', '--seed', '321', '--no-figures']
-RUNS = 24
+         '--trials', '2', '--seed', '321', '--no-figures']
+RUNS = 12
+"""2 scenarios x 3 methods x 2 trials: 12 tasks of one run (usv_sim.cluster.runs.chunks)."""
 
 
 def _rows(out):
@@ -44,14 +51,19 @@ class Cluster:
         self.address = f'tcp://{hosts.addr["sched"]}:{PORT}'
         self.procs = {}
 
-    def start(self, name):
+    def start(self, name, stall=None, mark=None):
+        """Start host ``name``'s scheduler or worker (held at moment ``stall``, marking ``mark``)."""
+        env = self.env
         if name == 'sched':
             cmd = ['dask', 'scheduler', '--host', self.hosts.addr['sched'], '--port',
                    str(PORT), '--no-dashboard']
         else:
             cmd = ['dask', 'worker', self.address, '--nworkers', '1', '--nthreads', '1',
                    '--host', self.hosts.addr[name], '--no-dashboard', '--name', name]
-        self.procs[name] = self.hosts.run(name, cmd, self.env, str(self.logs / f'{name}.log'))
+            if stall:
+                cmd += ['--preload', os.path.join(os.path.dirname(__file__), 'dask_stall.py')]
+                env = dict(env, USV_DASK_STALL=stall, USV_DASK_STALL_MARK=str(mark))
+        self.procs[name] = self.hosts.run(name, cmd, env, str(self.logs / f'{name}.log'))
 
     def kill(self, name):
         """Kill every process of a host at once (the worker and its nanny): a lost machine."""
@@ -112,11 +124,20 @@ def test_cluster_rows_are_the_local_rows_bit_for_bit(cluster, local_rows, tmp_pa
     _same(out, local_rows)
 
 
-def test_a_worker_killed_mid_batch_costs_only_its_tasks(cluster, local_rows, tmp_path):
-    out = tmp_path / 'dask'
+@pytest.mark.parametrize('moment', ['broadcast', 'task', 'between'])
+def test_a_worker_lost_at_any_moment_costs_only_its_tasks(cluster, local_rows, tmp_path, moment):
+    """Worker w1 is held at ``moment`` (tests/dask_stall.py) and its host killed there."""
+    out, mark = tmp_path / 'dask', tmp_path / 'stalled'
+    cluster.kill('w1')
+    cluster.start('w1', stall=moment, mark=mark)
+    cluster.wait_workers(2)
     proc = cluster.batch(out)
     try:
-        _wait_rows(out, 4, proc)
+        t0 = time.monotonic()
+        while not mark.exists():
+            assert proc.poll() is None, open(str(out) + '.log').read()
+            assert time.monotonic() - t0 < 120, f'w1 never reached the moment {moment}'
+            time.sleep(0.02)
         cluster.kill('w1')
         done_at_kill = _rows(out)
         assert proc.wait(timeout=300) == 0, open(str(out) + '.log').read()

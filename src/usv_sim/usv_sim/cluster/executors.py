@@ -11,6 +11,8 @@ from usv_sim.cluster.runs import chunks, execute, Payload, Result, run_chunk, Ru
 
 CONNECT_TIMEOUT_S = 10.0
 """How long ``--scheduler`` waits for the scheduler to answer and for a first worker [s]."""
+SCATTER_TRIES = 5
+"""How often a payload's broadcast is tried when a worker is lost during it."""
 
 
 ADDRESS = re.compile(r'^([a-z]+://)?(\[[0-9a-fA-F:.]+\]|[^\s:/\[\]]+):\d{1,5}$')
@@ -99,6 +101,10 @@ class DaskExecutor:
     and tasks refer to it; a worker that joins later fetches it from a peer. A worker that
     dies costs its tasks only: the scheduler runs them again elsewhere (Dask's
     ``allowed-failures``, 3 by default, bounds how often one task may take a worker down).
+    A worker lost during the broadcast itself breaks the scheduler's connection to it and
+    fails the whole ``scatter`` (``CommClosedError``): the broadcast is then made again to the
+    workers there are (:data:`SCATTER_TRIES` times), so that loss too costs nothing but time.
+    A worker lost while the client asks for the workers' code digests is left out of the check.
     """
 
     def __init__(self, address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
@@ -130,8 +136,9 @@ class DaskExecutor:
             raise ClusterError(f'the Dask scheduler at {address} has no worker '
                                f'(waited {timeout_s:.0f} s)') from None
         mine = code_fingerprint()
-        theirs = self.client.run(code_fingerprint)
-        other = sorted(w for w, fp in theirs.items() if fp != mine)
+        # on_error='return': a worker lost meanwhile answers with its error, not a digest.
+        theirs = self.client.run(code_fingerprint, on_error='return')
+        other = sorted(w for w, fp in theirs.items() if isinstance(fp, str) and fp != mine)
         if other:
             self.client.close()
             raise ClusterError(f'worker {other[0]} runs other code or numpy than this client '
@@ -154,9 +161,25 @@ class DaskExecutor:
         out = []
         for p in payloads:
             if p.key not in self._scattered:
-                self._scattered[p.key] = self.client.scatter(p, broadcast=True, hash=False)
+                self._scattered[p.key] = self._broadcast(p)
             out.append(self._scattered[p.key])
         return out
+
+    def _broadcast(self, payload: Payload) -> object:
+        """Scatter one payload to every worker, again if a worker is lost during it."""
+        for attempt in range(1, SCATTER_TRIES + 1):
+            try:
+                return self.client.scatter(payload, broadcast=True, hash=False)
+            except (OSError, TimeoutError) as exc:  # CommClosedError is an OSError
+                if attempt == SCATTER_TRIES:
+                    raise ClusterError(f'the broadcast of a scenario failed {attempt} times, '
+                                       f'last: {type(exc).__name__}: {exc}') from None
+                try:
+                    self.client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+                except Exception:  # noqa: B902 - TimeoutError
+                    raise ClusterError(f'the Dask scheduler at {self.address} lost every '
+                                       'worker') from None
+        raise AssertionError('unreachable')
 
     def run(self, payloads: Sequence[Payload], specs: Sequence[RunSpec]) -> Iterator[Result]:
         """Yield (index, row, arrays) of every spec, a chunk at a time as chunks finish."""
