@@ -145,6 +145,8 @@ def test_a_worker_lost_at_any_moment_costs_only_its_tasks(cluster, local_rows, t
         cluster.start('w1')
     assert done_at_kill < RUNS
     _same(out, local_rows)
+    if moment == 'broadcast':  # the kill broke the broadcast, and it was made again
+        assert 'broadcasting again' in open(str(out) + '.log').read()
     cluster.wait_workers(2)
 
 

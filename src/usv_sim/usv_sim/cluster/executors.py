@@ -4,6 +4,7 @@ import hashlib
 import multiprocessing
 import os
 import re
+import sys
 from typing import Dict, Iterator, List, Optional, Sequence
 import uuid
 
@@ -174,6 +175,9 @@ class DaskExecutor:
                 if attempt == SCATTER_TRIES:
                     raise ClusterError(f'the broadcast of a scenario failed {attempt} times, '
                                        f'last: {type(exc).__name__}: {exc}') from None
+                print(f'usv-batch: a worker was lost during the broadcast of a scenario '
+                      f'({type(exc).__name__}); broadcasting again (try {attempt + 1} of '
+                      f'{SCATTER_TRIES})', file=sys.stderr)
                 try:
                     self.client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
                 except Exception:  # noqa: B902 - TimeoutError
