@@ -19,9 +19,18 @@ colcon --log-base log test --base-paths src --event-handlers console_cohesion- s
   status- --return-code-on-test-failure || colcon_rc=$?
 echo "== colcon test-result"
 colcon test-result --test-result-base build --verbose || result_rc=$?
-echo "== pytest tests/ (system tests)"
+# The system tests in parallel processes (pytest-xdist): most of a system test's time is
+# waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
+# than cores pay. Each test takes a ROS domain of its own (tests/conftest.py); tests that share
+# a module fixture run on one worker (xdist_group). USV_TEST_JOBS=1 runs them one at a time.
+JOBS=${USV_TEST_JOBS:-3}
+echo "== pytest tests/ (system tests, $JOBS processes)"
 set +e
-python -m pytest tests/ -p no:cacheprovider "$@"
+if [ "$JOBS" -gt 1 ]; then
+  python -m pytest tests/ -p no:cacheprovider -n "$JOBS" --dist loadgroup "$@"
+else
+  python -m pytest tests/ -p no:cacheprovider "$@"
+fi
 pytest_rc=$?
 set -e
 if [ "${colcon_rc:-0}" != 0 ] || [ "${result_rc:-0}" != 0 ]; then

@@ -85,15 +85,35 @@ def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=2
 
 
 @pytest.fixture(scope='session')
-def fresh_demo(tmp_path_factory):
+def fresh_demo(tmp_path_factory, worker_id):
     """
     One full ``scripts/demo.sh s1_n3 eaw`` run of the current code, shared by every test of
     the session that needs a fresh bag: (process, bag folder, log folder, environment).
+
+    Shared across pytest-xdist's workers too: the first worker to ask runs the demo in the
+    session's common folder, holding a lock; the others wait for it and read its result.
     """
-    env, handle = acquire_domain()
-    proc, bag, logs = run_demo(env, tmp_path_factory.mktemp('demo'), 's1_n3', 'eaw')
-    yield proc, bag, logs, env
-    handle.close()
+    common = tmp_path_factory.getbasetemp()
+    if worker_id != 'master':
+        common = common.parent  # the folder every worker's own basetemp is in
+    record = common / 'fresh_demo.json'
+    with open(common / 'fresh_demo.lock', 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not record.exists():
+            env, handle = acquire_domain()
+            try:
+                folder = common / 'fresh_demo'
+                folder.mkdir(exist_ok=True)
+                proc, bag, logs = run_demo(env, folder, 's1_n3', 'eaw')
+            finally:
+                handle.close()  # the run is over: nothing uses its domain any more
+            record.write_text(json.dumps({'returncode': proc.returncode, 'stdout': proc.stdout,
+                                          'stderr': proc.stderr, 'args': proc.args,
+                                          'bag': bag, 'logs': logs, 'env': env}))
+    done = json.loads(record.read_text())
+    proc = subprocess.CompletedProcess(done['args'], done['returncode'], done['stdout'],
+                                       done['stderr'])
+    return proc, done['bag'], done['logs'], done['env']
 
 
 SAMPLE_BAG = os.path.join(ROOT, 'bags', 'sample', 's1_n3_eaw_125s')

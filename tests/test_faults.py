@@ -68,7 +68,9 @@ def failsafe_block(applied, sent):
 
 
 def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, tmp_path):
-    scenario = short_scenario(tmp_path, duration_s=100.0)
+    # Killed at tick 100; 300 ticks of failsafe after it tell as much as the 900 there were.
+    ticks = 401
+    scenario = short_scenario(tmp_path, duration_s=(ticks - 1) * 0.1)
     proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'kill')
     victim = node_pid(logs, 'guidance_2')
     wait_for_ticks(logs, 100)
@@ -77,12 +79,12 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
     assert proc.returncode == 1, err[-2000:]
     assert 'guidance_2 died' in err and 'the run completed' in err
     status, applied = bag_summary(bag)
-    assert status['state'] == 'done' and status['ticks'] == 1001
+    assert status['state'] == 'done' and status['ticks'] == ticks
     assert status['failsafe_ticks']['2'] > 0
     assert status['failsafe_ticks']['1'] == status['failsafe_ticks']['3'] == 0
     # The bag records the failsafe: every tick up to the kill applied what usv_2 sent, every
     # tick from the kill on the failsafe (stop, hold course), and the count says so.
-    assert len(applied) == 1000
+    assert len(applied) == ticks - 1
     sent = sent_commands(bag)
     first, last, replaced = failsafe_block(applied, sent)
     # The node's last answer can reach the simulator and not the recorder (killed right after
@@ -94,7 +96,7 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
     if unrecorded:
         first += 1
         replaced = replaced[1:]
-    assert replaced == list(range(first, 1000)) and first > 0
+    assert replaced == list(range(first, ticks - 1)) and first > 0
     assert len(replaced) == status['failsafe_ticks']['2']
     assert all(v == 0.0 and w == 0.0 for _, v, w in applied[first:])
     assert processes_of(logs) == []
@@ -188,7 +190,7 @@ def test_a_frozen_guidance_node_pauses_the_run_or_gets_the_failsafe(ros_env, tmp
 
 
 def test_two_demos_at_once(tmp_path):
-    scenario = short_scenario(tmp_path, duration_s=60.0)
+    scenario = short_scenario(tmp_path, duration_s=30.0)
     # Each demo picks its own domain (scripts/domain.sh): no ROS_DOMAIN_ID is given.
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
     runs = [start_demo(env, tmp_path, scenario, f'twin{k}') for k in range(2)]
@@ -200,5 +202,5 @@ def test_two_demos_at_once(tmp_path):
     assert runs[0][1] != runs[1][1]
     for _, bag, _ in runs:
         status, applied = bag_summary(bag)
-        assert status['state'] == 'done' and status['ticks'] == 601
-        assert len(applied) == 600 and sum(status['failsafe_ticks'].values()) == 0
+        assert status['state'] == 'done' and status['ticks'] == 301
+        assert len(applied) == 300 and sum(status['failsafe_ticks'].values()) == 0

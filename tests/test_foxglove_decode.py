@@ -16,6 +16,9 @@ import pytest
 
 from conftest import bag_mcap, ROOT
 
+# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+pytestmark = pytest.mark.xdist_group('foxglove_decode')
+
 HERE = os.path.join(ROOT, 'tests', 'foxglove')
 
 

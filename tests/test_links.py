@@ -124,10 +124,10 @@ class Team:
         self.env = dict(network_env(ros_env), FASTRTPS_DEFAULT_PROFILES_FILE=RADIO)
         self.subnet = f'10.212.{int(ros_env["ROS_DOMAIN_ID"])}'
 
-    def run(self, impair=None, sim_args=(), during=None):
+    def run(self, impair=None, sim_args=(), during=None, seed=7):
         """Run the team with every vessel's link impaired by ``impair`` (linkem.Switch.set)."""
         with Hosts(['base'] + [f'usv{i}' for i in self.ids], self.subnet, emulated=True,
-                   seed=7) as hosts:
+                   seed=seed) as hosts:
             for i in self.ids:
                 hosts.switch.set(f'usv{i}', **(impair or {}))
             run = run_team(hosts, self.env, self.tmp_path, self.params, self.ids, sim_args,
@@ -159,12 +159,18 @@ LOSSY = {
 }
 
 
-@pytest.mark.parametrize('case', ['no impairment'] + list(LOSSY))
-def test_lockstep_is_bit_identical_under_loss_and_delay(tmp_path, ros_env, case):
+SOAK_RUNS = int(os.environ.get('USV_LINK_RUNS', '1'))
+"""Runs of the 20 % loss case, each with a switch seed of its own (USV_LINK_RUNS; CI: 1)."""
+CASES = [('no impairment', 7), ('loss 5 %, delay 50 ms', 7)] + [
+    ('loss 20 %, delay 200 +- 50 ms', 7 + k) for k in range(SOAK_RUNS)]
+
+
+@pytest.mark.parametrize('case, seed', CASES)
+def test_lockstep_is_bit_identical_under_loss_and_delay(tmp_path, ros_env, case, seed):
     impair, duration_s, sim_args = LOSSY.get(case, ({}, DURATION_S, ()))
     team = Team(tmp_path, ros_env, duration_s)
     scenario, ids, env = team.scenario, team.ids, team.env
-    run = team.run(impair, sim_args)
+    run = team.run(impair, sim_args, seed=seed)
     lost, frames = run.frames_lost, run.frames
     assert run.status['ticks'] == round(duration_s / 0.1) + 1
     assert 'failsafe ticks: {1: 0, 2: 0, 3: 0}' in run.sim_log, run.sim_log[-1500:]
@@ -178,7 +184,7 @@ def test_lockstep_is_bit_identical_under_loss_and_delay(tmp_path, ros_env, case)
     record_link(case, mode='lockstep', rtf=round(run.rtf(), 2), failsafe_ticks=0,
                 bag_losses=losses, resends=run.status['resends'], frames=frames,
                 frames_lost=lost, identical=True, duration_s=duration_s,
-                sim_args=' '.join(sim_args))
+                sim_args=' '.join(sim_args), seed=seed)
 
 
 @pytest.mark.parametrize('case, host', [('a vessel link down 3 s mid-encounter', 'usv2'),

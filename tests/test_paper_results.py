@@ -10,6 +10,9 @@ import pytest
 from usv_sim.batch import run_batch
 from usv_sim.scenario import resolve_scenario
 
+# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+pytestmark = pytest.mark.xdist_group('paper_results')
+
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
 METHODS = ('unweighted', 'aw', 'eaw')
 

@@ -2,12 +2,12 @@
 The bags and the shipped layout as a user sees them in a real viewer (Lichtblick in Chromium).
 
 ``../shared/viewer/replay_check.sh`` opens a bag with "Open local file(s)...", imports the layout
-with Layouts -> "Import from file...", seeks into the encounter, then plays, and saves
-screenshots. Asserted from its report: no panel errors, no layout key the viewer rewrote, the
+with Layouts -> "Import from file...", seeks into the encounter (105 s), then plays from 0 to
+50 s, and saves screenshots. Asserted from its report: no panel errors, no layout key the viewer rewrote, the
 plot titles shown; and from the 3D panel's screenshots, after the seek and after playing, pixel
 counts by colour (:mod:`usv_msgs_py.display`, the colours the publishers use): the map (water and
 land), the path, every vessel and its trail, the obstacle, the FOV and repulsion circles and the
-EAW points; each plot draws a line per vessel. Screenshots stay in ``log/viewer/<bag>/``.
+EAW points (at the seek: the obstacle enters a FOV at 92 s); each plot draws a line per vessel. Screenshots stay in ``log/viewer/<bag>/``.
 
 Skipped, with the reason, without Chromium (``apt-get install -y chromium``; ``.ci/run`` does
 it) or without the viewer (``$USV_VIEWER_DIR``, default ``../shared/viewer`` beside the repo).
@@ -28,6 +28,8 @@ VIEWER = os.environ.get('USV_VIEWER_DIR', os.path.join(ROOT, '..', 'shared', 'vi
 CHROMIUM = os.environ.get('CHROMIUM', '/usr/bin/chromium')
 LAYOUT = os.path.join(ROOT, 'src', 'usv_sim', 'usv_sim', 'foxglove', 'usv_layout.json')
 SEEK_S = 105  # into the encounter of s1_n3 (the obstacle is inside every FOV)
+PLAY_S = 50  # then played from 0 to here (vessels and trails drawn during playback)
+LIVE_S = 60.0  # the live run [s of sim, at real time]; was 120 (the 4 shots came by 90 s loaded)
 N_USVS = 3
 
 # Colours of the layout's unlit layers (map, path) and what the publishers send.
@@ -95,7 +97,7 @@ def replay(bag, out):
     need_viewer()
     script = os.path.join(VIEWER, 'replay_check.sh')
     shutil.rmtree(out, ignore_errors=True)
-    proc = subprocess.run(['bash', script, bag_mcap(bag), LAYOUT, out, str(SEEK_S), str(SEEK_S)],
+    proc = subprocess.run(['bash', script, bag_mcap(bag), LAYOUT, out, str(SEEK_S), str(PLAY_S)],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, (proc.stderr[-2000:], open(
         os.path.join(out, 'driver.log')).read()[-3000:] if os.path.isfile(
@@ -120,12 +122,17 @@ def test_the_viewer_shows_the_run(bag_folder, layout):
     assert report['pageErrors'] == [] and report['consoleErrors'] == []
     titles = [layout['configById'][p]['lichtblickPanelTitle'] for p in report['panels']]
     assert report['panelTitles'] == titles
-    assert report['play']['reached'] >= SEEK_S - 1.0
-    # The driver names the played shots by the second it reached (105 or 106).
+    assert report['play']['reached'] >= PLAY_S - 1.0
+    # The driver names the played shots by the second it reached (50 or 51).
     played = f"06_played{round(report['play']['reached'])}"
-    for shot in (f'03_seek{SEEK_S}_3D_usvscene.png', f'{played}_3D_usvscene.png'):
+    # Everything at the seek into the encounter; after playing to PLAY_S everything but the EAW
+    # points (the obstacle enters a FOV at 92 s; playing there costs 35 s more of software
+    # WebGL per replay, and the seek shot shows them).
+    for shot, need in ((f'03_seek{SEEK_S}_3D_usvscene.png', AT_LEAST),
+                       (f'{played}_3D_usvscene.png',
+                        {k: v for k, v in AT_LEAST.items() if k != 'eaw points'})):
         counts = scene_counts(os.path.join(out, shot))
-        short = {k: (counts[k], need) for k, need in AT_LEAST.items() if counts[k] < need}
+        short = {k: (counts[k], n) for k, n in need.items() if counts[k] < n}
         assert not short, f'{shot}: too few pixels (seen, needed): {short}; all: {counts}'
     # Every plot draws one line per vessel in its colour: seen in at least 15 pixel columns of
     # the panel's lower 55 % (the floating legend, with a swatch of each colour, is above it).
@@ -170,7 +177,8 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
                                os.path.join(VIEWER, 'lichtblick'), str(data)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # The viewer loads first (minutes on a busy 2-core machine, software WebGL) and retries the
-    # connection; the run starts once it is ready. Paced at 1 (real time): 120 s of sim.
+    # connection; the run starts once it is ready. Paced at 1 (real time): LIVE_S of sim, the
+    # viewer's shots (every 2 s once sim time moves) within it.
     viewer = subprocess.Popen(
         ['node', os.path.join(cache, 'live.mjs'), '--app', f'http://127.0.0.1:{http_port}/',
          '--ws', f'ws://127.0.0.1:{ws_port}', '--layout-url', '/data/usv_layout.json',
@@ -183,7 +191,7 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
             if os.path.exists(os.path.join(out, 'ready')) or viewer.poll() is not None:
                 break
             time.sleep(0.1)
-        scenario = short_scenario(tmp_path, duration_s=120.0)
+        scenario = short_scenario(tmp_path, duration_s=LIVE_S)
         proc, bag, logs = start_live_demo(ros_env, tmp_path, scenario, 1.0, ws_port)
         stdout, stderr = viewer.communicate(timeout=400)
         assert viewer.returncode == 0, stderr[-2000:]
@@ -200,14 +208,14 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
     assert [p['title'] for p in report['panels']] == [
         layout['configById'][p['id']]['lichtblickPanelTitle'] for p in report['panels']]
     # Watched while it ran: the viewer's clock (sim time, a 2025 date), read at each shot, shows
-    # two different times before the run's end (120 s after 12:00:00). On 2 cores with software
+    # two different times before the run's end (LIVE_S after 12:00:00). On 2 cores with software
     # WebGL a screenshot during the run may time out (the viewer falls behind as its plots
     # fill); the clock is read all the same, and the scene is checked on the last screenshot
     # that came out, during the run or after it (what the viewer drew from the live data).
     clocks = [s['clock'] for s in report['shots']]
     assert all(c and c.startswith('2025-01-01') for c in clocks), report['shots']
-    assert len({c for c in clocks if not c.startswith('2025-01-01 12:02:00')}) >= 2, report[
-        'shots']
+    end = f'2025-01-01 12:{int(LIVE_S) // 60:02d}:{int(LIVE_S) % 60:02d}'
+    assert len({c for c in clocks if not c.startswith(end)}) >= 2, report['shots']
     shots = [s for s in report['shots'] if s.get('scene')]
     assert shots, report['shots']
     # At least 10 s into the run each vessel's trail is over 30 m long (15 px at 2 m/px, 2 px
