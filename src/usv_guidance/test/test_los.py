@@ -38,3 +38,39 @@ def test_leader_attraction_points_along_the_los_heading_with_bounded_size():
     # Its size depends on e and Delta only (eta_2 sqrt(Delta^2 + e^2)), not on the goal 1.5 km
     # away, which the waypoint form of Eq. (6) would pull with 15 m/s^2.
     assert math.hypot(fx, fy) == pytest.approx(0.01 * math.hypot(80.0, e))
+
+
+LINE = WaypointPath.from_points([(0.0, 0.0), (0.0, 100.0), (0.0, 200.0), (0.0, 300.0)])
+
+
+def test_a_waypoint_is_reached_on_the_acceptance_radius_and_passed_at_its_projection():
+    w = WaypointTracker(LINE, 10.0)
+    assert (w.target, w.last, w.index) == ((0.0, 100.0), 3, 1)
+    assert w.update(0.0, 89.9) == 1
+    assert w.update(0.0, 90.0) == 2  # on the radius counts
+    w = WaypointTracker(LINE, 10.0)
+    assert w.update(50.0, 99.9) == 1  # wide of it, not yet level with it
+    assert w.update(50.0, 100.0) == 2  # level with it: passed
+    w = WaypointTracker(LINE, 10.0)
+    assert w.update(0.0, 250.0) == 3  # several at once
+    assert w.update(0.0, 400.0) == 3  # never past the goal
+    assert not w.reached_goal(0.0, 289.9) and w.reached_goal(0.0, 290.0)
+    assert w.reached_goal(10.0, 300.0) and not w.reached_goal(10.01, 300.0)
+
+
+def test_a_segment_of_no_length_neither_passes_nor_divides_by_zero():
+    w = WaypointTracker(WaypointPath.from_points([(0.0, 0.0), (0.0, 0.0), (0.0, 50.0)]), 1.0)
+    assert not w._passed(5.0, 5.0)
+    assert w.los_point(5.0, 5.0, 10.0) == (0.0, 0.0)
+
+
+def test_los_point_ends_exactly_on_a_waypoint_and_on_the_goal():
+    w = WaypointTracker(LINE, 1.0)
+    assert w.los_point(3.0, 40.0, 60.0) == (0.0, 100.0)  # remaining == left: the waypoint
+    assert w.los_point(3.0, 40.0, 110.0) == pytest.approx((0.0, 150.0))
+    assert w.los_point(3.0, 40.0, 1000.0) == (0.0, 300.0)  # stops at the goal
+    w.update(0.0, 300.0)
+    assert w.los_point(0.0, 300.0, 50.0) == (0.0, 300.0)  # at the goal: no length left
+    w = WaypointTracker(LINE, 1.0)
+    # Past the segment's end (before update): clamped to its end, then on along the next.
+    assert w.los_point(-4.0, 120.0, 30.0) == pytest.approx((0.0, 130.0))

@@ -44,8 +44,8 @@ def test_a_unit_quaternion_is_not_normalized_so_its_yaw_is_the_same_float():
     # quaternion whose norm is 1 to rounding (normalizing changes the last bits of some).
     for k in range(2000):
         x, y, z, w = yaw_to_quaternion(-math.pi + k * 2 * math.pi / 2000)
-        assert quaternion_to_yaw(x, y, z, w) == math.atan2(2.0 * (w * z + x * y),
-                                                            1.0 - 2.0 * (y * y + z * z))
+        plain = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        assert quaternion_to_yaw(x, y, z, w) == plain
 
 
 @pytest.mark.parametrize('scale', [0.5, 1.2, 3.0])
