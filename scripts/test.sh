@@ -15,8 +15,18 @@ if command -v npm >/dev/null && [ ! -d tests/foxglove/node_modules/@foxglove/ros
 fi
 echo "== colcon test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
 rm -rf build/*/test_results
-colcon --log-base log test --base-paths src --event-handlers console_cohesion- summary+ \
-  status- --return-code-on-test-failure || colcon_rc=$?
+mkdir -p log
+# usv_sim's tests (most of the time) beside the other three packages': colcon would wait for
+# its dependencies' tests first, which a test run does not need.
+colcon_test() {
+  colcon --log-base "log/test-$1" test --base-paths src --event-handlers console_cohesion- \
+    summary+ status- --return-code-on-test-failure "${@:2}"
+}
+colcon_test sim --packages-select usv_sim > log/colcon-test-sim.log 2>&1 &
+sim_pid=$!
+colcon_test others --packages-skip usv_sim || colcon_rc=$?
+wait $sim_pid || colcon_rc=$?
+cat log/colcon-test-sim.log
 echo "== colcon test-result"
 colcon test-result --test-result-base build --verbose || result_rc=$?
 # The system tests in parallel processes (pytest-xdist): most of a system test's time is

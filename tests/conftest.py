@@ -201,3 +201,16 @@ def wait_for_tick0(logs, proc, timeout_s=120.0):
             return
         time.sleep(0.2)
     pytest.fail(f'the run did not start: {proc.poll()}')
+
+
+LONG_FIRST = ('test_viewer', 'test_links', 'test_faults', 'test_safety', 'test_cluster',
+              'test_paper_results', 'test_node_faults', 'test_encounters')
+"""Modules whose tests take longest (measured: pytest --durations), handed out first."""
+
+
+def pytest_collection_modifyitems(config, items):
+    """Order the tests longest modules first, so parallel workers do not end on a long tail."""
+    def rank(item):
+        module = item.module.__name__ if item.module is not None else ''
+        return LONG_FIRST.index(module) if module in LONG_FIRST else len(LONG_FIRST)
+    items.sort(key=rank)
