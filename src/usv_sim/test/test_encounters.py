@@ -202,3 +202,96 @@ def test_run_takes_a_folder_of_imported_scenarios(tmp_path):
                  '--out', str(out)]) == 0
     cards = json.load(open(out / 'scorecard.json'))
     assert [c['type'] for c in cards] == ['crossing-stand-on']
+
+
+def _still_leader(t, ox, oy, speed=5.0, n=1, leader=0):
+    """Return a team of ``n`` at rest facing north (speed as given), a target at (ox, oy)(t)."""
+    pos = np.zeros((len(t), n, 2))
+    pos[:, :, 0] = 1000.0 * np.arange(n)[None, :]  # others far away, east
+    pos[:, leader, 0] = 0.0
+    speeds = np.full((len(t), n), 5.0)
+    speeds[:, leader] = speed
+    return {'times_s': t + 100.0, 'positions': pos, 'yaws': np.full((len(t), n), math.pi / 2),
+            'speeds': speeds, 'obstacles': np.stack([ox, oy], axis=1)[:, None, :]}
+
+
+def test_cpa_tcpa_detection_and_bearing_by_hand():
+    t = np.arange(0.0, 11.0)
+    arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0))
+    for kind in ('head-on', 'crossing-stand-on', 'none'):
+        card = colregs.scorecard(arrays, [2.0], [3.0], [kind], 0, ROUTE, 60.0, 6.0, 5.0)[0]
+        # Closest at t = 10 s (50 m between centres, 45 m between hulls); within 60 m from
+        # t = 6.7 s, so first seen at the sample t = 7 s, at (30, 50): 31 deg to starboard.
+        assert (card['target'], card['type']) == (1, kind)
+        assert card['cpa_m'] == pytest.approx(45.0) and card['tcpa_s'] == 10.0
+        assert card['detected_s'] == 7.0
+        assert card['relative_bearing_deg'] == pytest.approx(math.degrees(math.atan2(50, 30))
+                                                             - 90.0)
+        assert card['onset_s'] is None and card['onset_before_cpa_s'] is None
+        assert card['alteration_deg'] == 0.0 and card['min_speed_ratio'] == 1.0
+        assert not card['readable'] and not card['early'] and card['clear']
+    head_on, stand_on, other = (colregs.scorecard(arrays, [2.0], [3.0], [k], 0, ROUTE, 60.0,
+                                                  6.0, 5.0)[0] for k in
+                                ('head-on', 'crossing-stand-on', 'none'))
+    assert head_on['gave_way'] is False and head_on['stood_on'] is None
+    assert stand_on['stood_on'] is True and stand_on['gave_way'] is None
+    assert other['gave_way'] is None and other['stood_on'] is None
+    # Never within range: the window is the closest approach alone.
+    far = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 40.0, 6.0, 5.0)[0]
+    assert far['detected_s'] is None and far['cpa_m'] == pytest.approx(45.0)
+
+
+def test_the_safety_margin_and_the_readable_turn_are_inclusive():
+    t = np.arange(0.0, 11.0)
+    arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0))
+    on = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0,
+                           safety_margin_m=45.0)[0]
+    off = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0,
+                            safety_margin_m=45.001)[0]
+    assert on['clear'] and not off['clear']
+    for turn, readable in ((-15.001, True), (-14.99, False)):
+        card = _card(_arrays(turn, 15.0), 'crossing-give-way')
+        assert card['alteration_deg'] == pytest.approx(turn)
+        assert card['readable'] is readable
+
+
+def test_a_slower_leader_is_a_readable_speed_change_and_no_stand_on():
+    t = np.arange(0.0, 11.0)
+    speed = np.where(t >= 8.0, 3.5, 5.0)  # 0.7 of the cruise speed from t = 8 s
+    arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0))
+    arrays['speeds'] = speed[:, None]
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0)[0]
+    assert card['min_speed_ratio'] == pytest.approx(0.7) and card['readable']
+    arrays['speeds'] = np.where(t >= 3.0, 4.4, 5.0)[:, None]  # slowed before it saw the target
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['crossing-stand-on'], 0, ROUTE, 60.0, 6.0,
+                             5.0)[0]
+    assert card['stood_on'] is False
+    arrays['speeds'] = np.where(t >= 3.0, 4.6, 5.0)[:, None]  # 0.92 of cruise: kept
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['crossing-stand-on'], 0, ROUTE, 60.0, 6.0,
+                             5.0)[0]
+    assert card['stood_on'] is True
+
+
+def test_each_target_and_the_leader_by_index():
+    t = np.arange(0.0, 11.0)
+    arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0), n=2, leader=1)
+    arrays['positions'][:, 1, 0] = 0.0  # the leader (index 1) at the origin
+    arrays['positions'][:, 0, :] = [[3000.0, 0.0]]
+    second = np.stack([np.full_like(t, 0.0), 80.0 - 2.0 * t], axis=1)
+    arrays['obstacles'] = np.stack([arrays['obstacles'][:, 0], second], axis=1)
+    cards = colregs.scorecard(arrays, [2.0, 1.0], [3.0, 4.0], ['head-on', 'crossing-stand-on'],
+                              1, ROUTE, 60.0, 6.0, 5.0)
+    assert [c['target'] for c in cards] == [1, 2]
+    assert cards[0]['cpa_m'] == pytest.approx(50.0 - 1.0 - 3.0)  # the leader's hull is 1 m
+    assert cards[1]['cpa_m'] == pytest.approx(60.0 - 1.0 - 4.0) and cards[1]['tcpa_s'] == 10.0
+    # Dead ahead (north), within 60 m from t = 10 s.
+    assert cards[1]['detected_s'] == 10.0 and cards[1]['relative_bearing_deg'] == 0.0
+
+
+def test_route_costs_against_the_straight_run():
+    p = np.stack([np.zeros(11), np.linspace(0.0, 100.0, 11)], axis=1)[:, None, :]
+    route = np.array([[0.0, 0.0], [0.0, 60.0], [0.0, 100.0]])
+    costs = colregs.route_costs({'positions': p}, 0, route, 5.0, 25.0)
+    assert costs == {'time_lost_s': pytest.approx(5.0), 'distance_lost_m': pytest.approx(0.0)}
+    costs = colregs.route_costs({'positions': p}, 0, route, 5.0, 25.0, acceptance_m=10.0)
+    assert costs == {'time_lost_s': pytest.approx(7.0), 'distance_lost_m': pytest.approx(10.0)}
