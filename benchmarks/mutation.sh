@@ -8,6 +8,7 @@
 #
 #   bash benchmarks/mutation.sh            # every core module of mutation.cfg
 #   bash benchmarks/mutation.sh weights    # only modules whose path contains "weights"
+#   bash benchmarks/mutation.sh guard,jps  # ... "guard" or "jps"
 #   MUTATION_TESTS="tests/usv_sim/test_cluster.py" bash benchmarks/mutation.sh journal
 #                                          # only those test files (paths in the work folder)
 #

@@ -2,7 +2,8 @@
 Helper of ``benchmarks/mutation.sh``: writes mutmut's configuration and reports its results.
 
 ``config [FILTER [TEST ...]]`` prints the ``[mutmut]`` section of setup.cfg for the core modules
-of ``benchmarks/mutation.cfg`` (only those whose path contains FILTER, if not empty), their
+of ``benchmarks/mutation.cfg`` (only those whose path contains FILTER, or one of FILTER's
+comma-separated parts, if not empty), their
 mutants checked by the unit tests (only the TEST files, if given).
 ``report EQUIVALENT`` reads ``mutmut results --all true`` in the work folder and prints the
 killed share per module, the survivors' diffs into ``survivors.txt``, and last the line
@@ -25,7 +26,8 @@ def modules(filter_text: str = '') -> list:
     """Return the module paths (``src/<package>/<module>.py``) of mutation.cfg."""
     with open(os.path.join(HERE, 'mutation.cfg'), encoding='utf-8') as f:
         paths = [line.split('#')[0].strip() for line in f]
-    return [p for p in paths if p and filter_text in p]
+    wanted = [f for f in filter_text.split(',') if f] or ['']
+    return [p for p in paths if p and any(f in p for f in wanted)]
 
 
 def config(filter_text: str, tests: Sequence[str] = ()) -> str:

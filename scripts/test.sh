@@ -33,15 +33,28 @@ colcon test-result --test-result-base build --verbose || result_rc=$?
 # waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
 # than cores pay. Each test takes a ROS domain of its own (tests/conftest.py); tests that share
 # a module fixture run on one worker (xdist_group). USV_TEST_JOBS=1 runs them one at a time.
+# First the real-viewer tests (marker viewer), alone and one at a time: software WebGL beside
+# other work misses the viewer driver's screenshot timeout. Both runs share one demo bag
+# (USV_SHARED_DIR); the parallel run's summary is the last line.
 JOBS=${USV_TEST_JOBS:-3}
-echo "== pytest tests/ (system tests, $JOBS processes)"
+USV_SHARED_DIR=$(mktemp -d /tmp/usv-tests.XXXXXX)
+export USV_SHARED_DIR
+trap 'rm -rf "$USV_SHARED_DIR"' EXIT
 set +e
+echo "== pytest tests/ -m viewer (the real-viewer tests, alone)"
+python -m pytest tests/ -p no:cacheprovider -m viewer "$@"
+viewer_rc=$?
+echo "== pytest tests/ (the other system tests, $JOBS processes)"
 if [ "$JOBS" -gt 1 ]; then
-  python -m pytest tests/ -p no:cacheprovider -n "$JOBS" --dist loadgroup "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" --dist loadgroup "$@"
 else
-  python -m pytest tests/ -p no:cacheprovider "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' "$@"
 fi
 pytest_rc=$?
+# 5: no test selected (a -k of the caller's that picks none of one run) is not a failure.
+[ $pytest_rc = 5 ] && [ $viewer_rc != 5 ] && pytest_rc=0
+[ $viewer_rc = 5 ] && [ $pytest_rc != 5 ] && viewer_rc=0
+[ $pytest_rc = 0 ] && pytest_rc=$viewer_rc
 set -e
 if [ "${colcon_rc:-0}" != 0 ] || [ "${result_rc:-0}" != 0 ]; then
   echo "colcon test failed (colcon test rc=${colcon_rc:-0}, test-result rc=${result_rc:-0})" >&2

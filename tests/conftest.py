@@ -9,6 +9,7 @@ lock file, as ``scripts/domain.sh`` does) with localhost-only discovery.
 import fcntl
 import json
 import os
+import pathlib
 import random
 import shutil
 import socket
@@ -91,10 +92,14 @@ def fresh_demo(tmp_path_factory, worker_id):
     the session that needs a fresh bag: (process, bag folder, log folder, environment).
 
     Shared across pytest-xdist's workers too: the first worker to ask runs the demo in the
-    session's common folder, holding a lock; the others wait for it and read its result.
+    session's common folder, holding a lock; the others wait for it and read its result. With
+    ``USV_SHARED_DIR`` set (``scripts/test.sh`` sets it for its two pytest runs) that folder
+    is the common one, so the viewer's run after the parallel one uses the same bag.
     """
     common = tmp_path_factory.getbasetemp()
-    if worker_id != 'master':
+    if os.environ.get('USV_SHARED_DIR'):
+        common = pathlib.Path(os.environ['USV_SHARED_DIR'])
+    elif worker_id != 'master':
         common = common.parent  # the folder every worker's own basetemp is in
     record = common / 'fresh_demo.json'
     with open(common / 'fresh_demo.lock', 'w') as lock:
@@ -206,6 +211,12 @@ def wait_for_tick0(logs, proc, timeout_s=120.0):
 LONG_FIRST = ('test_viewer', 'test_links', 'test_faults', 'test_safety', 'test_cluster',
               'test_paper_results', 'test_node_faults', 'test_encounters')
 """Modules whose tests take longest (measured: pytest --durations), handed out first."""
+
+
+def pytest_configure(config):
+    """Register the markers of the system tests."""
+    config.addinivalue_line('markers', 'viewer: a real-viewer run (Chromium, software WebGL); '
+                            'scripts/test.sh runs these alone, after the others')
 
 
 def pytest_collection_modifyitems(config, items):

@@ -24,11 +24,12 @@ import pytest
 
 from conftest import bag_mcap, ROOT
 
-# pytest-xdist: the viewer runs one at a time, on one worker. Two software-WebGL Chromiums at
-# once starved each other past the driver's 30 s screenshot timeout (both replays failed in a
-# fresh-clone run); and each runs at a higher scheduling priority than the tests beside it
-# (PRIORITY), for the same reason.
-pytestmark = pytest.mark.xdist_group('viewer')
+# Marked ``viewer``: scripts/test.sh runs these alone, one at a time, after the parallel run of
+# the other system tests. The driver gives a screenshot 30 s (../shared/viewer, not ours to
+# change), and software WebGL beside other work takes longer: two Chromiums at once failed
+# both replays in a fresh-clone run, and one beside the lockstep runs failed again at nice -10
+# (Chromium's renderer does not keep the niceness it is started with).
+pytestmark = [pytest.mark.viewer, pytest.mark.xdist_group('viewer')]
 
 VIEWER = os.environ.get('USV_VIEWER_DIR', os.path.join(ROOT, '..', 'shared', 'viewer'))
 CHROMIUM = os.environ.get('CHROMIUM', '/usr/bin/chromium')
@@ -98,29 +99,12 @@ def need_viewer():
         pytest.skip('no Node.js (the viewer driver runs on it)')
 
 
-def prioritized(cmd):
-    """
-    Return ``cmd`` run at nice -10 where this process may raise priority (root), else as is.
-
-    The viewer's driver gives a screenshot 30 s (``../shared/viewer``, not ours to change);
-    on a 2-core machine busy with lockstep runs beside it, software WebGL can take longer.
-    """
-    if os.geteuid() == 0 and shutil.which('nice'):
-        return ['nice', '-n', str(PRIORITY)] + cmd
-    return cmd
-
-
-PRIORITY = -10
-"""Niceness of the viewer's processes (the other tests run at 0)."""
-
-
 def replay(bag, out):
     """Run replay_check.sh on a bag with the shipped layout; return its JSON report."""
     need_viewer()
     script = os.path.join(VIEWER, 'replay_check.sh')
     shutil.rmtree(out, ignore_errors=True)
-    proc = subprocess.run(prioritized(['bash', script, bag_mcap(bag), LAYOUT, out, str(SEEK_S),
-                                       str(PLAY_S)]),
+    proc = subprocess.run(['bash', script, bag_mcap(bag), LAYOUT, out, str(SEEK_S), str(PLAY_S)],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, (proc.stderr[-2000:], open(
         os.path.join(out, 'driver.log')).read()[-3000:] if os.path.isfile(
@@ -202,11 +186,11 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
     # The viewer loads first (minutes on a busy 2-core machine, software WebGL) and retries the
     # connection; the run starts once it is ready. Paced at 1 (real time): LIVE_S of sim, the
     # viewer's shots (every 2 s once sim time moves) within it.
-    viewer = subprocess.Popen(prioritized(
+    viewer = subprocess.Popen(
         ['node', os.path.join(cache, 'live.mjs'), '--app', f'http://127.0.0.1:{http_port}/',
          '--ws', f'ws://127.0.0.1:{ws_port}', '--layout-url', '/data/usv_layout.json',
          '--layout-name', 'usv_layout.json', '--out', out, '--shots', '4',
-         '--every-ms', '2000', '--chromium', CHROMIUM]),
+         '--every-ms', '2000', '--chromium', CHROMIUM],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     proc = None
     try:
