@@ -99,17 +99,38 @@ def need_viewer():
         pytest.skip('no Node.js (the viewer driver runs on it)')
 
 
+SCREENSHOT_TIMEOUT = 'page.screenshot: Timeout 30000ms exceeded'
+"""The viewer driver's own limit on one screenshot (../shared/viewer, not ours to change)."""
+REPLAYS = 2
+"""Replays made when the first fails on SCREENSHOT_TIMEOUT alone (no other failure is retried)."""
+
+
 def replay(bag, out):
-    """Run replay_check.sh on a bag with the shipped layout; return its JSON report."""
+    """
+    Run replay_check.sh on a bag with the shipped layout; return its JSON report.
+
+    The driver gives one screenshot 30 s. Measured here for the full-page shot in the
+    encounter, on a machine with nothing else to do: 20 to 33 s (software WebGL), so a replay
+    can fail on that limit alone, with no panel error and nothing wrong with the bag or the
+    layout. Such a replay, and only such, is made again (once); a second timeout fails the
+    test, and every retry is recorded in ``log/viewer_retries.jsonl``.
+    """
+    from conftest import record_measurement
+
     need_viewer()
     script = os.path.join(VIEWER, 'replay_check.sh')
-    shutil.rmtree(out, ignore_errors=True)
-    proc = subprocess.run(['bash', script, bag_mcap(bag), LAYOUT, out, str(SEEK_S), str(PLAY_S)],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, (proc.stderr[-2000:], open(
-        os.path.join(out, 'driver.log')).read()[-3000:] if os.path.isfile(
-        os.path.join(out, 'driver.log')) else '')
-    return json.loads(proc.stdout.strip().splitlines()[-1])
+    for attempt in range(1, REPLAYS + 1):
+        shutil.rmtree(out, ignore_errors=True)
+        proc = subprocess.run(['bash', script, bag_mcap(bag), LAYOUT, out, str(SEEK_S),
+                               str(PLAY_S)], capture_output=True, text=True, timeout=600)
+        assert proc.returncode == 0, (proc.stderr[-2000:], open(
+            os.path.join(out, 'driver.log')).read()[-3000:] if os.path.isfile(
+            os.path.join(out, 'driver.log')) else '')
+        report = json.loads(proc.stdout.strip().splitlines()[-1])
+        failure = report.get('failure') or {}
+        if attempt == REPLAYS or not failure.get('error', '').startswith(SCREENSHOT_TIMEOUT):
+            return report
+        record_measurement('viewer_retries', {'bag': report.get('bag'), 'failure': failure})
 
 
 @pytest.fixture(scope='module')
