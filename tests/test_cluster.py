@@ -17,7 +17,8 @@ import pytest
 
 from hosts import Hosts, netns_available, sh
 
-# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
+# (a worker runs other tests between a module's, and module fixtures were made three times).
 pytestmark = pytest.mark.xdist_group('cluster')
 
 PORT = 8786
@@ -83,7 +84,7 @@ class Cluster:
         assert proc.wait(timeout=timeout_s + 30) == 0, (self.logs / 'wait.log').read_text()
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def cluster(tmp_path_factory):
     why = netns_available()
     if why:
@@ -103,7 +104,7 @@ def cluster(tmp_path_factory):
     handle.close()
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def local_rows(tmp_path_factory):
     out = tmp_path_factory.mktemp('local')
     subprocess.run(['usv-batch', *BATCH, '--jobs', '2', '--out', str(out)], check=True,

@@ -16,7 +16,8 @@ import pytest
 
 from conftest import bag_mcap, ROOT
 
-# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
+# (a worker runs other tests between a module's, and module fixtures were made three times).
 pytestmark = pytest.mark.xdist_group('foxglove_decode')
 
 HERE = os.path.join(ROOT, 'tests', 'foxglove')
@@ -28,7 +29,7 @@ def _unavailable(reason):
     pytest.skip(reason)
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def decoder():
     if shutil.which('node') is None or shutil.which('npm') is None:
         _unavailable('Node.js and npm are not installed')

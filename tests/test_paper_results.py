@@ -10,14 +10,15 @@ import pytest
 from usv_sim.batch import run_batch
 from usv_sim.scenario import resolve_scenario
 
-# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
+# (a worker runs other tests between a module's, and module fixtures were made three times).
 pytestmark = pytest.mark.xdist_group('paper_results')
 
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
 METHODS = ('unweighted', 'aw', 'eaw')
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def nominal():
     rows, _ = run_batch([resolve_scenario(s) for s in SCENARIOS], list(METHODS), 1, None, 2,
                         False)

@@ -11,7 +11,8 @@ import pytest
 from usv_sim.batch import run_batch
 from usv_sim.scenario import resolve_scenario
 
-# pytest-xdist: this module's tests on one worker, so its module fixtures are made once.
+# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
+# (a worker runs other tests between a module's, and module fixtures were made three times).
 pytestmark = pytest.mark.xdist_group('safety')
 
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
@@ -26,12 +27,12 @@ def _rows(methods, seed, family, guard, first_trial=1, trials=TRIALS):
     return rows
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def held_out():
     return _rows(['aw', 'eaw'], HELD_OUT_SEED, False, None)
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def family_guarded():
     return _rows(['unweighted', 'aw', 'eaw'], FAMILY_SEED, True, True)
 

@@ -133,7 +133,7 @@ def replay(bag, out):
         record_measurement('viewer_retries', {'bag': report.get('bag'), 'failure': failure})
 
 
-@pytest.fixture(scope='module')
+@pytest.fixture(scope='session')
 def layout():
     with open(LAYOUT, encoding='utf-8') as f:
         return json.load(f)
