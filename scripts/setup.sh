@@ -39,8 +39,17 @@ fi
 
 set +u; source "$VENV/bin/activate"; set -u
 
-src_hash=$( (find src colcon.meta -type f -not -path '*/__pycache__/*' -not -name '*.pyc' \
-  -print0 | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1)
+# The sources' hash leaves out what running the tests writes into src/ (Hypothesis's example
+# database, bytecode): a test run must not make the next demo.sh rebuild. Builds are serialized
+# by a lock: parallel tests each start demo.sh, which calls this script.
+src_hash() {
+  (find src colcon.meta -type f -not -path '*/__pycache__/*' -not -path '*/.hypothesis/*' \
+    -not -name '*.pyc' -print0 | sort -z | xargs -0 sha256sum) | sha256sum | cut -d' ' -f1
+}
+mkdir -p log
+exec {build_lock}>log/.usv-build.lock
+flock "$build_lock"
+src_hash=$(src_hash)
 if [ "$src_hash" != "$(cat install/.usv-build.sha256 2>/dev/null || true)" ]; then
   mkdir -p log
   say "colcon build (output in log/setup-build.log)"
