@@ -295,3 +295,38 @@ def test_route_costs_against_the_straight_run():
     assert costs == {'time_lost_s': pytest.approx(5.0), 'distance_lost_m': pytest.approx(0.0)}
     costs = colregs.route_costs({'positions': p}, 0, route, 5.0, 25.0, acceptance_m=10.0)
     assert costs == {'time_lost_s': pytest.approx(7.0), 'distance_lost_m': pytest.approx(10.0)}
+
+
+def test_the_route_course_and_the_bearing_hold_away_from_the_origin():
+    # The constructed give-way moved 1 km east and 2 km north, its route too: every figure
+    # is the same (the course is route[1] - route[0], the bearing from the leader's place).
+    base = _arrays(-40.0, 15.0)
+    moved = {k: v.copy() for k, v in base.items()}
+    moved['positions'] = base['positions'] + np.array([1000.0, 2000.0])
+    moved['obstacles'] = base['obstacles'] + np.array([1000.0, 2000.0])
+    route = ROUTE + np.array([1000.0, 2000.0])
+    a = colregs.scorecard(base, [2.7], [25.0], ['crossing-give-way'], 0, ROUTE, 500.0, 6.0,
+                          5.0)[0]
+    b = colregs.scorecard(moved, [2.7], [25.0], ['crossing-give-way'], 0, route, 500.0, 6.0,
+                          5.0)[0]
+    for key in ('cpa_m', 'tcpa_s', 'detected_s', 'onset_s', 'alteration_deg',
+                'relative_bearing_deg'):
+        assert b[key] == pytest.approx(a[key], abs=1e-6), key
+    assert a['onset_s'] == 15.0 and a['onset_before_cpa_s'] == a['tcpa_s'] - 15.0
+    assert a['relative_bearing_deg'] < 0  # the target came from starboard
+
+
+def test_the_leader_must_first_reach_cruise_speed_before_its_course_is_judged():
+    # From rest: below 90 % of cruise until t = 3 s, heading off course meanwhile (swinging
+    # onto the route); it counts only from the moment it is up to speed.
+    t = np.arange(0.0, 11.0)
+    arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0))
+    arrays['speeds'] = np.where(t < 3.0, 1.0, 5.0)[:, None]
+    arrays['yaws'] = np.where(t < 3.0, math.pi / 2 + 0.5, math.pi / 2)[:, None]
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['crossing-stand-on'], 0, ROUTE, 60.0, 6.0,
+                             5.0)[0]
+    assert card['stood_on'] is True
+    arrays['yaws'] = np.where(t < 4.0, math.pi / 2 + 0.5, math.pi / 2)[:, None]  # still off
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['crossing-stand-on'], 0, ROUTE, 60.0, 6.0,
+                             5.0)[0]
+    assert card['stood_on'] is False
