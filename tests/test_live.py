@@ -16,7 +16,8 @@ import time
 
 from mcap.reader import make_reader
 
-from conftest import bag_mcap, free_port, short_scenario, start_live_demo, wait_for_tick0
+from conftest import (bag_mcap, free_port, LOADED_S, short_scenario, start_live_demo,
+                      wait_for_tick0)
 from foxglove_ws import LiveClient
 
 
@@ -70,8 +71,12 @@ def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
     start = 1_735_732_800 * 1_000_000_000
     assert client.times == sorted(client.times)
     assert start < client.times[0] and client.times[-1] == start + 400 * 100_000_000
+    # Paced at RTF 4 with the bridge serving a client: 400 ticks in 10 s of wall time, no
+    # sooner (5 % for timer jitter), and later by no more than a loaded machine's delays
+    # (it said 3.9 or 4.0 until a fresh-clone run beside other tests measured 10.32 s, 3.88).
     sim_log = open(os.path.join(logs, 'sim.log')).read()
-    assert 'real-time factor 3.9' in sim_log or 'real-time factor 4.0' in sim_log, sim_log[-400:]
+    wall = float(sim_log.split(' s of wall time (real-time factor')[0].rsplit(' ', 1)[1])
+    assert 0.95 * 10.0 <= wall <= 10.0 + LOADED_S, sim_log[-400:]
 
 
 def test_bridge_on_a_busy_port_is_one_line_and_exit_2(ros_env):

@@ -304,8 +304,9 @@ def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path)
     assert demo.returncode == 130
     assert processes_of(logs) == []
     # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most,
-    # and a loaded machine's delays.
-    assert time.monotonic() - t0 < 6.0 + LOADED_S
+    # and a loaded machine's delays at each of its three steps (a fresh-clone run beside other
+    # tests measured 8.4 s).
+    assert time.monotonic() - t0 < 6.0 + 3 * LOADED_S
     record_fault('demo.sh Ctrl-C', all_stopped_after_s=round(time.monotonic() - t0, 2))
     with open(bag / 'bag.mcap', 'rb') as f:
         assert make_reader(f).get_summary() is not None  # finalized, not truncated
