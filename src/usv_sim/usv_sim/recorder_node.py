@@ -56,8 +56,10 @@ _WALL = Clock(clock_type=ClockType.STEADY_TIME)
 
 HOLD_S = 2.0
 """Longest wall time messages wait for the run's start before they are written anyway [s]."""
-DONE_WAIT_S = 30.0
-"""Longest wall time after ``done`` the recorder waits for the run's last messages [s]."""
+DONE_WAIT_S = 10.0
+"""Longest wall time after ``done`` the recorder waits for the run's last messages [s] (a repair
+under 20 % loss takes well under 2 s; a node killed between its answer and its diagnostics
+never sends them, and the bag then closes with a warning naming them)."""
 LINGER_S = 0.3
 """Wall time after the last expected message, for the guidance nodes' answers to the last tick."""
 
