@@ -208,8 +208,8 @@ def wait_for_tick0(logs, proc, timeout_s=120.0):
     pytest.fail(f'the run did not start: {proc.poll()}')
 
 
-LONG_FIRST = ('test_viewer', 'test_links', 'test_faults', 'test_safety', 'test_cluster',
-              'test_paper_results', 'test_node_faults', 'test_encounters')
+LONG_FIRST = ('test_links', 'test_faults', 'test_safety', 'test_cluster', 'test_paper_results',
+              'test_node_faults', 'test_encounters')
 """Modules whose tests take longest (measured: pytest --durations), handed out first."""
 
 
