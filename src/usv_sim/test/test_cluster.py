@@ -153,6 +153,43 @@ def test_a_local_dask_cluster_gives_the_local_rows_bit_for_bit(tmp_path):
     assert os.path.getsize(remote / 'rows.jsonl') > 0
 
 
+def test_a_payload_lost_with_its_last_worker_is_broadcast_again(capsys):
+    """
+    Dask's active memory manager keeps one replica of a broadcast nothing waits on.
+
+    Losing the worker that holds it makes the scheduler forget the payload and cancel every
+    chunk that needs it ("lost dependencies"; in CI, "already forgotten" mid-batch): the
+    executor broadcasts it again and sends the chunks again, and the rows are the local ones.
+    """
+    distributed = pytest.importorskip('distributed')
+    import time
+
+    from usv_sim.cluster.runs import execute, make_payload
+
+    payloads = [make_payload(load_scenario('s1_n3'))]
+    specs = [RunSpec(0, 'aw', t, 5) for t in range(2)]
+    local = [execute(payloads[0], s)[0] for s in specs]
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=':0') as cluster:
+        ex = DaskExecutor(cluster.scheduler_address)
+        try:
+            remote = ex._payloads(payloads)
+            ex.client.amm.run_once()  # what the scheduler does every 2 s
+            who = ex.client.who_has(remote)[remote[0].key]
+            assert len(who) == 1, who
+            with pytest.raises(Exception):  # noqa: B017 - the worker dies mid-answer
+                ex.client.run(os._exit, 1, workers=list(who))
+            t0 = time.monotonic()
+            while remote[0].status == 'finished':
+                assert time.monotonic() - t0 < 60, 'the scheduler never forgot the payload'
+                time.sleep(0.05)
+            rows = sorted(ex.run(payloads, specs), key=lambda r: r[0])
+        finally:
+            ex.close()
+    assert [r[1] for r in rows] == local
+    assert 'lost dependencies' in capsys.readouterr().err
+
+
 def test_usv_params_passes_the_parameter_file_to_every_node(tmp_path):
     from usv_sim.node_params import node_parameters
 

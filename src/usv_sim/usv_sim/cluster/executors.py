@@ -105,6 +105,10 @@ class DaskExecutor:
     A worker lost during the broadcast itself breaks the scheduler's connection to it and
     fails the whole ``scatter`` (``CommClosedError``): the broadcast is then made again to the
     workers there are (:data:`SCATTER_TRIES` times), so that loss too costs nothing but time.
+    The broadcast does not stay on every worker: Dask's active memory manager drops the
+    replicas nothing waits on, and losing the worker with the last one makes the scheduler
+    forget the payload and cancel the chunks that need it; those are sent again with the
+    payloads broadcast again (:meth:`run`).
     A worker lost while the client asks for the workers' code digests is left out of the check.
     """
 
@@ -159,6 +163,7 @@ class DaskExecutor:
         return f'Dask scheduler {self.address} ({self.workers} worker(s))'
 
     def _payloads(self, payloads: Sequence[Payload]) -> List[object]:
+        """Return the payloads' futures, each broadcast once per generation."""
         out = []
         for p in payloads:
             if p.key not in self._scattered:
@@ -185,22 +190,51 @@ class DaskExecutor:
                                        'worker') from None
         raise AssertionError('unreachable')
 
-    def run(self, payloads: Sequence[Payload], specs: Sequence[RunSpec]) -> Iterator[Result]:
-        """Yield (index, row, arrays) of every spec, a chunk at a time as chunks finish."""
-        from distributed import as_completed
+    def _submit(self, remote: List[object], chunk) -> object:
+        self._n += 1
+        return self.client.submit(run_chunk, remote, chunk, pure=False,
+                                  key=f'usv-runs-{self._token}-{self._n}')
 
-        remote = self._payloads(payloads)
-        futures = []
+    def run(self, payloads: Sequence[Payload], specs: Sequence[RunSpec]) -> Iterator[Result]:
+        """
+        Yield (index, row, arrays) of every spec, a chunk at a time as chunks finish.
+
+        A chunk cancelled by the scheduler (its payload forgotten: Dask's active memory
+        manager keeps one replica of a broadcast while nothing waits on the others, and the
+        worker holding it may be the one lost) is sent again with its payloads broadcast
+        again, at most :data:`SCATTER_TRIES` times per chunk.
+        """
+        from distributed import as_completed
+        from distributed.client import FutureCancelledError
+
+        remote, generation = self._payloads(payloads), 0
+        pending = {}
         for chunk in chunks(specs, self.workers):
-            self._n += 1
-            futures.append(self.client.submit(run_chunk, remote, chunk, pure=False,
-                                              key=f'usv-runs-{self._token}-{self._n}'))
+            pending[self._submit(remote, chunk)] = (chunk, 1, generation)
+        done = as_completed(list(pending), loop=self.client.loop)
         try:
-            for fut in as_completed(futures, loop=self.client.loop):
-                yield from fut.result()
+            for fut in done:
+                chunk, attempt, sent_with = pending.pop(fut)
+                try:
+                    results = fut.result()
+                except FutureCancelledError as exc:
+                    if attempt == SCATTER_TRIES:
+                        raise ClusterError(f'a chunk of runs was cancelled {attempt} times, '
+                                           f'last: {exc}') from None
+                    print(f'usv-batch: {exc} (a worker holding its scenario was lost); '
+                          f'sending it again (try {attempt + 1} of {SCATTER_TRIES})',
+                          file=sys.stderr)
+                    if sent_with == generation:  # the first chunk to see this loss
+                        self._scattered.clear()  # the scheduler may have forgotten any
+                        remote, generation = self._payloads(payloads), generation + 1
+                    again = self._submit(remote, chunk)
+                    pending[again] = (chunk, attempt + 1, generation)
+                    done.add(again)
+                    continue
+                yield from results
                 fut.release()
         finally:
-            self.client.cancel([f for f in futures if not f.done()])
+            self.client.cancel([f for f in pending if not f.done()])
 
     def close(self) -> None:
         """Close the connection (the cluster keeps running)."""
