@@ -31,8 +31,9 @@ echo "== colcon test-result"
 colcon test-result --test-result-base build --verbose || result_rc=$?
 # The system tests in parallel processes (pytest-xdist): most of a system test's time is
 # waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
-# than cores pay. Each test takes a ROS domain of its own (tests/conftest.py); tests that share
-# a module fixture run on one worker (xdist_group). USV_TEST_JOBS=1 runs them one at a time.
+# than cores pay. Each test takes a ROS domain of its own (tests/conftest.py); the modules whose
+# tests share session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of
+# its own). USV_TEST_JOBS=1 runs them one at a time.
 # First the real-viewer tests (marker viewer), alone and one at a time: software WebGL beside
 # other work misses the viewer driver's screenshot timeout. Both runs share one demo bag
 # (USV_SHARED_DIR); the parallel run's summary is the last line.
@@ -46,7 +47,7 @@ python -m pytest tests/ -p no:cacheprovider -m viewer "$@"
 viewer_rc=$?
 echo "== pytest tests/ (the other system tests, $JOBS processes)"
 if [ "$JOBS" -gt 1 ]; then
-  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" --dist loadgroup "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" "$@"
 else
   python -m pytest tests/ -p no:cacheprovider -m 'not viewer' "$@"
 fi

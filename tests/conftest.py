@@ -213,6 +213,32 @@ LONG_FIRST = ('test_links', 'test_faults', 'test_safety', 'test_cluster', 'test_
 """Modules whose tests take longest (measured: pytest --durations), handed out first."""
 
 
+ONE_WORKER = ('test_safety', 'test_cluster', 'test_paper_results', 'test_foxglove_decode',
+              'test_viewer')
+"""Modules whose tests share session fixtures (a batch, a cluster, a decoder): one worker each."""
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config, log):
+    """
+    Schedule a module of :data:`ONE_WORKER` as one unit, every other test on its own.
+
+    xdist's ``--dist loadgroup`` cannot do it under pytest 9: it marks a group by rewriting
+    ``item._nodeid``, which pytest 9 no longer reads (``Node.nodeid`` is ``str(item._id)``),
+    so the groups were silently ignored and each worker made the family batch again
+    (3 x 250 s in a fresh-clone run).
+    """
+    from xdist.scheduler import LoadScopeScheduling
+
+    class ModuleUnits(LoadScopeScheduling):
+        def _split_scope(self, nodeid):
+            path = nodeid.split('::', 1)[0]
+            module = os.path.splitext(os.path.basename(path))[0]
+            return path if module in ONE_WORKER else nodeid
+
+    return ModuleUnits(config, log)
+
+
 def pytest_configure(config):
     """Register the markers of the system tests."""
     config.addinivalue_line('markers', 'viewer: a real-viewer run (Chromium, software WebGL); '

@@ -17,9 +17,8 @@ import pytest
 
 from hosts import Hosts, netns_available, sh
 
-# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
-# (a worker runs other tests between a module's, and module fixtures were made three times).
-pytestmark = pytest.mark.xdist_group('cluster')
+# pytest-xdist: this module runs on one worker (tests/conftest.py ONE_WORKER), and its fixtures
+# are of session scope: made once for the module's tests.
 
 PORT = 8786
 BATCH = ['--scenario', 's1_n3', '--scenario', 's1_n6', '--methods', 'unweighted,aw,eaw',

@@ -16,9 +16,8 @@ import pytest
 
 from conftest import bag_mcap, ROOT
 
-# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
-# (a worker runs other tests between a module's, and module fixtures were made three times).
-pytestmark = pytest.mark.xdist_group('foxglove_decode')
+# pytest-xdist: this module runs on one worker (tests/conftest.py ONE_WORKER), and its fixtures
+# are of session scope: made once for the module's tests.
 
 HERE = os.path.join(ROOT, 'tests', 'foxglove')
 

@@ -10,9 +10,8 @@ import pytest
 from usv_sim.batch import run_batch
 from usv_sim.scenario import resolve_scenario
 
-# pytest-xdist: this module's tests on one worker, and its fixtures of session scope: made once
-# (a worker runs other tests between a module's, and module fixtures were made three times).
-pytestmark = pytest.mark.xdist_group('paper_results')
+# pytest-xdist: this module runs on one worker (tests/conftest.py ONE_WORKER), and its fixtures
+# are of session scope: made once for the module's tests.
 
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
 METHODS = ('unweighted', 'aw', 'eaw')

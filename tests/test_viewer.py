@@ -29,7 +29,7 @@ from conftest import bag_mcap, ROOT
 # change), and software WebGL beside other work takes longer: two Chromiums at once failed
 # both replays in a fresh-clone run, and one beside the lockstep runs failed again at nice -10
 # (Chromium's renderer does not keep the niceness it is started with).
-pytestmark = [pytest.mark.viewer, pytest.mark.xdist_group('viewer')]
+pytestmark = pytest.mark.viewer
 
 VIEWER = os.environ.get('USV_VIEWER_DIR', os.path.join(ROOT, '..', 'shared', 'viewer'))
 CHROMIUM = os.environ.get('CHROMIUM', '/usr/bin/chromium')
