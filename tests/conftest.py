@@ -251,3 +251,28 @@ def pytest_collection_modifyitems(config, items):
         module = item.module.__name__ if item.module is not None else ''
         return LONG_FIRST.index(module) if module in LONG_FIRST else len(LONG_FIRST)
     items.sort(key=rank)
+
+
+CPU_LOG = os.environ.get('USV_TEST_CPU')
+"""A file to append each test's CPU seconds to (USV_TEST_CPU=path; unset: not measured)."""
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    """With USV_TEST_CPU set, record a test's CPU time (its own and its waited-for children's)."""
+    if not CPU_LOG:
+        yield
+        return
+    import resource
+
+    def cpu():
+        own = resource.getrusage(resource.RUSAGE_SELF)
+        kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return own.ru_utime + own.ru_stime, kids.ru_utime + kids.ru_stime
+    (own0, kids0), t0 = cpu(), time.monotonic()
+    yield
+    (own1, kids1), t1 = cpu(), time.monotonic()
+    with open(CPU_LOG, 'a', encoding='utf-8') as f:
+        f.write(json.dumps({'test': item.nodeid, 'wall_s': round(t1 - t0, 1),
+                            'cpu_s': round(own1 - own0 + kids1 - kids0, 1),
+                            'children_s': round(kids1 - kids0, 1)}) + '\n')

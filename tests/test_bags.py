@@ -198,3 +198,38 @@ def test_the_latest_trail_message_holds_the_whole_track(bag):
             expected *= 2
         assert points[:len(expected)] == expected, t  # exact: float64 end to end
     assert len(trails) >= len(stamps) // 10
+
+def test_the_sample_bag_is_what_the_viewer_test_replays_in_structure(fresh_demo):
+    """
+    The committed sample has the fresh bag's topics, types, schemas, QoS and cadence.
+
+    tests/test_viewer.py replays the fresh bag only (a real-viewer replay costs two minutes of
+    software WebGL); what a viewer draws depends on the channels, their schemas and the
+    messages' rates, so the sample, with all of these the fresh bag's, draws as that one does.
+    Both decode with Foxglove's own libraries (tests/test_foxglove_decode.py).
+    """
+    from conftest import SAMPLE_BAG
+
+    proc, fresh, _, _ = fresh_demo
+    assert proc.returncode == 0, proc.stderr[-2000:]
+
+    def structure(folder):
+        with open(bag_mcap(folder), 'rb') as f:
+            summary = make_reader(f).get_summary()
+        schemas = {s.id: (s.name, s.encoding, s.data) for s in summary.schemas.values()}
+        stats = summary.statistics
+        span_s = (stats.message_end_time - stats.message_start_time) / 1e9
+        counts = stats.channel_message_counts
+        return {c.topic: (schemas[c.schema_id], c.message_encoding,
+                          c.metadata.get('offered_qos_profiles'),
+                          round(counts.get(c.id, 0) / span_s, 1))
+                for c in summary.channels.values()}
+
+    sample, new = structure(SAMPLE_BAG), structure(fresh)
+    assert sample.keys() == new.keys()
+    for topic in sample:
+        *s_kind, s_rate = sample[topic]
+        *n_kind, n_rate = new[topic]
+        assert s_kind == n_kind, topic
+        # Messages per second of the run (latched topics: one message over either span).
+        assert s_rate == pytest.approx(n_rate, rel=0.05, abs=0.05), topic

@@ -1,13 +1,17 @@
 """
-The bags and the shipped layout as a user sees them in a real viewer (Lichtblick in Chromium).
+A bag and the shipped layout as a user sees them in a real viewer (Lichtblick in Chromium).
 
-``../shared/viewer/replay_check.sh`` opens a bag with "Open local file(s)...", imports the layout
-with Layouts -> "Import from file...", seeks into the encounter (105 s), then plays from 0 to
-50 s, and saves screenshots. Asserted from its report: no panel errors, no layout key the viewer rewrote, the
-plot titles shown; and from the 3D panel's screenshots, after the seek and after playing, pixel
-counts by colour (:mod:`usv_msgs_py.display`, the colours the publishers use): the map (water and
-land), the path, every vessel and its trail, the obstacle, the FOV and repulsion circles and the
-EAW points (at the seek: the obstacle enters a FOV at 92 s); each plot draws a line per vessel. Screenshots stay in ``log/viewer/<bag>/``.
+``../shared/viewer/replay_check.sh`` opens the bag the current code records with "Open local
+file(s)...", imports the layout with Layouts -> "Import from file...", seeks into the encounter
+(105 s), then plays from 0 to 50 s, and saves screenshots. Asserted from its report: no panel
+errors, no layout key the viewer rewrote, the plot titles shown; and from the 3D panel's
+screenshots, after the seek and after playing, pixel counts by colour
+(:mod:`usv_msgs_py.display`, the colours the publishers use): the map (water and land), the
+path, every vessel and its trail, the obstacle, the FOV and repulsion circles and the EAW points
+(at the seek: the obstacle enters a FOV at 92 s); each plot draws a line per vessel. The live
+run: Lichtblick connected to the live bridge while the run goes on. Screenshots stay in
+``log/viewer/``. The committed sample bag is held to the recorded bag's structure instead
+(tests/test_bags.py).
 
 Skipped, with the reason, without Chromium (``apt-get install -y chromium``; ``.ci/run`` does
 it) or without the viewer (``$USV_VIEWER_DIR``, default ``../shared/viewer`` beside the repo).
@@ -36,7 +40,7 @@ CHROMIUM = os.environ.get('CHROMIUM', '/usr/bin/chromium')
 LAYOUT = os.path.join(ROOT, 'src', 'usv_sim', 'usv_sim', 'foxglove', 'usv_layout.json')
 SEEK_S = 105  # into the encounter of s1_n3 (the obstacle is inside every FOV)
 PLAY_S = 50  # then played from 0 to here (vessels and trails drawn during playback)
-LIVE_S = 60.0  # the live run [s of sim, at real time]; was 120 (the 4 shots came by 90 s loaded)
+LIVE_S = 30.0  # the live run [s of sim, at real time]; the clock is read every 500 ms
 N_USVS = 3
 
 # Colours of the layout's unlit layers (map, path) and what the publishers send.
@@ -139,9 +143,17 @@ def layout():
         return json.load(f)
 
 
-def test_the_viewer_shows_the_run(bag_folder, layout):
+def test_the_viewer_shows_the_run(fresh_demo, layout):
+    """
+    The bag the current code records, replayed with the shipped layout.
+
+    The committed sample is not replayed too (two more minutes of software WebGL): it has this
+    bag's topics, schemas, QoS and rates (tests/test_bags.py), which is what the viewer reads.
+    """
+    proc, bag_folder, _, _ = fresh_demo
+    assert proc.returncode == 0, proc.stderr[-2000:]
     name = os.path.basename(os.path.normpath(bag_folder))
-    out = os.path.join(ROOT, 'log', 'viewer', 'sample' if 'sample' in bag_folder else 'fresh')
+    out = os.path.join(ROOT, 'log', 'viewer', 'fresh')
     report = replay(bag_folder, out)
     assert report['bag'] == name + '.mcap'
     assert not report.get('failure'), report['failure']
@@ -235,15 +247,16 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
     assert report['pageErrors'] == []
     assert [p['title'] for p in report['panels']] == [
         layout['configById'][p['id']]['lichtblickPanelTitle'] for p in report['panels']]
-    # Watched while it ran: the viewer's clock (sim time, a 2025 date), read at each shot, shows
-    # two different times before the run's end (LIVE_S after 12:00:00). On 2 cores with software
+    # Watched while it ran: the viewer's clock (sim time, a 2025 date), read at each shot and
+    # every 500 ms between, shows two different times before the run's end (LIVE_S after
+    # 12:00:00). On 2 cores with software
     # WebGL a screenshot during the run may time out (the viewer falls behind as its plots
     # fill); the clock is read all the same, and the scene is checked on the last screenshot
     # that came out, during the run or after it (what the viewer drew from the live data).
-    clocks = [s['clock'] for s in report['shots']]
+    clocks = [s['clock'] for s in report['shots']] + report['clocks']
     assert all(c and c.startswith('2025-01-01') for c in clocks), report['shots']
     end = f'2025-01-01 12:{int(LIVE_S) // 60:02d}:{int(LIVE_S) % 60:02d}'
-    assert len({c for c in clocks if not c.startswith(end)}) >= 2, report['shots']
+    assert len({c for c in clocks if not c.startswith(end)}) >= 2, clocks
     shots = [s for s in report['shots'] if s.get('scene')]
     assert shots, report['shots']
     # At least 10 s into the run each vessel's trail is over 30 m long (15 px at 2 m/px, 2 px

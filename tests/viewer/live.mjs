@@ -3,7 +3,7 @@
 // "Import from file..." with the shipped layout; writes OUT/ready (the caller starts the run:
 // the viewer retries the connection meanwhile), waits until sim time moves, then screenshots
 // the panels a few times while the run goes on. Prints ONE JSON line (panel titles, the
-// viewer's clock at each shot, alerts, console errors, shots).
+// viewer's clock at each shot and every 500 ms between shots, alerts, console errors, shots).
 // Usage: node live.mjs --app URL --ws ws://127.0.0.1:PORT --layout-url URL --layout-name NAME
 //          --out DIR [--shots 3] [--every-ms 4000] [--chromium /usr/bin/chromium]
 // Runs from the viewer driver's folder ($USV_VIEWER_CACHE), which holds playwright-core and the
@@ -64,8 +64,14 @@ try {
     await page.waitForTimeout(500);
   }
   summary.connectedAfterMs = Date.now() - t0;
+  // The clock is read every 500 ms between shots too: a shot of a live 3D panel can take 30 s
+  // on 2 cores (software WebGL), and the clock readings show the run going on meanwhile.
+  summary.clocks = [];
   for (let k = 0; k < SHOTS; k++) {
-    await page.waitForTimeout(EVERY);
+    for (let waited = 0; waited < EVERY; waited += 500) {
+      await page.waitForTimeout(500);
+      summary.clocks.push(await clockNow().catch(() => null));
+    }
     await page.mouse.move(2, 995);
     // Page screenshots clipped to the panel: an element screenshot waits for the element to be
     // "stable", which a live 3D panel never is. On a busy machine a frame can take long: a shot

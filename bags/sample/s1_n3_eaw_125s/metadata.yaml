@@ -19,11 +19,11 @@ rosbag2_bagfile_information:
   files:
   - duration:
       nanoseconds: 125000000000
-    message_count: 32400
+    message_count: 32404
     path: s1_n3_eaw_125s.mcap
     starting_time:
       nanoseconds_since_epoch: 1735732800000000000
-  message_count: 32400
+  message_count: 32404
   relative_file_paths:
   - s1_n3_eaw_125s.mcap
   ros_distro: rosbags
@@ -86,7 +86,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -109,7 +109,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -132,7 +132,76 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: visualization_msgs/msg/MarkerArray
+      type_description_hash: 
+        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
+  - message_count: 1251
+    topic_metadata:
+      name: /usv_3/cmd_vel
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: geometry_msgs/msg/TwistStamped
+      type_description_hash: 
+        RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
+  - message_count: 1251
+    topic_metadata:
+      name: /usv_3/guidance/diagnostics
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/JointState
+      type_description_hash: 
+        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
+  - message_count: 250
+    topic_metadata:
+      name: /usv_3/markers
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -155,7 +224,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -178,7 +247,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -201,7 +270,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -224,7 +293,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -238,29 +307,6 @@ rosbag2_bagfile_information:
       type: rosgraph_msgs/msg/Clock
       type_description_hash: 
         RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 1251
-    topic_metadata:
-      name: /obstacles/odom
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: nav_msgs/msg/Odometry
-      type_description_hash: 
-        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
   - message_count: 2
     topic_metadata:
       name: /sim/status
@@ -286,14 +332,14 @@ rosbag2_bagfile_information:
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
   - message_count: 1251
     topic_metadata:
-      name: /usv_1/detections
+      name: /obstacles/odom
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -304,9 +350,9 @@ rosbag2_bagfile_information:
           sec: 2147483647
         reliability: reliable
       serialization_format: cdr
-      type: sensor_msgs/msg/PointCloud2
+      type: nav_msgs/msg/Odometry
       type_description_hash: 
-        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
   - message_count: 1251
     topic_metadata:
       name: /usv_1/odom
@@ -316,76 +362,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: nav_msgs/msg/Odometry
-      type_description_hash: 
-        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 1251
-    topic_metadata:
-      name: /usv_2/detections
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/PointCloud2
-      type_description_hash: 
-        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
-  - message_count: 1251
-    topic_metadata:
-      name: /usv_2/odom
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: nav_msgs/msg/Odometry
-      type_description_hash: 
-        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 1251
-    topic_metadata:
-      name: /usv_3/odom
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -408,7 +385,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -431,7 +408,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -447,6 +424,29 @@ rosbag2_bagfile_information:
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
   - message_count: 1251
     topic_metadata:
+      name: /usv_1/detections
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/PointCloud2
+      type_description_hash: 
+        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
+  - message_count: 1251
+    topic_metadata:
       name: /usv_1/pose
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -454,7 +454,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -477,7 +477,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -500,7 +500,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -514,6 +514,98 @@ rosbag2_bagfile_information:
       type: visualization_msgs/msg/MarkerArray
       type_description_hash: 
         RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
+  - message_count: 1251
+    topic_metadata:
+      name: /usv_2/detections
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/PointCloud2
+      type_description_hash: 
+        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
+  - message_count: 1251
+    topic_metadata:
+      name: /usv_2/odom
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: nav_msgs/msg/Odometry
+      type_description_hash: 
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+  - message_count: 1251
+    topic_metadata:
+      name: /usv_3/detections
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/PointCloud2
+      type_description_hash: 
+        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
+  - message_count: 1251
+    topic_metadata:
+      name: /usv_3/odom
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 0
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: nav_msgs/msg/Odometry
+      type_description_hash: 
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
   - message_count: 1250
     topic_metadata:
       name: /usv_2/cmd_applied
@@ -523,7 +615,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -546,7 +638,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -569,7 +661,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -592,7 +684,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -615,7 +707,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -631,29 +723,6 @@ rosbag2_bagfile_information:
         RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
   - message_count: 1251
     topic_metadata:
-      name: /usv_3/detections
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/PointCloud2
-      type_description_hash: 
-        RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5
-  - message_count: 1251
-    topic_metadata:
       name: /usv_3/pose
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -661,7 +730,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -684,7 +753,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
@@ -707,76 +776,7 @@ rosbag2_bagfile_information:
           nsec: 4294967295
           sec: 2147483647
         depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: visualization_msgs/msg/MarkerArray
-      type_description_hash: 
-        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
-  - message_count: 1249
-    topic_metadata:
-      name: /usv_3/cmd_vel
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: geometry_msgs/msg/TwistStamped
-      type_description_hash: 
-        RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64
-  - message_count: 1249
-    topic_metadata:
-      name: /usv_3/guidance/diagnostics
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 4294967295
-          sec: 2147483647
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 4294967295
-          sec: 2147483647
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/JointState
-      type_description_hash: 
-        RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-  - message_count: 250
-    topic_metadata:
-      name: /usv_3/markers
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 4294967295
-          sec: 2147483647
-        depth: 0
-        durability: volatile
+        durability: transient_local
         history: keep_last
         lifespan:
           nsec: 4294967295
