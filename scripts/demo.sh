@@ -38,21 +38,30 @@ ids=$(usv-params "$SCENARIO" --out "$PARAMS" --method "$METHOD" --trial "${USV_T
 
 pids=()
 names=()
-cleanup() {
+wait_gone() {  # wait_gone SECONDS PID...: true once every PID has exited, false at the deadline
+  # A deadline on the clock (EPOCHREALTIME, no fork), not a count of polls: on a loaded machine
+  # each `sleep 0.1` takes longer, and 50 polls were 10 s instead of 5.
+  local until=$(( ${EPOCHREALTIME/./} + $1 * 1000000 )) p left; shift
+  while :; do
+    left=0
+    for p in "$@"; do kill -0 "$p" 2>/dev/null && { left=1; break; }; done
+    [ $left = 0 ] && return 0
+    [ "${EPOCHREALTIME/./}" -lt "$until" ] || return 1
+    sleep 0.1
+  done
+}
+cleanup() {  # SIGINT to every node still running, SIGTERM after 5 s, SIGKILL 1 s later
   trap - INT TERM EXIT
-  local alive=()
+  local alive=() p
   for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
   [ ${#alive[@]} -eq 0 ] && return
   kill -INT "${alive[@]}" 2>/dev/null
-  for _ in $(seq 50); do
-    sleep 0.1
-    local left=0
-    for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && left=1; done
-    [ $left = 0 ] && break
-  done
-  for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -TERM "$p" 2>/dev/null; done
-  sleep 1
-  for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -KILL "$p" 2>/dev/null; done
+  if ! wait_gone 5 "${alive[@]}"; then
+    for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -TERM "$p" 2>/dev/null; done
+    if ! wait_gone 1 "${alive[@]}"; then
+      for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -KILL "$p" 2>/dev/null; done
+    fi
+  fi
   wait 2>/dev/null
 }
 interrupted() { echo "demo: interrupted; stopping every node" >&2; cleanup; exit 130; }
@@ -140,7 +149,7 @@ if [ -z "$failed" ]; then
 fi
 wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')
 # The recorder finishes the bag by itself once the run is done.
-for _ in $(seq 150); do kill -0 "$recorder_pid" 2>/dev/null || break; sleep 0.1; done
+wait_gone 15 "$recorder_pid" || true
 cleanup
 if [ -n "$failed" ]; then
   echo "demo: FAILED: $failed; see $LOG_DIR" >&2
