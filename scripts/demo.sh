@@ -11,8 +11,9 @@
 # (figures/<scenario>/, the time-lapse among them). Exits non-zero when any node failed.
 # Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_FAMILY=1 (the trial draws from the
 # erratic family), USV_GUARD=1 (the safety guard on), USV_BAG (bag folder to create),
-# USV_LOG_DIR (node logs), USV_LOCKSTEP=false + USV_RTF (paced mode), USV_RESPAWN=1
-# (restart a guidance node that dies, as launch's respawn would), USV_LIVE=1 (serve the graph
+# USV_LOG_DIR (node logs), USV_FIGURES=0 (no figures after the run), USV_LOCKSTEP=false +
+# USV_RTF (paced mode), USV_RESPAWN=1 (restart a guidance node that dies, as launch's respawn
+# would), USV_LIVE=1 (serve the graph
 # live to Foxglove/Lichtblick with bridge_node on ws://127.0.0.1:${USV_LIVE_PORT:-8765}; the
 # run is then paced, USV_RTF default 2, unless USV_LOCKSTEP=true), USV_ON_MISSING=pause (lockstep
 # waits for a guidance node that stopped answering instead of failsafing its USV), USV_PARAMS=FILE
@@ -158,12 +159,16 @@ if [ -n "$failed" ]; then
 fi
 echo "demo: run finished in ${wall} s wall; bag: $BAG"
 # The run's figures go into the bag's folder (rosbag2 readers ignore them), so they travel with it.
-alog="$LOG_DIR/analyze.log"
-usv-analyze "$BAG" --plots "$BAG/figures" 2>"$alog" || { cat "$alog" >&2; exit 2; }
-grep -v '^usv-analyze: figure ' "$alog" >&2
-timelapse=$(sed -n 's/^usv-analyze: figure \(.*timelapse\.png\)$/\1/p' "$alog" | head -n 1)
 echo "demo: bag:       $BAG/$(basename "$BAG").mcap"
-echo "demo: figures:   $(dirname "${timelapse:-$BAG/figures/x}")/ (time-lapse: ${timelapse:-none})"
+if [ "${USV_FIGURES:-1}" != 0 ]; then
+  alog="$LOG_DIR/analyze.log"
+  usv-analyze "$BAG" --plots "$BAG/figures" 2>"$alog" || { cat "$alog" >&2; exit 2; }
+  grep -v '^usv-analyze: figure ' "$alog" >&2
+  timelapse=$(sed -n 's/^usv-analyze: figure \(.*timelapse\.png\)$/\1/p' "$alog" | head -n 1)
+  echo "demo: figures:   $(dirname "${timelapse:-$BAG/figures/x}")/ (time-lapse: ${timelapse:-none})"
+else
+  echo "demo: figures:   not made (USV_FIGURES=0)"
+fi
 echo "demo: replay:    open the .mcap in Foxglove or Lichtblick and import the layout" \
   "src/usv_sim/usv_sim/foxglove/usv_layout.json"
 if [ -n "$died" ]; then

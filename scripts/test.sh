@@ -15,45 +15,37 @@ if command -v npm >/dev/null && [ ! -d tests/foxglove/node_modules/@foxglove/ros
 fi
 rm -rf build/*/test_results
 mkdir -p log
-# colcon test runs in the background at nice 19 beside the real-viewer tests (marker viewer):
-# those are one Chromium with software WebGL, which leaves part of the 2 cores idle and must
-# not be slowed (the viewer driver gives a screenshot 30 s); at nice 19 the unit tests and
-# linters get only what it leaves. usv_sim's tests (most of the time) run beside the other
-# three packages': colcon would wait for its dependencies' tests first, which a test run does
-# not need. The system tests that follow are timing-bound: nothing runs beside them.
+# usv_sim's tests (most of the time) beside the other three packages': colcon would wait for
+# its dependencies' tests first, which a test run does not need. Nothing runs beside the
+# real-viewer tests that follow: Chromium's software WebGL takes both cores, and the viewer
+# driver gives a screenshot 30 s (one timed out with the planner's tests beside it).
 colcon_test() {
-  nice -n 19 colcon --log-base "log/test-$1" test --base-paths src --event-handlers \
-    console_cohesion- summary+ status- --return-code-on-test-failure "${@:2}"
+  colcon --log-base "log/test-$1" test --base-paths src --event-handlers console_cohesion- \
+    summary+ status- --return-code-on-test-failure "${@:2}"
 }
-echo "== colcon test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID, nice 19, in the background) [${SECONDS} s]"
+echo "== colcon test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID) [${SECONDS} s]"
 colcon_test sim --packages-select usv_sim > log/colcon-test-sim.log 2>&1 &
 sim_pid=$!
-colcon_test others --packages-skip usv_sim > log/colcon-test-others.log 2>&1 &
-others_pid=$!
+colcon_test others --packages-skip usv_sim || colcon_rc=$?
+wait $sim_pid || colcon_rc=$?
+cat log/colcon-test-sim.log
+echo "== colcon test-result [${SECONDS} s]"
+colcon test-result --test-result-base build --verbose || result_rc=$?
 # The system tests in parallel processes (pytest-xdist): most of a system test's time is
 # waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
 # than cores pay. Each test takes a ROS domain of its own (tests/conftest.py); the modules whose
 # tests share session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of
-# its own). USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests run first, alone and
-# one at a time (software WebGL beside other system tests missed the driver's screenshot
-# timeout). Both runs share one demo bag (USV_SHARED_DIR); the parallel run's summary is the
-# last line.
+# its own). USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests (marker viewer) run
+# first, alone and one at a time. Both runs share one demo bag (USV_SHARED_DIR); the parallel
+# run's summary is the last line but one.
 JOBS=${USV_TEST_JOBS:-3}
 USV_SHARED_DIR=$(mktemp -d /tmp/usv-tests.XXXXXX)
 export USV_SHARED_DIR
 trap 'rm -rf "$USV_SHARED_DIR"' EXIT
 set +e
-echo "== pytest tests/ -m viewer (the real-viewer tests) [${SECONDS} s]"
+echo "== pytest tests/ -m viewer (the real-viewer tests, alone) [${SECONDS} s]"
 python -m pytest tests/ -p no:cacheprovider -m viewer "$@"
 viewer_rc=$?
-wait $others_pid || colcon_rc=$?
-wait $sim_pid || colcon_rc=$?
-set -e
-echo "== colcon test output [${SECONDS} s]"
-cat log/colcon-test-others.log log/colcon-test-sim.log
-echo "== colcon test-result"
-colcon test-result --test-result-base build --verbose || result_rc=$?
-set +e
 echo "== pytest tests/ (the other system tests, $JOBS processes) [${SECONDS} s]"
 if [ "$JOBS" -gt 1 ]; then
   python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" "$@"

@@ -35,6 +35,11 @@ def _need_workspace():
                     'scripts/test.sh (or source scripts/env.sh first)', returncode=2)
 
 
+# The demos of the system tests make no figures (3.5 s of CPU each, looked at by no test but
+# the session's fresh demo, which makes them as a user's run does: conftest.fresh_demo).
+os.environ.setdefault('USV_FIGURES', '0')
+
+
 def acquire_domain():
     """Return (environment with a free ROS domain of its own, lock handle to close after)."""
     _need_workspace()
@@ -109,7 +114,8 @@ def fresh_demo(tmp_path_factory, worker_id):
             try:
                 folder = common / 'fresh_demo'
                 folder.mkdir(exist_ok=True)
-                proc, bag, logs = run_demo(env, folder, 's1_n3', 'eaw')
+                proc, bag, logs = run_demo(env, folder, 's1_n3', 'eaw',
+                                           extra_env={'USV_FIGURES': '1'})
             finally:
                 handle.close()  # the run is over: nothing uses its domain any more
             record.write_text(json.dumps({'returncode': proc.returncode, 'stdout': proc.stdout,

@@ -2,6 +2,7 @@
 
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -21,6 +22,10 @@ def test_demo_succeeds_and_prints_bag_and_metrics(demo):
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert f'bag: {bag}' in proc.stdout
     assert 'max_cross_track_m' in proc.stdout and 'reached_goal' in proc.stdout
+    # The run's figures in the bag's folder, the time-lapse among them, named in the output.
+    figures = os.path.join(bag, 'figures', 's1_n3')
+    assert f'time-lapse: {os.path.join(figures, "timelapse.png")}' in proc.stdout
+    assert len([f for f in os.listdir(figures) if f.endswith('.png')]) >= 7
 
 
 def test_bag_has_every_topic_with_the_expected_counts(demo):

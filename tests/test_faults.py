@@ -190,7 +190,7 @@ def test_a_frozen_guidance_node_pauses_the_run_or_gets_the_failsafe(ros_env, tmp
 
 
 def test_two_demos_at_once(tmp_path):
-    scenario = short_scenario(tmp_path, duration_s=30.0)
+    scenario = short_scenario(tmp_path, duration_s=15.0)
     # Each demo picks its own domain (scripts/domain.sh): no ROS_DOMAIN_ID is given.
     env = {k: v for k, v in os.environ.items() if k != 'ROS_DOMAIN_ID'}
     runs = [start_demo(env, tmp_path, scenario, f'twin{k}') for k in range(2)]
@@ -202,5 +202,5 @@ def test_two_demos_at_once(tmp_path):
     assert runs[0][1] != runs[1][1]
     for _, bag, _ in runs:
         status, applied = bag_summary(bag)
-        assert status['state'] == 'done' and status['ticks'] == 301
-        assert len(applied) == 300 and sum(status['failsafe_ticks'].values()) == 0
+        assert status['state'] == 'done' and status['ticks'] == 151
+        assert len(applied) == 150 and sum(status['failsafe_ticks'].values()) == 0

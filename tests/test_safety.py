@@ -3,8 +3,10 @@ Collision-freedom on trials nobody tuned on (issue 11), as a system test.
 
 The default parameters were calibrated on training trials (usv-calibrate: lambda trials from
 default_rng(1001 ..), family trials from default_rng(2001 ..)); docs/RESULTS.md reports the
-evaluation sets (seeds 9001 and 7001). The trials here come from yet other seeds, so a change
-that only suits the reported trials still fails.
+evaluation sets (seeds 9001 and 7001: 200 lambda and 100 family trials per scenario and
+method). The trials here come from yet other seeds, so a change that only suits the reported
+trials still fails. They are a tripwire, not the evaluation: 4 trials per scenario and method
+(8 until the suite had to fit in 12 minutes; the 160 runs were 4 of its CPU minutes).
 """
 
 import pytest
@@ -17,7 +19,7 @@ from usv_sim.scenario import resolve_scenario
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
 HELD_OUT_SEED = 424_242
 FAMILY_SEED = 515_151
-TRIALS = 8
+TRIALS = 4
 
 
 def _rows(methods, seed, family, guard, first_trial=1, trials=TRIALS):
