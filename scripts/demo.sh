@@ -39,6 +39,14 @@ ids=$(usv-params "$SCENARIO" --out "$PARAMS" --method "$METHOD" --trial "${USV_T
 
 pids=()
 names=()
+nap() {  # nap SECONDS: sleep where a Ctrl-C runs the trap at once
+  # bash takes a SIGINT that comes while a foreground command runs as that command's to handle
+  # when the command does not die of it (bash manual, "Signals"); the `wait` builtin instead is
+  # interrupted by a trapped signal and runs the trap at once. (A fresh-clone CI run saw a
+  # Ctrl-C'd demo exit 1, the nodes' deaths seen by the loop below, instead of 130.)
+  sleep "$1" &
+  wait $! 2>/dev/null
+}
 wait_gone() {  # wait_gone SECONDS PID...: true once every PID has exited, false at the deadline
   # A deadline on the clock (EPOCHREALTIME, no fork), not a count of polls: on a loaded machine
   # each `sleep 0.1` takes longer, and 50 polls were 10 s instead of 5.
@@ -48,7 +56,7 @@ wait_gone() {  # wait_gone SECONDS PID...: true once every PID has exited, false
     for p in "$@"; do kill -0 "$p" 2>/dev/null && { left=1; break; }; done
     [ $left = 0 ] && return 0
     [ "${EPOCHREALTIME/./}" -lt "$until" ] || return 1
-    sleep 0.1
+    nap 0.1
   done
 }
 cleanup() {  # SIGINT to every node still running, SIGTERM after 5 s, SIGKILL 1 s later
@@ -89,7 +97,7 @@ if [ "${USV_LIVE:-0}" = 1 ]; then
   live_port=${USV_LIVE_PORT:-8765}
   start bridge "$LOG_DIR/bridge.log" bridge_node --ros-args -p port:="$live_port"
   for _ in $(seq 100); do grep -q 'serving the graph live' "$LOG_DIR/bridge.log" && break
-    kill -0 "${pids[-1]}" 2>/dev/null || break; sleep 0.1; done
+    kill -0 "${pids[-1]}" 2>/dev/null || break; nap 0.1; done
   if ! grep -q 'serving the graph live' "$LOG_DIR/bridge.log"; then
     echo "demo: FAILED: bridge_node did not start; see $LOG_DIR/bridge.log" >&2
     tail -n 5 "$LOG_DIR/bridge.log" >&2
@@ -142,7 +150,7 @@ while kill -0 "$sim_pid" 2>/dev/null; do
         fi;;
     esac
   done
-  sleep 0.2
+  nap 0.2
 done
 if [ -z "$failed" ]; then
   wait "$sim_pid"; rc=$?

@@ -300,8 +300,8 @@ def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path)
     time.sleep(4.0)
     os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
     t0 = time.monotonic()
-    demo.communicate(timeout=30)
-    assert demo.returncode == 130
+    _, err = demo.communicate(timeout=30)
+    assert demo.returncode == 130, err[-3000:]
     assert processes_of(logs) == []
     # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most,
     # and a loaded machine's delays at each of its three steps (a fresh-clone run beside other
