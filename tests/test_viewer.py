@@ -105,8 +105,8 @@ def need_viewer():
 
 SCREENSHOT_TIMEOUT = 'page.screenshot: Timeout 30000ms exceeded'
 """The viewer driver's own limit on one screenshot (../shared/viewer, not ours to change)."""
-REPLAYS = 2
-"""Replays made when the first fails on SCREENSHOT_TIMEOUT alone (no other failure is retried)."""
+REPLAYS = 3
+"""Replays made while each fails on SCREENSHOT_TIMEOUT alone (no other failure is retried)."""
 
 
 def replay(bag, out):
@@ -116,8 +116,10 @@ def replay(bag, out):
     The driver gives one screenshot 30 s. Measured here for the full-page shot in the
     encounter, on a machine with nothing else to do: 20 to 33 s (software WebGL), so a replay
     can fail on that limit alone, with no panel error and nothing wrong with the bag or the
-    layout. Such a replay, and only such, is made again (once); a second timeout fails the
-    test, and every retry is recorded in ``log/viewer_retries.jsonl``.
+    layout. Such a replay, and only such, is made again, up to :data:`REPLAYS` in all (two of
+    three fresh-clone runs on 2026-12-17 needed a second: the seek's full-page shot, alone on
+    the machine); a timeout in every one fails the test, and every retry is recorded in
+    ``log/viewer_retries.jsonl``.
     """
     from conftest import record_measurement
 
