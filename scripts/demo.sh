@@ -157,6 +157,10 @@ if [ -z "$failed" ]; then
   [ $rc = 0 ] || failed="sim (exit $rc)"
 fi
 wall=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}')
+# Nodes dead before the simulator, or the simulator failing: when that was a Ctrl-C (the
+# process group gets it, and a node starting dies of it at once), give its trap the moment to
+# run before this counts as a failure (a fresh-clone run saw exit 1 instead of 130 so).
+[ -z "$failed$died" ] || nap 0.5
 # The recorder finishes the bag by itself once the run is done.
 wait_gone 15 "$recorder_pid" || true
 cleanup
