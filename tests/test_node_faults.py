@@ -290,18 +290,27 @@ def test_recorder_sigkill_loses_at_most_a_flush_period(ros, tmp_path):
 def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path):
     scenario = short_scenario(tmp_path, duration_s=400.0)
     logs, bag = tmp_path / 'logs', tmp_path / 'bag'
+    def as_from_a_terminal():
+        # A terminal's shell starts the demo with SIGINT at its default and unblocked; a test
+        # process may not have it so (the demo's trap cannot be set on a signal ignored on
+        # entry). Three fresh-clone runs saw the trap never run (no "interrupted" line).
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, [signal.SIGINT])
+
     demo = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
                             env=dict(ros_env, USV_BAG=str(bag), USV_LOG_DIR=str(logs)),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            cwd=ROOT, start_new_session=True)
+                            cwd=ROOT, start_new_session=True, preexec_fn=as_from_a_terminal)
     end = time.monotonic() + 60
     while time.monotonic() < end and not (bag / 'bag.mcap').exists():
         time.sleep(0.2)
     time.sleep(4.0)
+    with open(f'/proc/{demo.pid}/status', encoding='utf-8') as f:
+        masks = [line.strip() for line in f if line.startswith(('SigBlk', 'SigIgn', 'SigCgt'))]
     os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
     t0 = time.monotonic()
     _, err = demo.communicate(timeout=30)
-    assert demo.returncode == 130, err[-3000:]
+    assert demo.returncode == 130, (masks, err[-3000:])
     assert processes_of(logs) == []
     # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most,
     # and a loaded machine's delays at each of its three steps (a fresh-clone run beside other
