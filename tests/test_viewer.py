@@ -117,7 +117,7 @@ def replay(bag, out):
     encounter, on a machine with nothing else to do: 20 to 33 s (software WebGL), so a replay
     can fail on that limit alone, with no panel error and nothing wrong with the bag or the
     layout. Such a replay, and only such, is made again, up to :data:`REPLAYS` in all (two of
-    five viewer runs on 2026-12-17 needed a second: the seek's full-page shot, alone on the
+    six viewer runs on 2026-12-17 needed a second: the seek's full-page shot, alone on the
     machine); a timeout in every one fails the test, and every retry is recorded in
     ``log/viewer_retries.jsonl``.
     """
