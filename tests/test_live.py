@@ -11,6 +11,7 @@ viewer, live, is checked in ``test_viewer.py``.
 
 import os
 import socket
+import struct
 import subprocess
 import time
 
@@ -19,6 +20,13 @@ from mcap.reader import make_reader
 from conftest import (bag_mcap, free_port, LOADED_S, short_scenario, start_live_demo,
                       wait_for_tick0)
 from foxglove_ws import LiveClient
+from usv_msgs_py.domain import STOP_STAMP_NS
+
+
+def cdr_stamp_ns(payload: bytes) -> int:
+    """Header stamp of a little-endian CDR message that starts with std_msgs/Header [ns]."""
+    sec, nanosec = struct.unpack_from('<iI', payload, 4)
+    return sec * 1_000_000_000 + nanosec
 
 
 def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
@@ -59,9 +67,19 @@ def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
     got = {}
     for topic, _, payload in client.messages:
         got.setdefault(topic, []).append(payload)
-    for topic, payloads in got.items():
-        foreign = [p for p in payloads if p not in recorded[topic]]
-        assert not foreign, f'{topic}: {len(foreign)} of {len(payloads)} not in the bag'
+    # One exception, after the run: the recorder closes the bag once it holds the whole run,
+    # and a guidance node whose inputs then stop for input_timeout_s publishes its watchdog
+    # stop (stamped STOP_STAMP_NS, answering no tick) while the bridge still serves. A CI run
+    # on a loaded machine served one so; served before the run was done it must be in the bag.
+    done_at = next((i for i, (t, _, p) in enumerate(client.messages)
+                    if t == '/sim/status' and b'"done"' in p), len(client.messages))
+    for k, (topic, _, payload) in enumerate(client.messages):
+        if payload in recorded.get(topic, ()):
+            continue
+        after_run = k > done_at and topic.endswith('/cmd_vel') and cdr_stamp_ns(
+            payload) == STOP_STAMP_NS
+        assert after_run, (f'{topic}: message {k} of {len(client.messages)} served is not in '
+                           f'the bag (the run was done at message {done_at})')
     # Connected after they were sent, the latched map and path still arrived; each tick's
     # odometry and /tf since the connection did too.
     assert got.get('/map') and got.get('/planner/path')
@@ -72,11 +90,13 @@ def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
     assert client.times == sorted(client.times)
     assert start < client.times[0] and client.times[-1] == start + 400 * 100_000_000
     # Paced at RTF 4 with the bridge serving a client: 400 ticks in 10 s of wall time, no
-    # sooner (5 % for timer jitter), and later by no more than a loaded machine's delays
-    # (it said 3.9 or 4.0 until a fresh-clone run beside other tests measured 10.32 s, 3.88).
+    # sooner (5 % for timer jitter), and later by no more than a loaded machine's delays. A
+    # tick whose lockstep round trip outlasts its 25 ms period slips the rest of the run, so
+    # the slack grows with the run: 25 % of it plus LOADED_S (fresh-clone runs beside other
+    # tests measured 10.32 s and 11.78 s; unpaced the same run takes far less than 9.5 s).
     sim_log = open(os.path.join(logs, 'sim.log')).read()
     wall = float(sim_log.split(' s of wall time (real-time factor')[0].rsplit(' ', 1)[1])
-    assert 0.95 * 10.0 <= wall <= 10.0 + LOADED_S, sim_log[-400:]
+    assert 0.95 * 10.0 <= wall <= 1.25 * 10.0 + LOADED_S, sim_log[-400:]
 
 
 def test_bridge_on_a_busy_port_is_one_line_and_exit_2(ros_env):
