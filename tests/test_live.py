@@ -15,11 +15,10 @@ import struct
 import subprocess
 import time
 
-from mcap.reader import make_reader
-
 from conftest import (bag_mcap, free_port, LOADED_S, short_scenario, start_live_demo,
                       wait_for_tick0)
 from foxglove_ws import LiveClient
+from mcap.reader import make_reader
 from usv_msgs_py.domain import STOP_STAMP_NS
 
 

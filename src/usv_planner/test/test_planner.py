@@ -10,8 +10,9 @@ import pytest
 from usv_planner.cli import main as cli_main
 from usv_planner.map_io import HarborMap, load_map
 from usv_planner.maps import DEFAULT_MAP
-from usv_planner.planner import (clearance_m, EndpointError, NoPathError, plan_path,
-                                 PlannerConfig, segment_cells, traversable_mask)
+from usv_planner.planner import (_fast_len, clearance_m, EndpointError, fft_convolve_same,
+                                 NoPathError, plan_path, PlannerConfig, segment_cells,
+                                 traversable_mask)
 
 START, GOAL = (2160.0, 1430.0), (1690.0, 6000.0)
 
@@ -47,6 +48,31 @@ def test_the_safety_distance_mask_equals_a_brute_force_one(seed):
         assert np.array_equal(traversable_mask(harbor, d_s), expected), d_s
     # The distance bites: at 7.5 m (three cells) a sizeable share of the water is refused.
     assert traversable_mask(harbor, 7.5).sum() < 0.8 * harbor.water.sum()
+
+
+def test_the_fft_length_is_the_least_5_smooth_one():
+    def smooth(n):
+        for p in (2, 3, 5):
+            while n % p == 0:
+                n //= p
+        return n == 1
+    for n in range(1, 700):
+        assert _fast_len(n) == next(m for m in range(n, 2 * n + 2) if smooth(m)), n
+
+
+@pytest.mark.parametrize('shape, kernel', [((7, 9), (3, 3)), ((30, 20), (7, 5)),
+                                           ((6, 6), (9, 9)), ((11, 4), (4, 6)), ((1, 1), (1, 1))])
+def test_the_fft_convolution_is_the_direct_one_cropped_to_the_image(shape, kernel):
+    rng = np.random.default_rng(sum(shape) + sum(kernel))
+    a, k = rng.random(shape), rng.random(kernel)
+    full = np.zeros((shape[0] + kernel[0] - 1, shape[1] + kernel[1] - 1))
+    for i, j in np.ndindex(*kernel):
+        full[i:i + shape[0], j:j + shape[1]] += k[i, j] * a
+    r0, r1 = (kernel[0] - 1) // 2, (kernel[1] - 1) // 2
+    expected = full[r0:r0 + shape[0], r1:r1 + shape[1]]
+    got = fft_convolve_same(a, k)
+    assert got.shape == shape and np.allclose(got, expected, rtol=0, atol=1e-12)
+    assert fft_convolve_same(a.astype(np.float32), k.astype(np.float32)).dtype == np.float32
 
 
 def test_the_fast_mask_equals_the_distance_transform_one_on_the_shipped_map():

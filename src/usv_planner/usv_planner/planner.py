@@ -131,6 +131,38 @@ def traversable_mask(harbor: HarborMap, safety_distance_m: float,
     return harbor.water & (clearance >= safety_distance_m)
 
 
+def _fast_len(n: int) -> int:
+    """Return the least 5-smooth integer (2^a 3^b 5^c) >= n: a size pocketfft does quickly."""
+    best = 1 << max(n - 1, 0).bit_length()
+    f5 = 1
+    while f5 < best:
+        f35 = f5
+        while f35 < best:
+            f = f35
+            while f < n:
+                f *= 2
+            best = min(best, f)
+            f35 *= 3
+        f5 *= 5
+    return best
+
+
+def fft_convolve_same(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """
+    Return the linear convolution of ``image`` with ``kernel``, cropped to ``image``'s shape.
+
+    Centred as ``scipy.signal.fftconvolve(image, kernel, mode='same')`` centres it (for an odd
+    kernel, each output cell is the sum over the kernel centred on that cell); zero outside the
+    image; computed in the input's float precision (numpy's FFT keeps float32).
+    """
+    full = [a + b - 1 for a, b in zip(image.shape, kernel.shape)]
+    size = [_fast_len(n) for n in full]
+    spectrum = np.fft.rfft2(image, size) * np.fft.rfft2(kernel, size)
+    out = np.fft.irfft2(spectrum, size)
+    r0, r1 = [(f - n) // 2 for f, n in zip(full, image.shape)]
+    return out[r0:r0 + image.shape[0], r1:r1 + image.shape[1]]
+
+
 def near_land(harbor: HarborMap, distance_m: float) -> np.ndarray:
     """
     Return the cells whose centre is closer than ``distance_m`` [m] to a land cell's centre.
@@ -142,10 +174,9 @@ def near_land(harbor: HarborMap, distance_m: float) -> np.ndarray:
     rounding moves them by about 1e-3 on the shipped map, far from the 0.5 threshold, and
     should the largest deviation from an integer ever exceed 0.05, the count is redone in
     float64. Outside the image is not land, as for the transform. About 3x faster than the
-    transform on the shipped map.
+    transform on the shipped map. The FFT is numpy's (:func:`fft_convolve_same`): importing
+    scipy.signal cost every process that plans about 1.2 s of CPU.
     """
-    from scipy import signal
-
     water = harbor.water
     reach = int(math.ceil(distance_m / harbor.resolution)) if distance_m > 0.0 else 0
     dy, dx = np.mgrid[-reach:reach + 1, -reach:reach + 1]
@@ -154,7 +185,7 @@ def near_land(harbor: HarborMap, distance_m: float) -> np.ndarray:
         return np.zeros(water.shape, dtype=bool)
     land = ~water
     for dtype in (np.float32, np.float64):
-        count = signal.fftconvolve(land.astype(dtype), disk.astype(dtype), mode='same')
+        count = fft_convolve_same(land.astype(dtype), disk.astype(dtype))
         if np.abs(count - np.rint(count)).max() <= 0.05:
             break
     return count > 0.5
