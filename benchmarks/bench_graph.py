@@ -15,7 +15,7 @@ import subprocess
 import tempfile
 import time
 
-from usv_sim.bag import read_bag
+from usv_sim.record.bag import read_bag
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -21,7 +21,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, 'tests'))
 
 from foxglove_ws import LiveClient  # noqa: E402
-from usv_sim.bag import read_bag  # noqa: E402
+from usv_sim.record.bag import read_bag  # noqa: E402
 
 PORT = 8797
 

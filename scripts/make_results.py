@@ -30,8 +30,8 @@ import sys
 
 from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams
-from usv_sim.experiments.stats import collision_upper_bound, mean_interval, percentiles
-from usv_sim.scenario import load_scenario
+from usv_sim.lab.experiments.stats import collision_upper_bound, mean_interval, percentiles
+from usv_sim.sim.scenario import load_scenario
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENARIOS = ('s1_n3', 's2_n3', 's1_n6', 's2_n6')
@@ -242,7 +242,7 @@ def main() -> int:
 CALIBRATION = """\
 The six gains the paper does not give and that decide how the field trades path keeping for
 clearance (eta_2, eta_3, `los_lookahead_m`, `delta_s_m`, `prediction_reach`,
-`heading_authority_mps2`) were searched by `usv-calibrate` (`usv_sim/experiments/calibrate.py`)
+`heading_authority_mps2`) were searched by `usv-calibrate` (`usv_sim/lab/experiments/calibrate.py`)
 on **training trials only**: for each of the four paper scenarios the nominal trial, 4 lambda
 trials (`default_rng(1001 .. 1004)`) and 4 family trials (`default_rng(2001 .. 2004)`) with AW
 and EAW, plus the unweighted nominal run (76 runs per candidate). The score (lower is better)

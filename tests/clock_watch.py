@@ -7,7 +7,7 @@ import rclpy
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from usv_msgs_py.ros import qos
-from usv_sim.scenario import DEFAULT_START_TIME, parse_start_time
+from usv_sim.sim.scenario import DEFAULT_START_TIME, parse_start_time
 
 T0_NS = parse_start_time(DEFAULT_START_TIME)
 

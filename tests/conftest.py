@@ -67,7 +67,7 @@ def ros_env():
 
 def short_scenario(tmp_path, base='s1_n3', **changes):
     """Write a copy of a shipped scenario with some top-level keys changed; return its path."""
-    from usv_sim.scenario import resolve_scenario
+    from usv_sim.sim.scenario import resolve_scenario
 
     with open(resolve_scenario(base), encoding='utf-8') as f:
         doc = yaml.safe_load(f)
@@ -155,8 +155,8 @@ def processes_of(logs):
 def batch_row(scenario, method, trial=0, seed=None, family=False, guard=None):
     """Return the usv-batch row of one run (in-process, the same core objects)."""
     from usv_guidance.metrics import ROW_FIELDS
-    from usv_sim.runner import run
-    from usv_sim.scenario import load_scenario
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import load_scenario
 
     sc = load_scenario(scenario)
     result = run(sc, method, trial, seed, family=family, guard=guard)

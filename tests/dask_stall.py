@@ -6,7 +6,7 @@ A Dask worker preload for the cluster tests: holds the worker at one moment and 
 - ``broadcast``: when the scheduler pushes scattered data to this worker (``update_data``, the
   payload broadcast), the worker writes the marker file and waits ``USV_DASK_STALL_S`` before
   it takes the data (the event loop stays free: heartbeats go on);
-- ``task``: at the start of each run (``usv_sim.cluster.runs.execute``, in the task's thread),
+- ``task``: at the start of each run (``usv_sim.lab.cluster.runs.execute``, in the task's thread),
   the marker, then the wait, then the run;
 - ``between``: when a run task has finished (its transition from executing to memory), the
   marker, then the wait with the worker's event loop held, before it reports the result or
@@ -50,7 +50,7 @@ def dask_setup(worker):
             return update(*args, **kwargs)
         worker.handlers['update_data'] = stalled_update
     elif MOMENT == 'task':
-        from usv_sim.cluster import runs
+        from usv_sim.lab.cluster import runs
 
         execute = runs.execute
 

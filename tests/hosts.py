@@ -133,7 +133,7 @@ def run_team(hosts, env, tmp_path, params, ids, sim_args=(), during=None, timeou
     import json
     import time
 
-    from usv_sim.bag import read_bag
+    from usv_sim.record.bag import read_bag
 
     bag = tmp_path / 'bag'
     procs = [hosts.run('base', ['recorder_node', '--ros-args', '-p', f'output:={bag}',

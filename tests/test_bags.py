@@ -95,7 +95,7 @@ def test_analyze_refuses_what_it_cannot_read(tmp_path):
 
 
 def test_analyze_names_missing_topics(tmp_path):
-    from usv_sim.bag import BagWriter, serialize, TYPESTORE
+    from usv_sim.record.bag import BagWriter, serialize, TYPESTORE
 
     bag = BagWriter(str(tmp_path / 'clock_only'))
     bag.add_topic('/clock', 'rosgraph_msgs/msg/Clock')

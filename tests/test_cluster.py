@@ -24,7 +24,7 @@ PORT = 8786
 BATCH = ['--scenario', 's1_n3', '--scenario', 's1_n6', '--methods', 'unweighted,aw,eaw',
          '--trials', '2', '--seed', '321', '--no-figures']
 RUNS = 12
-"""2 scenarios x 3 methods x 2 trials: 12 tasks of one run (usv_sim.cluster.runs.chunks)."""
+"""2 scenarios x 3 methods x 2 trials: 12 tasks of one run (usv_sim.lab.cluster.runs.chunks)."""
 
 
 def _rows(out):

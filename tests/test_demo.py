@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 import pytest
-from usv_sim.bag import read_bag
+from usv_sim.record.bag import read_bag
 
 from conftest import analyze_json, batch_row, processes_of, run_demo
 
@@ -93,8 +93,8 @@ def test_tf_of_each_tick_holds_every_frame_with_the_odometry_pose(demo):
 
 def test_bag_trace_equals_the_batch_trace_bit_for_bit(demo):
     """Every tick's pose and every command of the ROS run equal the in-process run's exactly."""
-    from usv_sim.runner import run
-    from usv_sim.scenario import load_scenario
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import load_scenario
 
     _, bag, _, _ = demo
     trace = run(load_scenario('s1_n3'), 'eaw').trace.arrays()

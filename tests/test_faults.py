@@ -7,7 +7,7 @@ import subprocess
 import time
 
 import pytest
-from usv_sim.bag import read_bag
+from usv_sim.record.bag import read_bag
 
 from conftest import processes_of, record_fault, ROOT, short_scenario
 

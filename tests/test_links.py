@@ -29,7 +29,7 @@ RADIO = os.path.join(ROOT, 'config', 'fastdds_radio.xml')
 def encounter_scenario(tmp_path, duration_s=DURATION_S):
     """s1_n3 with the obstacle started 75 % down its lane: the encounter within 25 s."""
     import yaml
-    from usv_sim.scenario import resolve_scenario
+    from usv_sim.sim.scenario import resolve_scenario
 
     with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
         obstacle = yaml.safe_load(f)['obstacles'][0]
@@ -53,7 +53,7 @@ def bag_losses(bag, ticks, ids, commands_of=None):
     ``commands_of``: one cut off, or one in paced mode (it answers the newest inputs, skipping
     a tick whose inputs came late), sends no command for some ticks.
     """
-    from usv_sim.bag import read_bag
+    from usv_sim.record.bag import read_bag
 
     stamps = {}
     for m in read_bag(bag):
@@ -77,7 +77,7 @@ def trace_of(bag, ids):
     a guidance node's own stop, stamped STOP_STAMP_NS, answers no tick).
     """
     from usv_msgs_py.domain import STOP_STAMP_NS
-    from usv_sim.bag import read_bag
+    from usv_sim.record.bag import read_bag
 
     pos, cmd = {i: {} for i in ids}, {i: {} for i in ids}
     for m in read_bag(bag):
@@ -96,8 +96,8 @@ def trace_of(bag, ids):
 
 def assert_bit_identical(bag, scenario, ids):
     """Every pose and every command of the bag equal the in-process run's, exactly."""
-    from usv_sim.runner import run
-    from usv_sim.scenario import load_scenario
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import load_scenario
 
     trace = run(load_scenario(scenario), 'eaw').trace.arrays()
     pos, cmd = trace_of(bag, ids)

@@ -248,7 +248,7 @@ def test_recorder_gets_the_ticks_published_before_it_matched(ros, tmp_path):
     spin_for(executor, 1.5)
     rec.send_signal(signal.SIGINT)
     assert rec.wait(timeout=20) == 0
-    from usv_sim.bag import read_bag
+    from usv_sim.record.bag import read_bag
     kept = [m.msg.twist.linear.x for m in read_bag(str(bag)) if m.topic == '/usv_1/cmd_vel']
     assert kept == [float(k) for k in range(ticks)]
     assert live == []
@@ -272,7 +272,7 @@ def test_recorder_sigkill_loses_at_most_a_flush_period(ros, tmp_path):
     rec.kill()
     killed = time.monotonic()
     rec.wait(timeout=10)
-    from usv_sim.bag import read_bag
+    from usv_sim.record.bag import read_bag
     kept = [m.msg.pose.position.x for m in read_bag(str(bag / 'bag-kill.mcap'))
             if m.topic == '/usv_1/pose']
     assert kept, 'nothing survived the kill'
@@ -331,7 +331,7 @@ def test_recorder_waits_for_the_answers_the_simulator_heard(ros, tmp_path):
     import json
 
     from std_msgs.msg import String
-    from usv_sim.bag import read_bag
+    from usv_sim.record.bag import read_bag
 
     node, executor, env = ros
     dt_ns, ticks, late_s = 100_000_000, 20, 1.5

@@ -7,8 +7,8 @@ ordering that holds fails CI; one that makes a known miss hold shows up as an XP
 """
 
 import pytest
-from usv_sim.batch import run_batch
-from usv_sim.scenario import resolve_scenario
+from usv_sim.lab.batch import run_batch
+from usv_sim.sim.scenario import resolve_scenario
 
 # pytest-xdist: this module runs on one worker (tests/conftest.py ONE_WORKER), and its fixtures
 # are of session scope: made once for the module's tests.

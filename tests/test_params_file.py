@@ -3,7 +3,7 @@
 import subprocess
 import sys
 
-from usv_sim.scenario import write_params_file
+from usv_sim.sim.scenario import write_params_file
 
 PROBE = """
 import sys

@@ -10,8 +10,8 @@ trials still fails. They are a tripwire, not the evaluation: 4 trials per scenar
 """
 
 import pytest
-from usv_sim.batch import run_batch
-from usv_sim.scenario import resolve_scenario
+from usv_sim.lab.batch import run_batch
+from usv_sim.sim.scenario import resolve_scenario
 
 # pytest-xdist: this module runs on one worker (tests/conftest.py ONE_WORKER), and its fixtures
 # are of session scope: made once for the module's tests.
@@ -58,8 +58,8 @@ def test_with_the_guard_no_method_collides_over_the_erratic_family(family_guarde
 def test_the_guard_changes_nothing_when_no_obstacle_is_near(tmp_path):
     from conftest import short_scenario
     from usv_guidance.metrics import ROW_FIELDS
-    from usv_sim.runner import run
-    from usv_sim.scenario import load_scenario
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import load_scenario
 
     # The S1 obstacle starts 1.4 km ahead and runs away from the team, faster than it: it is
     # tracked by nobody, ever (the FOV is 150 m).
@@ -95,8 +95,8 @@ def test_the_beyond_paper_scenarios_run_collision_free_to_the_goal(scenario):
 def test_each_vessel_of_a_mixed_team_keeps_its_own_limits():
     """hetero_n4: every command and every state respect that USV's own t_r and v_max."""
     import numpy as np
-    from usv_sim.runner import run
-    from usv_sim.scenario import load_scenario
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import load_scenario
 
     sc = load_scenario('hetero_n4')
     a = run(sc, 'eaw').trace.arrays()

@@ -5,8 +5,8 @@ import shutil
 
 import numpy as np
 import pytest
-from usv_sim.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, read_bag,
-                         serialize, tf_message, TfBatcher, TYPESTORE)
+from usv_sim.record.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, read_bag,
+                                serialize, tf_message, TfBatcher, TYPESTORE)
 
 T = TYPESTORE.types
 

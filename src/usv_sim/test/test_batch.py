@@ -4,8 +4,8 @@ import json
 import subprocess
 import sys
 
-from usv_sim.batch import main, run_batch
-from usv_sim.scenario import resolve_scenario
+from usv_sim.lab.batch import main, run_batch
+from usv_sim.sim.scenario import resolve_scenario
 
 
 def test_same_seed_gives_the_same_rows():
@@ -37,7 +37,7 @@ def test_outputs(tmp_path, capsys):
 def test_bad_input_is_one_line_and_exit_2(tmp_path):
     for args in (['--scenario', 'nope'], ['--scenario', 's1_n3', '--methods', 'best'],
                  ['--scenario', 's1_n3', '--trials', '0']):
-        proc = subprocess.run([sys.executable, '-m', 'usv_sim.batch', '--out', str(tmp_path)]
+        proc = subprocess.run([sys.executable, '-m', 'usv_sim.lab.batch', '--out', str(tmp_path)]
                               + args, capture_output=True, text=True, timeout=120)
         assert proc.returncode == 2
         assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr

@@ -6,12 +6,12 @@ import os
 import shutil
 
 import pytest
-from usv_sim.batch import main
-from usv_sim.cluster.executors import ClusterError, code_fingerprint, DaskExecutor
-from usv_sim.cluster.journal import Journal, read_rows
-from usv_sim.cluster.runs import chunks, RunSpec
-from usv_sim.scenario import (apply_params, load_params_file, load_scenario, ScenarioError,
-                              write_params_file)
+from usv_sim.lab.batch import main
+from usv_sim.lab.cluster.executors import ClusterError, code_fingerprint, DaskExecutor
+from usv_sim.lab.cluster.journal import Journal, read_rows
+from usv_sim.lab.cluster.runs import chunks, RunSpec
+from usv_sim.sim.scenario import (apply_params, load_params_file, load_scenario, ScenarioError,
+                                  write_params_file)
 
 ARGS = ['--scenario', 's1_n3', '--methods', 'aw,eaw', '--trials', '3', '--seed', '11',
         '--no-figures']
@@ -164,7 +164,7 @@ def test_a_payload_lost_with_its_last_worker_is_broadcast_again(capsys):
     distributed = pytest.importorskip('distributed')
     import time
 
-    from usv_sim.cluster.runs import execute, make_payload
+    from usv_sim.lab.cluster.runs import execute, make_payload
 
     payloads = [make_payload(load_scenario('s1_n3'))]
     specs = [RunSpec(0, 'aw', t, 5) for t in range(2)]
@@ -191,7 +191,7 @@ def test_a_payload_lost_with_its_last_worker_is_broadcast_again(capsys):
 
 
 def test_usv_params_passes_the_parameter_file_to_every_node(tmp_path):
-    from usv_sim.node_params import node_parameters
+    from usv_sim.sim.node_params import node_parameters
 
     p = tmp_path / 'p.yaml'
     write_params_file(str(p), {'eta_3': 0.09, 'fov_radius_m': 160.0, 'guard.radius_m': 22.0})

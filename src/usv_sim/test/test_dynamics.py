@@ -5,8 +5,8 @@ import math
 from hypothesis import given, settings, strategies as st
 import pytest
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
-from usv_sim import dynamics
-from usv_sim.dynamics import step
+from usv_sim.sim import dynamics
+from usv_sim.sim.dynamics import step
 
 LIM = UsvLimits(t_r_s=6.0, v_max_mps=7.0)  # a_max = 3.33 m/s^2, w_max = 1.67 rad/s
 

@@ -12,14 +12,14 @@ pytest.importorskip('trafficgen')
 pytest.importorskip('pyproj')
 
 from usv_guidance.params import GuidanceParams  # noqa: E402
-from usv_sim.encounters import colregs  # noqa: E402
-from usv_sim.encounters.build import scenario_doc, TeamOptions, write_scenario  # noqa: E402
-from usv_sim.encounters.cli import main  # noqa: E402
-from usv_sim.encounters.importer import (EncounterError, load_situation,  # noqa: E402
-                                         projector)
-from usv_sim.encounters.scaling import encounter_guidance  # noqa: E402
-from usv_sim.runner import check_scenario  # noqa: E402
-from usv_sim.scenario import load_scenario  # noqa: E402
+from usv_sim.lab.encounters import colregs  # noqa: E402
+from usv_sim.lab.encounters.build import scenario_doc, TeamOptions, write_scenario  # noqa: E402
+from usv_sim.lab.encounters.cli import main  # noqa: E402
+from usv_sim.lab.encounters.importer import (EncounterError, load_situation,  # noqa: E402
+                                             projector)
+from usv_sim.lab.encounters.scaling import encounter_guidance  # noqa: E402
+from usv_sim.sim.runner import check_scenario  # noqa: E402
+from usv_sim.sim.scenario import load_scenario  # noqa: E402
 
 # The repository root: USV_ROOT (scripts/env.sh sets it; benchmarks/mutation.sh, whose work
 # folder holds copies of the tests elsewhere, too), else four folders up from this file.

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 from usv_msgs_py.domain import UsvState
-from usv_sim.obstacle import MovingObstacle, ObstacleConfig
-from usv_sim.scenario import Family, load_scenario, resolve_scenario, ScenarioError
-from usv_sim.world import family_config, obstacle_configs
+from usv_sim.sim.obstacle import MovingObstacle, ObstacleConfig
+from usv_sim.sim.scenario import Family, load_scenario, resolve_scenario, ScenarioError
+from usv_sim.sim.world import family_config, obstacle_configs
 import yaml
 
 NEAR = [UsvState(0.0, 0.0, 0.0)]

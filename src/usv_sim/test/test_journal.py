@@ -6,9 +6,9 @@ import math
 import os
 
 import pytest
-from usv_sim.cluster import journal
-from usv_sim.cluster.journal import (file_digest, Journal, JournalError, optional_digest,
-                                     read_rows, row_key)
+from usv_sim.lab.cluster import journal
+from usv_sim.lab.cluster.journal import (file_digest, Journal, JournalError, optional_digest,
+                                         read_rows, row_key)
 
 
 def rows(n):

@@ -2,8 +2,8 @@
 
 import pytest
 from usv_msgs_py.domain import Command
-from usv_sim.lockstep import Lockstep
-from usv_sim.world import FAILSAFE
+from usv_sim.sim.lockstep import Lockstep
+from usv_sim.sim.world import FAILSAFE
 
 T1 = 100_000_000  # stamp of tick 1 [ns]
 
@@ -141,7 +141,7 @@ def test_refusals_say_why():
 
 def test_pause_waits_for_a_silent_usv_and_never_failsafes():
     from usv_msgs_py.domain import Command
-    from usv_sim.lockstep import Lockstep
+    from usv_sim.sim.lockstep import Lockstep
 
     steps = Lockstep([1, 2], command_timeout_s=1.0, startup_timeout_s=5.0, on_missing='pause')
     steps.start_tick(3, 300, now=10.0)
@@ -163,7 +163,7 @@ def test_pause_waits_for_a_silent_usv_and_never_failsafes():
 
 def test_failsafe_is_the_default_and_unknown_modes_are_refused():
     import pytest
-    from usv_sim.lockstep import Lockstep
+    from usv_sim.sim.lockstep import Lockstep
 
     steps = Lockstep([1], 1.0, 1.0)
     assert steps.on_missing == 'failsafe'
@@ -176,7 +176,7 @@ def test_failsafe_is_the_default_and_unknown_modes_are_refused():
 
 def test_the_first_answer_for_a_tick_is_applied_not_a_later_one():
     from usv_msgs_py.domain import Command
-    from usv_sim.lockstep import Lockstep
+    from usv_sim.sim.lockstep import Lockstep
 
     steps = Lockstep([1], 1.0, 1.0, on_missing='pause')
     steps.start_tick(5, 500, now=0.0)

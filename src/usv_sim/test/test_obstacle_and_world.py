@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 from usv_msgs_py.domain import UsvState
-from usv_sim.obstacle import MovingObstacle, ObstacleConfig
-from usv_sim.scenario import load_scenario, Region
-from usv_sim.sensing import detect, SensingConfig
-from usv_sim.world import obstacle_configs, sample_region
+from usv_sim.sim.obstacle import MovingObstacle, ObstacleConfig
+from usv_sim.sim.scenario import load_scenario, Region
+from usv_sim.sim.sensing import detect, SensingConfig
+from usv_sim.sim.world import obstacle_configs, sample_region
 
 
 def cruise(ob, usvs, seconds):
@@ -95,8 +95,8 @@ def test_region_draws_are_uniform_over_a_rotated_ellipse():
 
 
 def test_family_lane_shift_and_turn_side_follow_the_course():
-    from usv_sim.scenario import Family
-    from usv_sim.world import family_config
+    from usv_sim.sim.scenario import Family
+    from usv_sim.sim.world import family_config
 
     rng = np.random.default_rng(0)
     # Heading east from (100, 50): port is north, so the lane moves by +offset in y.
@@ -132,7 +132,7 @@ def test_trials_draw_from_seed_plus_trial_and_keep_every_obstacle():
 
 def test_the_team_starts_in_formation_facing_the_first_leg_at_rest():
     from usv_msgs_py.domain import WaypointPath
-    from usv_sim.world import start_states
+    from usv_sim.sim.world import start_states
 
     sc = load_scenario('s1_n3')
     path = WaypointPath.from_points([(100.0, 200.0), (130.0, 240.0), (0.0, 500.0)])
@@ -152,7 +152,7 @@ def test_the_team_starts_in_formation_facing_the_first_leg_at_rest():
 
 def test_world_ticks_observes_the_true_state_and_failsafes_a_usv_without_command():
     from usv_msgs_py.domain import Command, WaypointPath
-    from usv_sim.world import World
+    from usv_sim.sim.world import World
 
     sc = load_scenario('s1_n3')
     path = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
@@ -189,7 +189,7 @@ def test_sensing_noise_is_reproducible_per_seed_and_trial():
     import dataclasses
 
     from usv_msgs_py.domain import WaypointPath
-    from usv_sim.world import World
+    from usv_sim.sim.world import World
 
     sc = load_scenario('s1_n3')
     sc = dataclasses.replace(sc, sensing=SensingConfig(noise_std_m=3.0))
@@ -210,8 +210,8 @@ def test_the_run_does_not_depend_on_the_date_of_tick_0():
     from dataclasses import replace
 
     import numpy as np
-    from usv_sim.runner import run
-    from usv_sim.scenario import parse_start_time
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import parse_start_time
 
     sc = replace(load_scenario('s1_n3'), duration_s=110.0)
     base = run(replace(sc, start_ns=0), 'eaw', trial=1).trace.arrays()

@@ -1,7 +1,7 @@
 """EAW's prediction against the true path of an erratic obstacle, before, during and after."""
 
 import numpy as np
-from usv_sim.experiments.prediction_study import summarize, turn_study
+from usv_sim.lab.experiments.prediction_study import summarize, turn_study
 
 
 def test_both_models_are_exact_on_the_straight_legs_and_ctr_swings_less_in_a_swerve():

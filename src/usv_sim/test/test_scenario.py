@@ -3,9 +3,9 @@
 import datetime
 
 import pytest
-from usv_sim.scenario import (DEFAULT_START_TIME, format_start_time, load_scenario,
-                              parse_start_time, resolve_scenario, ScenarioError,
-                              shipped_scenarios)
+from usv_sim.sim.scenario import (DEFAULT_START_TIME, format_start_time, load_scenario,
+                                  parse_start_time, resolve_scenario, ScenarioError,
+                                  shipped_scenarios)
 import yaml
 
 

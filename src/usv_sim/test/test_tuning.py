@@ -4,11 +4,11 @@ import csv
 import os
 
 import pytest
-from usv_sim.batch import main as batch_main
-from usv_sim.scenario import load_params_file
-from usv_sim.tuning import scoring
-from usv_sim.tuning.cli import main
-from usv_sim.tuning.spec import load_spec, SpecError
+from usv_sim.lab.batch import main as batch_main
+from usv_sim.lab.tuning import scoring
+from usv_sim.lab.tuning.cli import main
+from usv_sim.lab.tuning.spec import load_spec, SpecError
+from usv_sim.sim.scenario import load_params_file
 
 TINY = """\
 parameters:
@@ -97,7 +97,7 @@ def test_reproducible_from_its_seed_and_the_file_is_accepted(space, tmp_path, ca
 
 def test_resumes_an_interrupted_study_as_if_never_stopped(space, tmp_path):
     import optuna
-    from usv_sim.tuning import study as st
+    from usv_sim.lab.tuning import study as st
 
     full, cut = tmp_path / 'full', tmp_path / 'cut'
     assert _tune(space, full) == 0

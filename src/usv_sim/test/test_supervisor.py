@@ -1,0 +1,197 @@
+"""The simulator node's decisions without ROS: start, resend, failsafe, pause, progress, status."""
+
+from dataclasses import replace
+
+import pytest
+from usv_msgs_py import names
+from usv_msgs_py.domain import Command, WaypointPath
+from usv_sim.sim.lockstep import Lockstep
+from usv_sim.sim.scenario import load_scenario
+from usv_sim.sim.supervisor import (graph_ready, GUIDANCE_NODE, PAUSE_WARN_EVERY_S,
+                                    PROGRESS_EVERY_TICKS, RECORDED_PER_USV, RECORDER_NODE,
+                                    Supervisor)
+from usv_sim.sim.world import World
+
+PATH = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
+
+
+def supervisor(lockstep=True, on_missing='failsafe', duration_s=600.0, startup_s=10.0,
+               resend_s=0.5):
+    sc = replace(load_scenario('s1_n3'), duration_s=duration_s)
+    steps = Lockstep(sc.usv_ids, 1.0, startup_s, on_missing)
+    return sc, Supervisor(World(sc, PATH), steps, lockstep, startup_s, resend_s, now=0.0)
+
+
+def answer_all(sup, sc, now):
+    """Every USV answers the current tick; return what the last offer gave."""
+    out = None
+    for i in sc.usv_ids:
+        out = sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), now)
+    return out
+
+
+def tick(sup, now):
+    obs = sup.world.observe()
+    sup.published(obs, now)
+    return obs
+
+
+class Graph:
+    """A graph of named nodes' publishers and subscriptions, counted as sim_node counts."""
+
+    def __init__(self):
+        self.pubs, self.subs = {}, {}
+
+    def publish(self, topic):
+        self.pubs[topic] = self.pubs.get(topic, 0) + 1
+
+    def subscribe(self, topic, node):
+        self.subs[(topic, node)] = self.subs.get((topic, node), 0) + 1
+
+    def ready(self, ids, recorder=False):
+        return graph_ready(ids, lambda t: self.pubs.get(t, 0),
+                           lambda t, n: self.subs.get((t, n), 0), recorder)
+
+
+def test_the_graph_is_ready_only_with_every_guidance_node_and_the_asked_recorder():
+    ids = [1, 2, 3]
+    g = Graph()
+    topic = lambda i, t: '/' + names.usv_topic(i, t)  # noqa: E731
+    for i in ids:
+        g.publish(topic(i, names.TOPIC_CMD_VEL))
+        g.subscribe(topic(i, names.TOPIC_DETECTIONS), GUIDANCE_NODE)
+        for j in ids[:-1]:
+            g.subscribe(topic(i, names.TOPIC_ODOM), GUIDANCE_NODE)
+    assert not g.ready(ids)  # each odometry is read by two guidance nodes of three
+    # A live bridge reading every odometry does not stand in for the third guidance node.
+    for i in ids:
+        g.subscribe(topic(i, names.TOPIC_ODOM), 'bridge_node')
+    assert not g.ready(ids)
+    for i in ids:
+        g.subscribe(topic(i, names.TOPIC_ODOM), GUIDANCE_NODE)
+    assert g.ready(ids) and not g.ready(ids, recorder=True)
+    for i in ids:
+        for t in RECORDED_PER_USV:
+            g.subscribe(topic(i, t), RECORDER_NODE)
+    assert not g.ready(ids, recorder=True)  # nor /clock yet
+    g.subscribe(names.TOPIC_CLOCK, RECORDER_NODE)
+    assert g.ready(ids, recorder=True)
+    g.pubs[topic(2, names.TOPIC_CMD_VEL)] = 0
+    assert not g.ready(ids, recorder=True)
+
+
+def test_the_run_starts_when_ready_or_after_the_startup_timeout_with_a_warning():
+    _, sup = supervisor(startup_s=10.0)
+    assert not sup.start(5.0, lambda: False) and sup.state == 'startup' and not sup.logs
+    assert sup.start(10.5, lambda: False) and sup.state == 'running'
+    assert [lvl for lvl, _ in sup.logs] == ['warning', 'info']
+    assert 'graph incomplete' in sup.logs[0][1] and '3 USVs, lockstep True' in sup.logs[1][1]
+    assert not sup.start(11.0, lambda: True)  # once only
+    _, sup = supervisor()
+    assert sup.start(0.1, lambda: True) and [lvl for lvl, _ in sup.logs] == ['info']
+
+
+def test_lockstep_advances_once_every_usv_answered_and_resends_while_it_waits():
+    sc, sup = supervisor(resend_s=0.5)
+    assert sup.offer(1, Command(1.0, 0.0, 0), 0.0) is None  # not running yet
+    sup.start(0.0, lambda: True)
+    tick(sup, now=1.0)
+    assert sup.watchdog(1.4) == (False, None)
+    assert sup.watchdog(1.5) == (True, None) and sup.resends == 1
+    assert sup.watchdog(1.9) == (False, None)  # the next one is due 1 s after the tick
+    assert sup.watchdog(2.0)[0] and sup.resends == 2
+    applied = answer_all(sup, sc, 2.1)
+    assert applied is not None and set(applied) == set(sc.usv_ids)
+    assert all(c.speed == 1.0 for c in applied.values())
+    sup.step(applied)
+    tick(sup, now=2.2)
+    assert sup.world.tick == 1
+    # The resend count of the new tick starts again from its own publication.
+    assert sup.watchdog(2.6) == (False, None) and sup.watchdog(2.7)[0] and sup.resends == 3
+
+
+def test_a_silent_usv_is_warned_about_once_and_failsafed():
+    sc, sup = supervisor()
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    sup.step(answer_all(sup, sc, 0.1))
+    tick(sup, now=0.2)
+    sup.logs.clear()
+    sup.offer(1, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
+    sup.offer(2, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
+    resend, applied = sup.watchdog(1.3)
+    assert applied is not None and applied[3] != applied[1]  # usv_3: the failsafe
+    assert [t for lvl, t in sup.logs if lvl == 'warning'] == [
+        'usv_3 silent for 1.00 s at tick 1: failsafe command (stop, hold course) until it '
+        'answers']
+    sup.step(applied)
+    tick(sup, now=1.4)
+    sup.logs.clear()
+    assert sup.offer(1, Command(1.0, 0.0, sup.steps.stamp_ns), 1.5) is None
+    # usv_3 is not waited for any more: the live two advance the tick, and no new warning.
+    assert sup.offer(2, Command(1.0, 0.0, sup.steps.stamp_ns), 1.5) is not None
+    assert sup.watchdog(1.6) == (False, None) and not sup.logs
+    assert sup.steps.failsafe_ticks[3] == 2
+
+
+def test_pause_warns_every_five_seconds_then_says_how_long_it_paused():
+    sc, sup = supervisor(on_missing='pause')
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    sup.step(answer_all(sup, sc, 0.1))
+    tick(sup, now=0.2)
+    sup.logs.clear()
+    for i in (1, 2):
+        sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
+    warnings = []
+    for k in range(1, 130):
+        now = 0.2 + 0.1 * k
+        assert sup.watchdog(now)[1] is None  # never failsafed: it waits
+        warnings += [(round(now, 1), t) for lvl, t in sup.logs if lvl == 'warning']
+        sup.logs.clear()
+    # The first once usv_3 is overdue (1 s after the tick), then every PAUSE_WARN_EVERY_S.
+    first = warnings[0][0]
+    assert 1.2 <= first <= 1.3
+    assert [w for w, _ in warnings] == pytest.approx([first + k * PAUSE_WARN_EVERY_S
+                                                      for k in range(3)])
+    assert f'paused at tick 1 (t = 0.1 s): waiting {first - 0.2:.1f} s for usv_3' in \
+        warnings[0][1]
+    applied = sup.offer(3, Command(1.0, 0.0, sup.steps.stamp_ns), 13.5)
+    assert applied is not None and applied[3].speed == 1.0
+    sup.step(applied)
+    tick(sup, now=13.5)
+    sup.watchdog(13.52)
+    assert sup.logs[-1] == ('info', 'every node answered: run resumed after 13.3 s of pause')
+
+
+def test_progress_lines_the_run_over_line_and_the_status():
+    sc, sup = supervisor(duration_s=PROGRESS_EVERY_TICKS * 0.1 + 0.05)
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    now = 0.0
+    while sup.state == 'running':
+        now += 0.01
+        sup.step(answer_all(sup, sc, now))
+        tick(sup, now)
+    infos = [t for lvl, t in sup.logs if lvl == 'info']
+    assert f'tick {PROGRESS_EVERY_TICKS} (t = 10.0 s) after 1.00 s of wall time' in infos
+    assert infos[-1].startswith(f'run over at t = {sup.world.time_s:.1f} s '
+                                f'({sup.world.tick + 1} ticks, goal not reached) after')
+    assert sup.loop_wall_s == pytest.approx(now)
+    st = sup.status(sc, 'eaw', 0, False)
+    assert (st['state'], st['ticks'], st['usv_ids'], st['method']) == (
+        'done', sup.world.tick + 1, [1, 2, 3], 'eaw')
+    assert st['answered_ns'] == {str(i): sup.world.stamp_ns - int(0.1e9) for i in sc.usv_ids}
+    assert st['failsafe_ticks'] == {'1': 0, '2': 0, '3': 0} and st['resends'] == 0
+    assert st['start_time'] == '2025-01-01T12:00:00Z' and st['lockstep'] is True
+
+
+def test_paced_mode_steps_on_its_timer_only_while_running():
+    sc, sup = supervisor(lockstep=False)
+    assert sup.paced(0.0) is None
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    assert answer_all(sup, sc, 0.05) is None  # commands never advance a paced run
+    assert sup.watchdog(5.0) == (False, None)  # nor does the lockstep watchdog
+    applied = sup.paced(0.1)
+    assert applied is not None and applied[1].speed == 1.0

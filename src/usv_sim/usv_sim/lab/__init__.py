@@ -1,0 +1,1 @@
+"""The experiment lab: batches, Dask clusters, Optuna tuning, DNV encounters, studies."""

@@ -1,0 +1,67 @@
+"""Run rows as files: the key fields, JSON values, runs.csv and runs.json, summary.md."""
+
+import csv
+import json
+import math
+import os
+from typing import Dict, List
+
+from usv_guidance.metrics import effort_reduction_percent, ROW_FIELDS, summarize
+
+KEY_FIELDS = ('scenario', 'method', 'trial', 'seed', 'family', 'guard')
+"""The fields that name a run (before every metric of ROW_FIELDS in a row)."""
+
+
+def json_value(v: object) -> object:
+    """Return ``v`` for JSON: a non-finite float becomes null."""
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def write_rows(out_dir: str, rows: List[Dict[str, object]]) -> None:
+    """Write runs.csv and runs.json."""
+    fields = list(KEY_FIELDS) + list(ROW_FIELDS)
+    with open(os.path.join(out_dir, 'runs.csv'), 'w', newline='', encoding='utf-8') as f:
+        w = csv.DictWriter(f, fieldnames=fields)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r[k] for k in fields})
+    with open(os.path.join(out_dir, 'runs.json'), 'w', encoding='utf-8') as f:
+        json.dump([{k: json_value(r[k]) for k in fields} for r in rows], f, indent=1)
+
+
+def summary_markdown(rows: List[Dict[str, object]]) -> str:
+    """Return summary.md: per scenario x method statistics and the effort reduction."""
+    lines = ['# usv-batch summary', '',
+             'Mean [min, max] over the trials of each scenario and method. Effort is the',
+             'largest heading swing away from the path (`max_heading_change_rad`); its',
+             'reduction against the unweighted field is per trial, paired by trial index.', '']
+    scenarios = list(dict.fromkeys(r['scenario'] for r in rows))
+    metric_cols = [f for f in ROW_FIELDS if f not in ('collided', 'reached_goal')]
+    for sc in scenarios:
+        lines += [f'## {sc}', '',
+                  '| method | trials | collisions | at goal | '
+                  + ' | '.join(metric_cols) + ' | effort reduction vs unweighted [%] |',
+                  '|---' * (len(metric_cols) + 5) + '|']
+        sc_rows = [r for r in rows if r['scenario'] == sc]
+        base = {r['trial']: r['max_heading_change_rad'] for r in sc_rows
+                if r['method'] == 'unweighted'}
+        for method in dict.fromkeys(r['method'] for r in sc_rows):
+            mr = [r for r in sc_rows if r['method'] == method]
+            cells = []
+            for f in metric_cols:
+                s = summarize([float(r[f]) for r in mr])
+                cells.append(f'{s["mean"]:.2f} [{s["min"]:.2f}, {s["max"]:.2f}]')
+            if method != 'unweighted' and base:
+                red = summarize([effort_reduction_percent(float(r['max_heading_change_rad']),
+                                                          base[r['trial']])
+                                 for r in mr if r['trial'] in base])
+                reduction = f'{red["mean"]:.1f} [{red["min"]:.1f}, {red["max"]:.1f}]'
+            else:
+                reduction = '-'
+            lines.append(f'| {method} | {len(mr)} | {sum(bool(r["collided"]) for r in mr)} | '
+                         f'{sum(bool(r["reached_goal"]) for r in mr)} | ' + ' | '.join(cells)
+                         + f' | {reduction} |')
+        lines.append('')
+    return '\n'.join(lines)

@@ -1,0 +1,204 @@
+"""
+A scenario's schema: the validated dataclasses, their constants and ScenarioError.
+
+A scenario names the map, the start and goal the planner joins (or a path file), the team,
+the moving obstacles, every guidance parameter that differs from the defaults, the time step,
+the duration and the seed. Unknown keys, wrong types and out-of-range values are refused with
+:class:`ScenarioError`, whose message names the file and the key (``team.t_r_s``).
+
+Schema (defaults in brackets)::
+
+    name: str                      description: str ['']
+    map: str      nav2 map YAML; relative to the scenario's folder, else a shipped map name;
+                  null: open water, no land (then ``path_file`` is required: nothing to plan
+                  on, and the ROS graph, whose planner and guidance nodes load the map, does
+                  not run it: usv-batch and usv-encounters do)
+    start: [x, y]  goal: [x, y]    map frame [m]; the leader starts at ``start``
+    path_file: str [none]          JSON or YAML with ``waypoints: [[x, y], ...]`` (usv-plan
+                                   --json output) used instead of planning
+    planner: {safety_distance_m [72], max_spacing_m [100]}
+    method: unweighted | aw | eaw [eaw]     the method a single run (the demo) uses
+    dt_s [0.1]  duration_s [600]  seed [0]
+    start_time: ISO 8601 date-time [2025-01-01T12:00:00Z]   the wall-clock date of tick 0: every
+                                   stamp is start_time + tick dt (naive times are UTC)
+    team:
+      n: int >= 1   leader: id [1]   t_r_s > 0   v_max_mps > 0   (defaults for every USV)
+      d_ij_m: > 0 [guidance.d_ij_m]  equilibrium distance, also the formation spacing
+      formation: wedge | line | column [wedge]   followers placed around the leader's start
+      hull_radius_m: >= 0 [0]        the circle around each hull (0: a point, as in the paper)
+      usvs: [{id, t_r_s, v_max_mps, offset_m: [along, across], hull_radius_m}]   per-USV
+    obstacles:
+      - id, start [x, y], goal [x, y], speed_mps [8], max_turn_rate_radps [1.4],
+        behavior: erratic | straight [erratic], turn_rad [0.8], hold_s [8],
+        trigger_range_m [guidance.fov_radius_m], hull_radius_m [0] (the circle around its
+        hull: repulsion, guard and collision count between hulls), name [''],
+        region: {center: [x, y], semi_axes_m: [a, b], angle_rad [0]}  lambda, for trials >= 1
+        family:                      the erratic family, for trials >= 1 of ``--family`` runs
+          behaviors: [erratic, swerve, zigzag]   drawn uniformly from this list
+          trigger_range_m: [lo, hi]  turn_rad: [lo, hi] (magnitude, >= 0)  hold_s: [lo, hi]
+          turn_direction: port | starboard | either [either]
+          lane_offset_m: [lo, hi] [0, 0]   start and goal shifted to port (+) of the course
+    guidance: {any field of usv_guidance.params.GuidanceParams}
+    params: str [none]             a parameter file (below, e.g. usv-tune's) applied over
+                                   ``guidance`` and ``guard_params``; relative to the folder
+    guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
+    guard_params: {any field of usv_guidance.guard.GuardParams}
+    sensing: {noise_std_m [0], drop_probability [0]}
+    encounter: {...}               metadata of a scenario imported by usv-encounters (the
+                                   situation file, encounter types, planned CPAs): not read
+                                   here, read by its scorecard
+
+A parameter file is a ROS 2 parameter file for every node (``/**``), so the guidance nodes
+read it with ``--ros-args --params-file FILE`` as well as ``usv-batch --params FILE``,
+``usv-params --params FILE`` and a scenario's ``params`` key::
+
+    /**:
+      ros__parameters:
+        eta_2: 0.031            # any field of GuidanceParams
+        guard.radius_m: 25.0    # any field of GuardParams, as guard.<field>
+
+It changes the guidance (and the sensing radius, ``fov_radius_m``, that the simulator shares
+with it), never the world: starts, formation offsets and the obstacles' trigger ranges keep
+the values the scenario file gave them.
+
+Ids are 1..n. USV ids are positive integers; ``offset_m`` is relative to the leader's start in
+the frame of the path's first segment (along = forward, across = to port).
+"""
+
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional, Tuple
+
+from usv_guidance.guard import GuardParams
+from usv_guidance.params import GuidanceParams
+from usv_msgs_py.domain import UsvLimits
+from usv_sim.sim.obstacle import ObstacleConfig
+from usv_sim.sim.sensing import SensingConfig
+import yaml
+
+FORMATIONS = ('wedge', 'line', 'column')
+DEFAULT_START_TIME = '2025-01-01T12:00:00Z'
+"""Tick 0's date when a scenario names none: a fixed real date (so a viewer's time bar reads
+sensibly, not 1970-01-01) on a whole hour (the guidance core's time origin, see
+:class:`usv_guidance.guidance.Guidance`, is then tick 0 exactly)."""
+TURN_DIRECTIONS = ('port', 'starboard', 'either')
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Region:
+    """The region lambda: an ellipse of centre (x, y) [m], semi-axes (a, b) [m], angle [rad]."""
+
+    center: Tuple[float, float]
+    semi_axes_m: Tuple[float, float]
+    angle_rad: float = 0.0
+
+
+@dataclass(frozen=True)
+class UsvSpec:
+    """
+    One USV of the team.
+
+    Its id, limits, start offset (along, across) [m] from the leader and the radius of the
+    circle around its hull [m] (0: a point, the paper).
+    """
+
+    usv_id: int
+    limits: UsvLimits
+    offset_m: Tuple[float, float]
+    hull_radius_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class Family:
+    """
+    The erratic family of one obstacle: ranges each family trial draws from (uniformly).
+
+    :ivar behaviors: the behaviours drawn from (``erratic``, ``swerve``, ``zigzag``).
+    :ivar trigger_range_m: (lo, hi) of the trigger range [m].
+    :ivar turn_rad: (lo, hi) of the turn's magnitude [rad].
+    :ivar turn_direction: ``port`` (counter-clockwise), ``starboard`` or ``either``.
+    :ivar hold_s: (lo, hi) of the hold time [s].
+    :ivar lane_offset_m: (lo, hi) of the lateral lane offset [m], positive to port of the
+        obstacle's course (start and goal shifted alike).
+    """
+
+    behaviors: Tuple[str, ...]
+    trigger_range_m: Tuple[float, float]
+    turn_rad: Tuple[float, float]
+    turn_direction: str
+    hold_s: Tuple[float, float]
+    lane_offset_m: Tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """
+    One moving obstacle.
+
+    Its nominal configuration, region lambda and family (or None), and the radius of the
+    circle around its hull [m] (0: a point, the paper).
+    """
+
+    config: ObstacleConfig
+    region: Optional[Region]
+    family: Optional[Family] = None
+    hull_radius_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario (see the module docstring for the meaning of each field)."""
+
+    name: str
+    description: str
+    map_yaml: Optional[str]
+    start: Tuple[float, float]
+    goal: Tuple[float, float]
+    path_file: Optional[str]
+    safety_distance_m: float
+    max_spacing_m: float
+    method: str
+    dt_s: float
+    duration_s: float
+    seed: int
+    leader_id: int
+    usvs: Tuple[UsvSpec, ...]
+    obstacles: Tuple[ObstacleSpec, ...]
+    guidance: GuidanceParams
+    sensing: SensingConfig
+    source: str = ''
+    guard: bool = False
+    guard_params: GuardParams = GuardParams()
+    start_ns: int = 0
+
+    @property
+    def usv_ids(self) -> Tuple[int, ...]:
+        """Return the team's ids, in order."""
+        return tuple(u.usv_id for u in self.usvs)
+
+    def limits(self, usv_id: int) -> UsvLimits:
+        """Return the limits of USV ``usv_id``."""
+        return next(u.limits for u in self.usvs if u.usv_id == usv_id)
+
+    def clearance(self, usv_id: int) -> Dict[int, float]:
+        """Return, per obstacle id, USV ``usv_id``'s and the obstacle's hull radii summed [m]."""
+        own = next(u.hull_radius_m for u in self.usvs if u.usv_id == usv_id)
+        return {o.config.obstacle_id: own + o.hull_radius_m for o in self.obstacles}
+
+    def clearance_matrix(self) -> Optional[List[List[float]]]:
+        """Return the (n, m) hull clearances, team x obstacles in order; None if all points."""
+        rows = [[u.hull_radius_m + o.hull_radius_m for o in self.obstacles] for u in self.usvs]
+        return rows if any(v for r in rows for v in r) else None
+
+
+def read_yaml(path: str) -> Any:
+    """Return a YAML file's document; :class:`ScenarioError` naming the file if unreadable."""
+    try:
+        with open(path, 'r', encoding='utf-8') as f:
+            return yaml.safe_load(f)
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+        raise ScenarioError(f'{path}: not a readable YAML file ({exc.__class__.__name__})') \
+            from None
