@@ -35,9 +35,12 @@ for pkg in usv_guidance usv_sim usv_msgs_py usv_planner; do
   mkdir -p "$WORK/tests/$pkg"
   cp src/$pkg/test/test_*.py "$WORK/tests/$pkg/"
 done
-# Linters, import-purity checks (subprocesses) and the ROS node test do not exercise mutants.
+# Linters, import-purity checks (subprocesses), the rooms' size and layering check (it reads
+# the sources, which mutmut's trampolines make longer) and the ROS node test do not exercise
+# mutants.
 rm -f "$WORK"/tests/*/test_flake8.py "$WORK"/tests/*/test_pep257.py \
-  "$WORK"/tests/*/test_core_is_ros_free.py "$WORK"/tests/usv_planner/test_planner_node.py
+  "$WORK"/tests/*/test_core_is_ros_free.py "$WORK"/tests/usv_planner/test_planner_node.py \
+  "$WORK"/tests/usv_sim/test_rooms.py
 find "$WORK" -name __pycache__ -prune -exec rm -rf {} +
 python benchmarks/mutation_report.py config "${1:-}" ${MUTATION_TESTS:-} > "$WORK/setup.cfg"
 cd "$WORK"

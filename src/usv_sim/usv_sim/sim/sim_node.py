@@ -37,6 +37,9 @@ is missed. It logs a progress line every :data:`usv_sim.sim.supervisor.PROGRESS_
 When the scenario ends (leader at goal, or duration) it publishes ``sim/status`` (std_msgs/String,
 JSON, latched) with state ``done``, the tick count and, per USV, the newest tick its commands
 answered (``answered_ns``: the recorder closes the bag only once it holds them), and exits 0.
+
+Every decision above is :class:`usv_sim.sim.supervisor.Supervisor`'s (ROS-free, unit-tested);
+this node declares the parameters, converts and publishes (:class:`TickPublisher`).
 """
 
 from dataclasses import replace
