@@ -108,3 +108,86 @@ def test_the_run_is_in_once_every_answer_is_or_after_done_wait_s(tmp_path):
     rec.drain(0.0)
     assert rec.finished(DONE_WAIT_S) is None
     assert rec.finished(DONE_WAIT_S + 0.01) == ['/usv_1/odom']
+
+
+def clock(stamp_ns):
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    return serialize(T['rosgraph_msgs/msg/Clock'](clock=T['builtin_interfaces/msg/Time'](
+        sec=sec, nanosec=nsec)), 'rosgraph_msgs/msg/Clock')
+
+
+def markers():
+    """Return the CDR bytes of an empty MarkerArray: a message without a header."""
+    return serialize(T['visualization_msgs/msg/MarkerArray'](markers=[]),
+                     'visualization_msgs/msg/MarkerArray')
+
+
+def log_times(tmp_path, name='bag'):
+    return [(m.topic, m.log_time_ns) for m in read_bag(str(tmp_path / name))]
+
+
+def test_the_first_clock_starts_the_run_and_headerless_messages_take_the_latest_clock(tmp_path):
+    rec = recording(tmp_path)
+    assert rec.add_topic('/clock', 'rosgraph_msgs/msg/Clock', False, False, 1)
+    assert rec.add_topic('/obstacles/markers', 'visualization_msgs/msg/MarkerArray', True,
+                         False, 100)
+    rec.message('/obstacles/markers', markers())
+    rec.message('/usv_1/cmd_vel', command(START - 5 * DT))  # stamped: never held
+    rec.drain(0.0)
+    assert rec.bag.count == 1
+    rec.message('/clock', clock(START + 3 * DT))
+    rec.drain(0.1)
+    rec.add_topic('/note', 'std_msgs/msg/String', True, False, 10)
+    rec.message('/note', serialize(T['std_msgs/msg/String'](data='x'), 'std_msgs/msg/String'))
+    rec.message('/clock', clock(START + 7 * DT))
+    rec.message('/usv_1/cmd_vel', command(START + 9 * DT))
+    rec.drain(0.2)
+    rec.close(0.3)
+    got = log_times(tmp_path)
+    assert ('/obstacles/markers', START + 3 * DT) in got  # held, then at the first /clock
+    assert ('/note', START + 3 * DT) in got  # headerless: the latest /clock when written
+    assert ('/usv_1/cmd_vel', START - 5 * DT) in got  # written before the start was known
+    assert ('/usv_1/cmd_vel', START + 9 * DT) in got and ('/clock', START + 7 * DT) in got
+    assert rec.bag.connections['/clock'] is not None
+
+
+def test_held_headerless_messages_of_a_graph_without_a_simulator_are_logged_at_0(tmp_path):
+    rec = recording(tmp_path)
+    rec.add_topic('/m', 'visualization_msgs/msg/MarkerArray', True, False, 10)
+    rec.message('/m', markers())
+    rec.drain(0.0)
+    rec.drain(HOLD_S + 0.1)
+    rec.close(HOLD_S + 0.2)
+    assert log_times(tmp_path) == [('/m', 0)]
+
+
+def test_the_bag_keeps_each_topics_qos_and_the_run_in_its_metadata(tmp_path):
+    rec = recording(tmp_path)
+    rec.message('/' + names.TOPIC_SIM_STATUS, status('running'))
+    rec.message('/usv_1/odom', odometry(0.0, 0.0, 0.0, START))
+    rec.drain(0.0)
+    qos = {t: c.ext.offered_qos_profiles[0] for t, c in rec.bag.connections.items()}
+    durability = {t: q.durability.name for t, q in qos.items()}
+    reliability = {t: q.reliability.name for t, q in qos.items()}
+    assert durability['/planner/path'] == 'TRANSIENT_LOCAL' == durability['/sim/status']
+    assert durability['/usv_1/odom'] == 'VOLATILE' == durability['/tf']
+    assert reliability['/tf'] == 'RELIABLE' == reliability['/usv_1/odom']
+    assert qos['/tf'].depth == 100
+    data = run_custom_data({'trial': 3, 'family': True, 'scenario': 's', 'other': 1})
+    assert data == {'usv.trial': '3', 'usv.family': 'true', 'usv.scenario': 's'}
+
+
+def test_missing_counts_odometry_per_tick_and_diagnostics_where_there_are_any(tmp_path):
+    rec = recording(tmp_path)
+    rec.add_topic('/usv_1/guidance/diagnostics', 'sensor_msgs/msg/JointState', True, False, 100)
+    rec.message('/usv_1/odom', odometry(0.0, 0.0, 0.0, START))
+    rec.message('/usv_1/cmd_vel', command(START))
+    rec.message('/' + names.TOPIC_SIM_STATUS, status('done', ticks=2, answered={'1': START}))
+    rec.drain(0.0)
+    assert rec.missing() == ['/usv_1/odom', f'/usv_1/guidance/diagnostics @ {START} ns']
+    rec.close(0.1)
+    rec = recording(tmp_path / 'b')  # no diagnostics topic: a graph of a test, not ours
+    rec.message('/' + names.TOPIC_SIM_STATUS, status('done', ticks=0, answered={'1': START}))
+    rec.drain(0.0)
+    assert rec.missing() == [f'/usv_1/cmd_vel @ {START} ns']
+    assert rec.finished(LINGER_S) is None and rec.finished(DONE_WAIT_S + 1e-6) == rec.missing()

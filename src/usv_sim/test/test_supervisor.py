@@ -195,3 +195,100 @@ def test_paced_mode_steps_on_its_timer_only_while_running():
     assert sup.watchdog(5.0) == (False, None)  # nor does the lockstep watchdog
     applied = sup.paced(0.1)
     assert applied is not None and applied[1].speed == 1.0
+
+
+def test_the_status_document_holds_every_key_of_the_run():
+    sc, sup = supervisor()
+    st = sup.status(sc, 'aw', 7, True)
+    w = sup.world
+    assert st == {
+        'state': 'startup', 'scenario': 's1_n3', 'method': 'aw', 'ticks': 1,
+        'stamp_ns': w.stamp_ns, 'start_ns': w.start_ns, 'start_time': '2025-01-01T12:00:00Z',
+        'dt_s': 0.1, 'goal_reached': False, 'usv_ids': [1, 2, 3],
+        'obstacle_ids': [o.obstacle_id for o in w.obstacles], 'trial': 7, 'seed': w.seed,
+        'family': True, 'collision_distance_m': sc.guidance.collision_distance_m,
+        'loop_wall_s': 0.0, 'lockstep': True, 'on_missing_node': 'failsafe',
+        'failsafe_ticks': {'1': 0, '2': 0, '3': 0}, 'held_ticks': {'1': 0, '2': 0, '3': 0},
+        'answered_ns': {}, 'resends': 0}
+    assert w.obstacles and w.seed == sc.seed
+
+
+def test_times_count_from_the_start_and_from_tick_0_not_from_zero():
+    sc, sup = supervisor(duration_s=PROGRESS_EVERY_TICKS * 0.1 + 0.05, startup_s=10.0)
+    sup = Supervisor(sup.world, sup.steps, True, 10.0, 0.5, now=100.0)
+    assert not sup.start(110.0, lambda: False)  # exactly startup_timeout_s: not yet
+    assert sup.start(110.01, lambda: False)
+    assert sup.watchdog(50.0) == (False, None)  # running, before tick 0's wait began
+    tick(sup, now=200.0)
+    now = 200.0
+    while sup.state == 'running':
+        now += 0.02
+        sup.step(answer_all(sup, sc, now))
+        tick(sup, now)
+    assert sup.loop_wall_s == pytest.approx(now - 200.0)
+    infos = [t for lvl, t in sup.logs if lvl == 'info']
+    assert f'tick {PROGRESS_EVERY_TICKS} (t = 10.0 s) after 2.00 s of wall time' in infos
+    rtf = sup.world.time_s / (now - 200.0)
+    assert f'(real-time factor {rtf:.2f})' in infos[-1] and rtf > 1.0
+
+
+def test_a_second_resend_waits_its_own_period_and_startup_never_steps():
+    _, sup = supervisor(resend_s=0.5)
+    assert sup.watchdog(5.0) == (False, None) and sup.advance() is None  # still starting
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    assert [sup.watchdog(t)[0] for t in (0.5, 0.6, 0.9, 1.0, 1.1)] == [
+        True, False, False, True, False]
+
+
+def test_a_usv_is_warned_about_once_even_when_it_falls_silent_again():
+    sc, sup = supervisor()
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    sup.step(answer_all(sup, sc, 0.1))
+    tick(sup, now=0.2)
+    for i in (2, 3):
+        sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
+    _, applied = sup.watchdog(1.3)  # usv_1 failsafed, warned
+    assert sum(lvl == 'warning' for lvl, _ in sup.logs) == 1
+    sup.step(applied)
+    tick(sup, now=1.4)
+    sup.logs.clear()
+    sup.offer(1, Command(1.0, 0.0, sup.steps.stamp_ns), 1.5)
+    assert sup.logs == [('info', 'usv_1 answers again: rejoined')]
+    for i in (2, 3):
+        applied = sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 1.5)
+    sup.step(applied)
+    tick(sup, now=1.6)
+    sup.logs.clear()
+    for i in (2, 3):
+        sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 1.7)
+    _, applied = sup.watchdog(2.7)  # silent again: failsafed, not warned again
+    assert applied is not None and not sup.logs
+    assert sup.steps.failsafe_ticks[1] == 2
+
+
+def test_pause_names_every_overdue_usv_and_pauses_again_later():
+    sc, sup = supervisor(on_missing='pause')
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    sup.step(answer_all(sup, sc, 0.1))
+    tick(sup, now=0.2)
+    sup.offer(1, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
+    sup.watchdog(1.3)
+    assert 'waiting 1.1 s for usv_2, usv_3' in sup.logs[-1][1]
+    for i in (2, 3):
+        applied = sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 2.0)
+    sup.step(applied)
+    tick(sup, now=2.0)
+    sup.watchdog(2.01)
+    assert sup.logs[-1] == ('info', 'every node answered: run resumed after 1.8 s of pause')
+    sup.logs.clear()
+    for i in (1, 2):
+        sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 2.1)
+    sup.watchdog(3.1)  # paused again, from this tick's publication
+    applied = sup.offer(3, Command(1.0, 0.0, sup.steps.stamp_ns), 3.5)
+    sup.step(applied)
+    tick(sup, now=3.5)
+    sup.watchdog(3.6)
+    assert sup.logs[-1] == ('info', 'every node answered: run resumed after 1.6 s of pause')
