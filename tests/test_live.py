@@ -11,7 +11,6 @@ viewer, live, is checked in ``test_viewer.py``.
 
 import os
 import socket
-import struct
 import subprocess
 import time
 
@@ -20,12 +19,7 @@ from conftest import (bag_mcap, free_port, LOADED_S, short_scenario, start_live_
 from foxglove_ws import LiveClient
 from mcap.reader import make_reader
 from usv_msgs_py.domain import STOP_STAMP_NS
-
-
-def cdr_stamp_ns(payload: bytes) -> int:
-    """Header stamp of a little-endian CDR message that starts with std_msgs/Header [ns]."""
-    sec, nanosec = struct.unpack_from('<iI', payload, 4)
-    return sec * 1_000_000_000 + nanosec
+from usv_sim.record.bag import header_stamp_ns
 
 
 def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
@@ -75,8 +69,8 @@ def test_live_bridge_serves_the_run_bytes_untouched(ros_env, tmp_path):
     for k, (topic, _, payload) in enumerate(client.messages):
         if payload in recorded.get(topic, ()):
             continue
-        after_run = k > done_at and topic.endswith('/cmd_vel') and cdr_stamp_ns(
-            payload) == STOP_STAMP_NS
+        after_run = k > done_at and topic.endswith('/cmd_vel') and header_stamp_ns(
+            'geometry_msgs/msg/TwistStamped', payload) == STOP_STAMP_NS
         assert after_run, (f'{topic}: message {k} of {len(client.messages)} served is not in '
                            f'the bag (the run was done at message {done_at})')
     # Connected after they were sent, the latched map and path still arrived; each tick's

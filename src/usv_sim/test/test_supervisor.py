@@ -36,6 +36,16 @@ def tick(sup, now):
     return obs
 
 
+def at_tick_1(on_missing='failsafe'):
+    """Return a running supervisor at tick 1 (out at 0.2 s); every USV answered tick 0."""
+    sc, sup = supervisor(on_missing=on_missing)
+    sup.start(0.0, lambda: True)
+    tick(sup, now=0.0)
+    sup.step(answer_all(sup, sc, 0.1))
+    tick(sup, now=0.2)
+    return sc, sup
+
+
 class Graph:
     """A graph of named nodes' publishers and subscriptions, counted as sim_node counts."""
 
@@ -111,11 +121,7 @@ def test_lockstep_advances_once_every_usv_answered_and_resends_while_it_waits():
 
 
 def test_a_silent_usv_is_warned_about_once_and_failsafed():
-    sc, sup = supervisor()
-    sup.start(0.0, lambda: True)
-    tick(sup, now=0.0)
-    sup.step(answer_all(sup, sc, 0.1))
-    tick(sup, now=0.2)
+    sc, sup = at_tick_1()
     sup.logs.clear()
     sup.offer(1, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
     sup.offer(2, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
@@ -135,11 +141,7 @@ def test_a_silent_usv_is_warned_about_once_and_failsafed():
 
 
 def test_pause_warns_every_five_seconds_then_says_how_long_it_paused():
-    sc, sup = supervisor(on_missing='pause')
-    sup.start(0.0, lambda: True)
-    tick(sup, now=0.0)
-    sup.step(answer_all(sup, sc, 0.1))
-    tick(sup, now=0.2)
+    sc, sup = at_tick_1(on_missing='pause')
     sup.logs.clear()
     for i in (1, 2):
         sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
@@ -242,11 +244,7 @@ def test_a_second_resend_waits_its_own_period_and_startup_never_steps():
 
 
 def test_a_usv_is_warned_about_once_even_when_it_falls_silent_again():
-    sc, sup = supervisor()
-    sup.start(0.0, lambda: True)
-    tick(sup, now=0.0)
-    sup.step(answer_all(sup, sc, 0.1))
-    tick(sup, now=0.2)
+    sc, sup = at_tick_1()
     for i in (2, 3):
         sup.offer(i, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
     _, applied = sup.watchdog(1.3)  # usv_1 failsafed, warned
@@ -269,11 +267,7 @@ def test_a_usv_is_warned_about_once_even_when_it_falls_silent_again():
 
 
 def test_pause_names_every_overdue_usv_and_pauses_again_later():
-    sc, sup = supervisor(on_missing='pause')
-    sup.start(0.0, lambda: True)
-    tick(sup, now=0.0)
-    sup.step(answer_all(sup, sc, 0.1))
-    tick(sup, now=0.2)
+    sc, sup = at_tick_1(on_missing='pause')
     sup.offer(1, Command(1.0, 0.0, sup.steps.stamp_ns), 0.3)
     sup.watchdog(1.3)
     assert 'waiting 1.1 s for usv_2, usv_3' in sup.logs[-1][1]
