@@ -180,7 +180,7 @@ def load_situation(path: str, warn=None) -> Situation:
     fwd, _ = projector(lat0, lon0)
     settings = _settings()
 
-    def ship(s, k: int, field: str) -> Ship:
+    def ship(s, field: str) -> Ship:
         if not s.waypoints or len(s.waypoints) < 2:
             raise _fail(path, f'{field}.waypoints', 'needs at least two waypoints')
         leg = s.waypoints[0].leg
@@ -188,32 +188,29 @@ def load_situation(path: str, warn=None) -> Situation:
             s.initial.sog if s.initial is not None else None)
         if sog is None or not sog > 0:
             raise _fail(path, f'{field}.waypoints[0].leg.sog', f'no positive speed ({sog})')
-        dims = s.static.dimensions if s.static is not None else None
+        # The schema requires ``static``; its Dimensions model itself derives length = a + b
+        # and width = c + d when only the distances from the AIS antenna are given.
+        dims = s.static.dimensions
         length = dims.length if dims is not None and dims.length else None
         width = dims.width if dims is not None and dims.width else None
-        if dims is not None and length is None and dims.a and dims.b:
-            length = dims.a + dims.b
-        if dims is not None and width is None and dims.c and dims.d:
-            width = dims.c + dims.d
         if length is None or width is None:
             length, width = DEFAULT_HULL_M
             warn(f"{path}: field '{field}.static.dimensions': none given; using "
                  f'{length:g} m x {width:g} m')
         xs, ys = fwd.transform([w.position.lon for w in s.waypoints],
                                [w.position.lat for w in s.waypoints])
-        name = (s.static.name if s.static is not None and s.static.name else f'ship {k}')
-        sid = s.static.id if s.static is not None else k
+        name, sid = s.static.name, s.static.id  # (the schema names a ship left unnamed)
         track = tuple(zip(map(float, xs), map(float, ys)))
         (x0, y0), (x1, y1) = track[0], track[1]
         course = math.degrees(math.atan2(x1 - x0, y1 - y0)) % 360.0  # in the local frame
         return Ship(int(sid), str(name), track, float(sog) * KNOT_MPS, course, float(length),
                     float(width))
 
-    targets = tuple(ship(t, k + 1, f'targetShips[{k}]') for k, t in enumerate(ts.target_ships))
+    targets = tuple(ship(t, f'targetShips[{k}]') for k, t in enumerate(ts.target_ships))
     types = tuple(_classify(own, t, settings) for t in ts.target_ships)
     return Situation(path, ts.title or '', (lat0, lon0),
                      ts.start_time.isoformat() if ts.start_time else None,
-                     ship(own, 0, 'ownShip'), targets, types)
+                     ship(own, 'ownShip'), targets, types)
 
 
 def _schema() -> str:
