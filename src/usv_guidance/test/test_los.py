@@ -74,3 +74,42 @@ def test_los_point_ends_exactly_on_a_waypoint_and_on_the_goal():
     w = WaypointTracker(LINE, 1.0)
     # Past the segment's end (before update): clamped to its end, then on along the next.
     assert w.los_point(-4.0, 120.0, 30.0) == pytest.approx((0.0, 130.0))
+
+
+# A path away from the axes and the origin, segments of 100 m along (0.6, 0.8) then (0.8, -0.6).
+OFFSET = WaypointPath.from_points([(200.0, 300.0), (260.0, 380.0), (340.0, 320.0)])
+
+
+def test_los_point_on_a_path_away_from_the_origin_and_the_axes():
+    w = WaypointTracker(OFFSET, 10.0)
+    # 40 m along the first segment and 10 m to its starboard side.
+    assert w.update(232.0, 326.0) == 1
+    assert w.los_point(232.0, 326.0, 30.0) == pytest.approx((242.0, 356.0))
+    # 60 m left of the first segment, then 20 m along the second.
+    assert w.los_point(232.0, 326.0, 80.0) == pytest.approx((276.0, 368.0))
+
+
+def test_switching_and_the_goal_on_a_path_away_from_the_origin():
+    w = WaypointTracker(OFFSET, 10.0)
+    assert w.update(283.94, 361.92) == 1  # 30 m wide of w_1, 0.1 m short of level with it
+    assert w.update(287.0, 366.0) == 2  # 30 m wide, 5 m past level: passed
+    w = WaypointTracker(OFFSET, 10.0)
+    assert w.update(254.06, 372.08) == 2  # 9.9 m short of w_1 on the segment: reached
+    assert w.reached_goal(334.0, 328.0)  # 10 m from the goal
+    assert not w.reached_goal(334.0, 328.1)
+
+
+def test_a_segment_shorter_than_a_metre_is_passed_at_its_projection():
+    w = WaypointTracker(WaypointPath.from_points([(0.0, 0.0), (0.3, 0.4), (0.3, 50.0)]), 0.1)
+    assert w.update(10.0, 10.0) == 2  # projection 28 lengths along a 0.5 m segment
+
+
+def test_los_point_inside_the_last_metre_of_a_segment_and_on_its_end_exactly():
+    w = WaypointTracker(LINE, 1.0)
+    # One metre left to the waypoint, half of it asked for: the point between.
+    assert w.los_point(0.0, 99.0, 0.5) == pytest.approx((0.0, 99.5))
+    # The lookahead equals the length left in floating point: the waypoint itself, exactly
+    # (y + 1 x (7.3 - 3.1) is not 7.3 in floating point).
+    w = WaypointTracker(WaypointPath.from_points([(3.0, 2.7), (3.0, 7.3), (3.0, 20.0)]), 0.1)
+    left = math.hypot(0.0, 7.3 - 3.1)
+    assert w.los_point(3.0, 3.1, left) == (3.0, 7.3)
