@@ -175,3 +175,91 @@ def test_unreachable_goals_raise_no_path_error_and_unknown_searches_are_refused(
     with pytest.raises(ValueError, match='search must be one of jps, astar'):
         PlannerConfig(search='dijkstra')
     assert traversable_mask(harbor, 0.0)[:, 10].sum() == 0
+
+
+def test_successor_directions_are_the_pruning_rules_of_the_module():
+    from usv_planner.jps import _successor_directions, DIRECTIONS
+    after = _successor_directions()
+    assert set(after) == set(range(-1, 8))
+    assert after[-1] == tuple(range(8))  # the start: every direction
+    for k, (dr, dc) in enumerate(DIRECTIONS):
+        got = [DIRECTIONS[j] for j in after[k]]
+        if dr == 0 or dc == 0:
+            # Straight: on, sideways both ways, diagonally forward both ways.
+            side = [(1, 0), (-1, 0)] if dr == 0 else [(0, 1), (0, -1)]
+            forward = [(1, dc), (-1, dc)] if dr == 0 else [(dr, 1), (dr, -1)]
+            assert sorted(got) == sorted([(dr, dc)] + side + forward), (dr, dc)
+        else:
+            assert sorted(got) == sorted([(dr, dc), (dr, 0), (0, dc)]), (dr, dc)
+        assert got[0] == (dr, dc) and len(set(got)) == len(got)
+
+
+def _reference_tables(mask):
+    """Return the tables' arrays by their definitions, cell by cell (padded, True: free)."""
+    from usv_planner.jps import DIRECTIONS
+    rows, cols = mask.shape
+    free = np.zeros((rows + 2, cols + 2), dtype=bool)
+    free[1:-1, 1:-1] = mask
+    forced, reaches = {}, {}
+    for k, (dr, dc) in enumerate(DIRECTIONS[:4]):
+        f = np.zeros_like(free)
+        for r in range(1, rows + 1):
+            for c in range(1, cols + 1):
+                if not free[r, c]:
+                    continue
+                pr, pc = r - dr, c - dc  # the predecessor on the run
+                sides = [(1, 0), (-1, 0)] if dr == 0 else [(0, 1), (0, -1)]
+                f[r, c] = any(free[r + sr, c + sc] and not free[pr + sr, pc + sc]
+                              for sr, sc in sides)
+        forced[k] = f
+        m = np.zeros_like(free)
+        for r in range(rows + 2):
+            for c in range(cols + 2):
+                i, j = r, c
+                while free[i, j] and not f[i, j]:
+                    i, j = i + dr, j + dc
+                m[r, c] = bool(free[i, j] and f[i, j])
+        reaches[k] = m
+    turn, stop = {}, {}
+    for k in range(4, 8):
+        dr, dc = DIRECTIONS[k]
+        kr, kc = DIRECTIONS.index((dr, 0)), DIRECTIONS.index((0, dc))
+        t = np.zeros_like(free)
+        ok = np.zeros_like(free)
+        for r in range(1, rows + 1):
+            for c in range(1, cols + 1):
+                t[r, c] = free[r, c] and (reaches[kc][r, c + dc] or reaches[kr][r + dr, c])
+                ok[r, c] = free[r, c + dc] and free[r + dr, c] and free[r + dr, c + dc]
+        turn[k], stop[k] = t, t | ~ok | ~free
+    return forced, turn, stop
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_the_tables_are_their_definitions_cell_by_cell(seed):
+    rng = np.random.default_rng(77 + seed)
+    for _ in range(4):
+        mask = random_mask(rng, 'noise' if seed % 2 else 'rectangles')[:14, :14]
+        tables = JumpTables(mask)
+        forced, turn, stop = _reference_tables(mask)
+        for k in range(4):
+            got = np.frombuffer(tables._forced_bytes[k], dtype=bool).reshape(forced[k].shape)
+            assert np.array_equal(got, forced[k]), k
+        for k in range(4, 8):
+            assert np.array_equal(tables.turn[k].reshape(turn[k].shape), turn[k]), k
+            assert np.array_equal(tables.diagonal_stop[k].reshape(stop[k].shape), stop[k]), k
+
+
+def test_on_open_water_only_the_turning_cell_is_a_jump_point():
+    tables = JumpTables(np.ones((10, 10), dtype=bool))
+    cells, cost, expanded = jps_cells(tables, (0, 0), (9, 9))  # on the diagonal
+    assert expanded == 2 and cost == pytest.approx(9 * math.sqrt(2.0))
+    assert cells == [(k, k) for k in range(10)]
+    cells, cost, expanded = jps_cells(tables, (0, 0), (9, 4))  # diagonal to row... col 4, on
+    assert expanded == 3 and cost == pytest.approx(4 * math.sqrt(2.0) + 5.0)
+    assert cells == [(k, k) for k in range(5)] + [(k, 4) for k in range(5, 10)]
+    cells, cost, expanded = jps_cells(tables, (9, 9), (5, 0))  # north-west, then west
+    assert expanded == 3 and cost == pytest.approx(4 * math.sqrt(2.0) + 5.0)
+    assert cells[4] == (5, 5) and cells[-1] == (5, 0)
+    cells, cost, expanded = jps_cells(tables, (2, 7), (2, 1))  # straight west
+    assert expanded == 2 and cells == [(2, c) for c in range(7, 0, -1)]
+    assert all(type(v) is int for cell in cells for v in cell)
