@@ -330,3 +330,100 @@ def test_the_leader_must_first_reach_cruise_speed_before_its_course_is_judged():
     card = colregs.scorecard(arrays, [2.0], [3.0], ['crossing-stand-on'], 0, ROUTE, 60.0, 6.0,
                              5.0)[0]
     assert card['stood_on'] is False
+
+
+def _crossing(t_end=11.0, fov_m=60.0, kind='crossing-stand-on', yaws=None, speeds=None,
+              ox=None, oy=None, hulls=(2.0, 3.0)):
+    """
+    Return the scorecard of a still leader facing north.
+
+    By default a target from starboard at 50 m, CPA at 10 s, seen within 60 m from 7 s.
+    ``yaws``/``speeds``: {t: value} set on the leader.
+    """
+    t = np.arange(0.0, t_end)
+    arrays = _still_leader(t, 100.0 - 10.0 * t if ox is None else ox(t),
+                           np.full_like(t, 50.0) if oy is None else oy(t))
+    for k, v in (yaws or {}).items():
+        arrays['yaws'][int(k), 0] = v
+    for k, v in (speeds or {}).items():
+        arrays['speeds'][int(k), 0] = v
+    return colregs.scorecard(arrays, [hulls[0]], [hulls[1]], [kind], 0, ROUTE, fov_m, 6.0,
+                             5.0)[0]
+
+
+def test_the_default_safety_margin_is_10_m_inclusive():
+    assert _crossing(hulls=(2.0, 38.0))['clear'] is True  # 50 - 40 = 10 m between hulls
+    assert _crossing(hulls=(2.0, 38.01))['clear'] is False
+
+
+def test_up_to_speed_and_kept_speed_are_judged_at_exactly_90_percent():
+    off = math.pi / 2 + 0.5
+    # Up to speed at exactly 0.9 of cruise (t = 3 s), off course there: not stood on.
+    card = _crossing(speeds={0: 1.0, 1: 1.0, 2: 1.0, 3: 4.5}, yaws=dict.fromkeys(range(4), off))
+    assert card['stood_on'] is False
+    # Exactly 0.9 of cruise later on is speed kept.
+    assert _crossing(speeds={5: 4.5})['stood_on'] is True
+    # Never up to speed: judged from the start, and slower throughout.
+    assert _crossing(speeds=dict.fromkeys(range(11), 1.0))['stood_on'] is False
+    # ... also when it saw the target at its second sample (105 m range: from t = 1 s).
+    card = _crossing(fov_m=105.0, speeds=dict.fromkeys(range(11), 1.0))
+    assert card['detected_s'] == 1.0 and card['stood_on'] is False
+
+
+def test_the_windows_before_and_after_detection_and_at_the_cpa():
+    off = math.pi / 2 - 0.5  # 28.6 deg to starboard
+    # Never seen (40 m range): course kept up to the CPA at 10 s counts, what follows not.
+    assert _crossing(t_end=15.0, fov_m=40.0, yaws={12: off})['stood_on'] is True
+    # Never seen: the judged window is the CPA alone.
+    card = _crossing(fov_m=40.0, kind='head-on', yaws={3: off})
+    assert card['detected_s'] is None and card['onset_s'] is None
+    # Seen at 7 s: a swing at 2 s is before the window, one at 11 s after the CPA.
+    assert _crossing(kind='head-on', yaws={2: off})['onset_s'] is None
+    assert _crossing(t_end=15.0, kind='head-on', yaws={11: off})['onset_s'] is None
+    # At the CPA sample itself: inside.
+    assert _crossing(kind='head-on', yaws={10: off})['onset_s'] == 10.0
+
+
+def test_the_alteration_is_zero_without_onset_and_signed_by_the_first_side():
+    small = _crossing(kind='head-on', yaws={8: math.pi / 2 + math.radians(3.0)})
+    assert small['onset_s'] is None and small['alteration_deg'] == 0.0
+    both = _crossing(kind='head-on', yaws={8: math.pi / 2 - math.radians(10.0),
+                                           9: math.pi / 2 + math.radians(30.0)})
+    assert both['alteration_deg'] == pytest.approx(-30.0)  # starboard first, 30 the largest
+
+
+def test_a_speed_change_with_a_port_turn_under_and_over_readable():
+    # 10 deg to port with speed at exactly 0.7 of cruise: a readable speed change.
+    card = _crossing(t_end=41.0, kind='crossing-give-way', fov_m=500.0,
+                     ox=lambda t: 400.0 - 10.0 * t,
+                     speeds=dict.fromkeys(range(2, 41), 3.5),
+                     yaws=dict.fromkeys(range(2, 41), math.pi / 2 + math.radians(10.0)))
+    assert card['min_speed_ratio'] == 0.7 and card['early'] and card['gave_way'] is True
+    # 40 deg to port while slowing to half: still to port.
+    card = _crossing(t_end=41.0, kind='crossing-give-way', fov_m=500.0,
+                     ox=lambda t: 400.0 - 10.0 * t,
+                     speeds=dict.fromkeys(range(2, 41), 2.5),
+                     yaws=dict.fromkeys(range(2, 41), math.pi / 2 + math.radians(40.0)))
+    assert card['readable'] and card['early'] and card['gave_way'] is False
+
+
+def test_early_is_five_t_r_before_the_cpa_inclusive():
+    # CPA at 40 s, seen from the start: an onset at 10 s is exactly 30 s (5 t_r) before it.
+    def card(onset):
+        return _crossing(t_end=41.0, kind='crossing-give-way', fov_m=500.0,
+                         ox=lambda t: 400.0 - 10.0 * t,
+                         yaws=dict.fromkeys(range(onset, 41), math.pi / 2 - 0.5))
+    assert card(10)['early'] is True and card(10)['onset_before_cpa_s'] == 30.0
+    assert card(11)['early'] is False
+    assert card(35)['early'] is False  # 5 s before: late
+
+
+def test_stand_on_turning_to_port_is_judged_by_the_side_of_the_target():
+    # Seen at 8 s (60 m): the side is taken there, the turn to port follows.
+    port_turn = dict.fromkeys(range(9, 11), math.pi / 2 + math.radians(30.0))
+    ahead = _crossing(ox=lambda t: np.zeros_like(t), oy=lambda t: 100.0 - 5.0 * t,
+                      yaws=port_turn)
+    assert ahead['relative_bearing_deg'] == 0.0 and ahead['stood_on'] is True
+    half = _crossing(ox=lambda t: np.full_like(t, -0.5), oy=lambda t: 100.0 - 5.0 * t,
+                     yaws=port_turn, fov_m=61.0)
+    assert 0.0 < half['relative_bearing_deg'] < 1.0 and half['stood_on'] is False

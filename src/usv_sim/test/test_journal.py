@@ -88,7 +88,22 @@ def test_a_later_row_of_the_same_key_replaces_the_earlier(tmp_path):
     assert [r['x'] for r in read_rows(str(tmp_path))] == [2.0]
 
 
-@pytest.mark.parametrize('text, what', [(None, 'no such file'), ('{not json', 'not readable'),
+def test_close_closes_the_rows_file_once(tmp_path):
+    j = Journal(str(tmp_path / 'batch'))
+    j.close()  # nothing open: nothing to do
+    j.start({'a': 1})
+    f = j._f
+    j.append(rows(1)[0])
+    j.close()
+    assert f.closed
+    j.close()  # again: still nothing to do
+
+
+NO_MANIFEST = ('no such file (not a usv-batch folder, or one written before batches were '
+               'journalled)')
+
+
+@pytest.mark.parametrize('text, what', [(None, NO_MANIFEST), ('{not json', 'not readable'),
                                         ('[1]', 'version 1'), ('{"version": 2}', 'version 1'),
                                         ('{"a": 1}', 'version 1')])
 def test_read_manifest_refuses_what_is_not_a_manifest_naming_the_file(tmp_path, text, what):
