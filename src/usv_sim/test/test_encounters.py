@@ -199,9 +199,17 @@ def test_run_takes_a_folder_of_imported_scenarios(tmp_path):
                                         'traffic_situation_03.yaml']
     out = tmp_path / 'out'
     assert main(['run', str(scen), '--methods', 'aw', '--jobs', '1', '--no-figures',
-                 '--out', str(out)]) == 0
+                 '--traces', '--out', str(out)]) == 0
     cards = json.load(open(out / 'scorecard.json'))
     assert [c['type'] for c in cards] == ['crossing-stand-on']
+    # --traces: the trajectories in the local frame, with the frame's origin and the types.
+    assert sorted(os.listdir(out / 'traces')) == ['traffic_situation_03-aw.csv',
+                                                  'traffic_situation_03-aw.json']
+    doc = json.load(open(out / 'traces' / 'traffic_situation_03-aw.json'))
+    situation = load_situation(os.path.join(SET, 'traffic_situation_03.json'))
+    assert doc['origin'] == {'lat': situation.origin[0], 'lon': situation.origin[1]}
+    assert [t['encounter_type'] for t in doc['targets']] == ['crossing-stand-on']
+    assert doc['trial'] is None and doc['method'] == 'aw'
 
 
 def _still_leader(t, ox, oy, speed=5.0, n=1, leader=0):

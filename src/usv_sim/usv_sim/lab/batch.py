@@ -6,7 +6,9 @@
               DIR/scenarios)
               [--trials N] [--seed S] [--params FILE] [--family] [--guard]
               [--jobs J | --scheduler ADDRESS] [--out DIR] [--json] [--no-figures]
+              [--traces]
     usv-batch --resume DIR [--jobs J | --scheduler ADDRESS] [--json] [--no-figures]
+              [--traces]
 
 Trial 0 is the nominal scenario; trials 1..N-1 draw each obstacle's start from its region lambda
 with ``numpy.random.default_rng(S + trial)`` and run it straight to its goal G (Section 4.3);
@@ -21,7 +23,10 @@ metric of :mod:`usv_guidance.metrics`), ``DIR/summary.md`` (mean, min, max per s
 method, collisions, effort reduction of AW and EAW against the unweighted field) and, for the
 nominal trial of each scenario, the paper-style figures in ``DIR/<scenario>/``. Identical
 arguments give identical numbers wherever they run (the runs are deterministic, the rows are
-ordered by scenario, method and trial). Bad input: one line on stderr, exit 2.
+ordered by scenario, method and trial). Bad input: one line on stderr, exit 2. ``--traces``
+writes every run's trajectories, as it completes, to ``DIR/traces/<scenario>-<method>-<trial>``
+``.csv`` (a row per tick and vessel) and ``.json`` (the frame, hulls, ids;
+:mod:`usv_sim.record.traces`); the rows are the same with or without it.
 
 ``--scheduler tcp://HOST:8786`` runs the same runs on a Dask distributed cluster
 (:mod:`usv_sim.lab.cluster.executors`): rows bit-identical to a local run, in the same order,
@@ -48,6 +53,7 @@ from usv_sim.lab.cluster.journal import Journal, JournalError, optional_digest
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
 from usv_sim.lab.progress import Progress
 from usv_sim.record.rows import json_value, KEY_FIELDS, summary_markdown, write_rows
+from usv_sim.record.traces import scenario_meta, trace_name, write_trace
 from usv_sim.sim.runner import cached_map, check_scenario
 from usv_sim.sim.scenario import (apply_params, load_params_file, load_scenario, resolve_scenario,
                                   Scenario, ScenarioError)
@@ -86,6 +92,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', default=None, help='output folder (default: out/batch)')
     p.add_argument('--json', action='store_true', help='print the rows as JSON on stdout')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    p.add_argument('--traces', action='store_true',
+                   help="write every run's trajectories to DIR/traces/<scenario>-<method>-"
+                        '<trial>.csv and .json (usv_sim.record.traces)')
     p.add_argument('--family', action='store_true',
                    help="trials >= 1 draw from each obstacle's erratic family, not from lambda")
     p.add_argument('--guard', action='store_true',
@@ -110,7 +119,7 @@ def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: O
               jobs: int, figures: bool, family: bool = False, guard: Optional[bool] = None,
               first_trial: int = 0, params_file: Optional[str] = None,
               executor: Optional[Any] = None, journal: Optional[Journal] = None,
-              done: Optional[Dict[tuple, dict]] = None
+              done: Optional[Dict[tuple, dict]] = None, traces: Optional[str] = None
               ) -> Tuple[List[Dict[str, object]], Dict[tuple, dict]]:
     """
     Run every run; return the rows in order and the nominal arrays by (scenario, method).
@@ -124,10 +133,13 @@ def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: O
     :param journal: each new row is appended to it as its run completes.
     :param done: rows already made (a resumed batch) by (scenario, method, trial): those runs
         are not run again, but for the arrays of a nominal trial when ``figures``.
+    :param traces: a folder: each run's trace is written there as the run completes (a run
+        not run again, ``done``, keeps the trace it wrote then).
     """
     scenarios = [_scenario(p, params_file) for p in paths]
     payloads = [make_payload(sc) for sc in scenarios]  # plans here, once
-    specs = [RunSpec(k, m, t, seed, figures and t == 0, family, guard)
+    specs = [RunSpec(k, m, t, seed, figures and t == 0, family, guard,
+                     trace=traces is not None)
              for k in range(len(paths)) for m in methods
              for t in range(first_trial, first_trial + trials)]
     rows: Dict[int, Dict[str, object]] = {}
@@ -143,12 +155,19 @@ def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: O
     arrays = {}
     for j, row, arr in executor.run(payloads, [specs[i] for i in todo]):
         i = todo[j]
+        spec = specs[i]
         if i not in rows:
             rows[i] = row
+            if traces is not None and arr is not None:
+                sc = scenarios[spec.scenario]
+                write_trace(traces, trace_name(sc.name, spec.method, spec.trial), arr,
+                            sc.usv_ids, [o.config.obstacle_id for o in sc.obstacles],
+                            scenario_meta(sc, spec.method, spec.trial, seed=row['seed'],
+                                          family=row['family'], guard=row['guard']))
             if journal is not None:
                 journal.append(row)
             progress.tick()
-        if arr is not None:
+        if arr is not None and spec.keep:
             arrays[(row['scenario'], row['method'])] = arr
     progress.close()
     return [rows[i] for i in range(len(specs))], arrays
@@ -225,6 +244,7 @@ def _from_manifest(args: argparse.Namespace) -> Optional[str]:
     args.trials, args.seed = manifest['trials'], manifest['seed']
     args.params, args.family = manifest['params'], manifest['family']
     args.guard = manifest['guard']
+    args.traces = args.traces or bool(manifest.get('traces'))
     return None
 
 
@@ -270,6 +290,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             journal.start({'scenarios': paths, 'methods': methods, 'trials': trials,
                            'seed': args.seed, 'params': params, 'family': bool(args.family),
                            'guard': True if args.guard else None,
+                           'traces': bool(args.traces),
                            'digests': {f: optional_digest(f) for f in paths + [params]
                                        if f is not None}})
         if args.scheduler:
@@ -278,7 +299,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             rows, arrays = run_batch(paths, methods, trials, args.seed, args.jobs, figures,
                                      bool(args.family), True if args.guard else None,
                                      params_file=params, executor=executor, journal=journal,
-                                     done=done)
+                                     done=done,
+                                     traces=os.path.join(out_dir, 'traces') if args.traces
+                                     else None)
         finally:
             journal.close()
     except (ScenarioError, MapError, PlanningError, ClusterError) as exc:

@@ -115,9 +115,10 @@ class RunTrace:
     The last sample, the final state, carries no guidance output: its diagnostics are NaN.
 
     Arrays: ``times_s`` (T,), ``positions`` (T, n, 2), ``yaws``/``speeds`` (T, n),
-    ``obstacles`` (T, m, 2), and per USV ``w_s``, ``cross_track_m``, ``force_inter``,
-    ``force_moving`` (|F| [m/s^2]), ``cmd_speed``, ``cmd_yaw_rate``, ``guard`` (the index of
-    the guard's state in :data:`usv_guidance.guard.GUARD_STATES`) (T, n).
+    ``obstacles`` (T, m, 2), ``obstacle_yaws``/``obstacle_speeds`` (T, m), and per USV
+    ``w_s``, ``cross_track_m``, ``force_inter``, ``force_moving`` (|F| [m/s^2]),
+    ``cmd_speed``, ``cmd_yaw_rate``, ``guard`` (the index of the guard's state in
+    :data:`usv_guidance.guard.GUARD_STATES`) (T, n).
     """
 
     usv_ids: Tuple[int, ...]
@@ -128,6 +129,7 @@ class RunTrace:
     yaws: List[list] = field(default_factory=list)
     speeds: List[list] = field(default_factory=list)
     obstacles: List[list] = field(default_factory=list)
+    obstacle_motion: List[list] = field(default_factory=list)
     diag: Dict[str, list] = field(default_factory=dict)
     predictions: List[Tuple[float, int, np.ndarray, np.ndarray]] = field(default_factory=list)
     goal_time_s: Optional[float] = None
@@ -144,6 +146,7 @@ class RunTrace:
         self.yaws.append([team[i].yaw for i in ids])
         self.speeds.append([team[i].speed for i in ids])
         self.obstacles.append([(s.x, s.y) for _, s in obs.obstacles])
+        self.obstacle_motion.append([(s.yaw, s.speed) for _, s in obs.obstacles])
         rows = self.diag.setdefault('rows', [])
         if outputs is None:
             rows.append(None)
@@ -161,6 +164,8 @@ class RunTrace:
                'yaws': np.array(self.yaws, dtype=float).reshape(-1, n),
                'speeds': np.array(self.speeds, dtype=float).reshape(-1, n),
                'obstacles': np.array(self.obstacles, dtype=float).reshape(-1, m, 2)}
+        motion = np.array(self.obstacle_motion, dtype=float).reshape(-1, m, 2)
+        out['obstacle_yaws'], out['obstacle_speeds'] = motion[:, :, 0], motion[:, :, 1]
         nan = [(math.nan,) * len(self.DIAG)] * n
         diag = np.array([r if r is not None else nan for r in self.diag.get('rows', [])],
                         dtype=float).reshape(-1, n, len(self.DIAG))

@@ -14,7 +14,8 @@ from usv_sim.sim.scenario import apply_params, Scenario
 
 Row = Dict[str, object]
 Result = Tuple[int, Row, Optional[dict]]
-"""(index of the spec in the list given, its row, its arrays when the spec keeps them)."""
+"""(index of the spec in the list given, its row, its arrays when the spec keeps or traces
+them)."""
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,7 @@ class RunSpec:
     :ivar guard: the safety guard on or off; None: the scenario's ``guard`` key.
     :ivar overrides: guidance parameters applied over the scenario's, as (key, value) pairs
         (the keys of a parameter file; ``usv-tune``'s candidates).
+    :ivar trace: return the run's arrays for its trace files (``--traces``), kept or not.
     """
 
     scenario: int
@@ -37,6 +39,7 @@ class RunSpec:
     family: bool = False
     guard: Optional[bool] = None
     overrides: Tuple[Tuple[str, Any], ...] = ()
+    trace: bool = False
 
 
 @dataclass(frozen=True)
@@ -96,8 +99,9 @@ def execute(payload: Payload, spec: RunSpec) -> Tuple[Row, Optional[dict]]:
     result = run(scenario, spec.method, spec.trial, spec.seed, keep_predictions=spec.keep,
                  family=spec.family, guard=spec.guard, path=payload.path, land=_land(payload))
     arrays = None
-    if spec.keep:
+    if spec.keep or spec.trace:
         arrays = result.trace.arrays()
+    if spec.keep:
         arrays['predictions'] = [p for p in result.trace.predictions
                                  if p[1] == scenario.leader_id]
         arrays['path'] = result.trace.path

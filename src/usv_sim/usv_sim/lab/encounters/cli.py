@@ -17,12 +17,14 @@ from usv_sim.lab.encounters.importer import EncounterError, load_situation, situ
 from usv_sim.lab.encounters.report import situation_figure, summary_tables
 from usv_sim.lab.progress import Progress
 from usv_sim.record.rows import json_value, KEY_FIELDS
+from usv_sim.record.traces import scenario_meta, trace_name, write_trace
 from usv_sim.sim.scenario import load_scenario, read_yaml, ScenarioError
 
 USAGE = """\
 usv-encounters import SITUATION.json|DIR --out DIR [team options]
 usv-encounters run SITUATION.json|DIR [--methods unweighted,aw,eaw] [--guard]
-               [--jobs J | --scheduler ADDRESS] --out DIR [--no-figures] [team options]
+               [--jobs J | --scheduler ADDRESS] --out DIR [--no-figures] [--traces]
+               [team options]
 
 import: each trafficgen situation file (trafficgen 0.9's schema, read with trafficgen's own
 models) becomes a scenario DIR/<name>.yaml and its route DIR/<name>.path.json: open water,
@@ -34,7 +36,9 @@ into DIR/scenarios (or takes imported YAML scenarios), runs every situation with
 (locally or on a Dask cluster), and writes DIR/runs.csv|json (usv-batch's rows, plus
 time_lost_s and distance_lost_m), DIR/scorecard.csv|json (a row per situation, method and
 target ship: encounter type, CPA, TCPA, alteration, COLREGs verdicts; see
-usv_sim.lab.encounters.colregs), DIR/summary.md and DIR/figures/<name>.png.
+usv_sim.lab.encounters.colregs), DIR/summary.md and DIR/figures/<name>.png; with --traces
+DIR/traces/<name>-<method>.csv|json (a row per tick and vessel in the local frame; the frame's
+origin, hulls and encounter types).
 """
 
 
@@ -57,6 +61,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
     p.add_argument('--scheduler', default=None, metavar='ADDRESS')
     p.add_argument('--no-figures', action='store_true')
+    p.add_argument('--traces', action='store_true',
+                   help="run: write every run's trajectories to DIR/traces/<situation>-"
+                        '<method>.csv and .json (usv_sim.record.traces)')
     d = TeamOptions()
     p.add_argument('--team-size', type=int, default=d.n, help=f'USVs (default {d.n})')
     p.add_argument('--t-r', type=float, default=d.t_r_s, help=f't_r [s] (default {d.t_r_s})')
@@ -176,6 +183,12 @@ def main(argv: Optional[List[str]] = None) -> int:
                              'planned_tcpa_s': meta['planned_tcpa_s'][card['target'] - 1]})
             cards += c
             per_method[m], per_cards[m] = arrays, c
+            if args.traces:
+                write_trace(os.path.join(args.out, 'traces'), trace_name(sc.name, m), arrays,
+                            sc.usv_ids, [o.config.obstacle_id for o in sc.obstacles],
+                            scenario_meta(sc, m, None, meta.get('origin_lat_lon'),
+                                          meta['types'], guard=row['guard'],
+                                          title=meta.get('title', '')))
         names = [o.get('name', '') for o in doc.get('obstacles', [])]
         figures.append((os.path.join(args.out, 'figures', f'{sc.name}.png'),
                         f"{sc.name}: {meta.get('title', '')}", per_method, per_cards,
