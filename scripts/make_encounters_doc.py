@@ -172,10 +172,14 @@ own ship sails north at 10 kn; the targets are 50-178 m ships at 3-19 kn.
 Per situation, method and target ship (`scorecard.csv`): the encounter type, the planned and
 the actual CPA (between hulls) and TCPA, when the target came within d, and the leader's
 alteration between detection and the CPA: onset (heading more than 5 deg off the route),
-size and side (the side it first turned to), speed. **Give-way** (head-on, crossing
-give-way, overtaking give-way, Rules 13-16): kept when the action was readable (15 deg or
-more, or the speed below 70 %), early (begun at least 5 t_r = 30 s before the CPA), to
-starboard where Rules 14 and 15 ask it, and the hulls stayed clear. **Stand-on** (crossing
+the range and the TCPA at the onset, size and side (the side it first turned to), speed;
+whether the leader passed astern of the target, when it was back on its route (within 25 m,
+heading within 5 deg) after the CPA, and the run's largest heading swing. **Give-way**
+(head-on, crossing give-way, overtaking give-way, Rules 13-16): kept when the action was
+readable (Rule 8(b): 30 deg or more, or the speed down to half; the former 15 deg or 70 % is
+reported as `readable_15`), early (begun at least 5 t_r = 30 s before the CPA), to
+starboard where Rules 14 and 15 ask it, astern of a crossing target (Rule 15), and the hulls
+stayed clear. **Stand-on** (crossing
 stand-on, being overtaken, Rule 17): kept when course and speed held until the target was in
 sight (before that the team cannot know the give-way vessel is not acting), no turn to port
 for a vessel on its own port side, and clear. Per situation: time and distance lost against

@@ -257,19 +257,28 @@ def test_the_safety_margin_and_the_readable_turn_are_inclusive():
     off = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0,
                             safety_margin_m=45.001)[0]
     assert on['clear'] and not off['clear']
-    for turn, readable in ((-15.001, True), (-14.99, False)):
+    # Rule 8(b): 30 deg; the former 15 deg is reported as readable_15.
+    for turn, readable, readable_15 in ((-30.001, True, True), (-29.99, False, True),
+                                        (-15.001, False, True), (-14.99, False, False)):
         card = _card(_arrays(turn, 15.0), 'crossing-give-way')
         assert card['alteration_deg'] == pytest.approx(turn)
-        assert card['readable'] is readable
+        assert (card['readable'], card['readable_15']) == (readable, readable_15), turn
+        assert card['gave_way'] is readable
 
 
 def test_a_slower_leader_is_a_readable_speed_change_and_no_stand_on():
     t = np.arange(0.0, 11.0)
-    speed = np.where(t >= 8.0, 3.5, 5.0)  # 0.7 of the cruise speed from t = 8 s
+    speed = np.where(t >= 8.0, 2.5, 5.0)  # half the cruise speed from t = 8 s
     arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0))
     arrays['speeds'] = speed[:, None]
     card = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0)[0]
-    assert card['min_speed_ratio'] == pytest.approx(0.7) and card['readable']
+    assert card['min_speed_ratio'] == 0.5 and card['readable']
+    arrays['speeds'] = np.where(t >= 8.0, 3.5, 5.0)[:, None]  # 0.7: readable_15 only
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0)[0]
+    assert card['min_speed_ratio'] == 0.7 and card['readable_15'] and not card['readable']
+    arrays['speeds'] = np.where(t >= 8.0, 2.6, 5.0)[:, None]  # 0.52: not yet half
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0)[0]
+    assert not card['readable']
     arrays['speeds'] = np.where(t >= 3.0, 4.4, 5.0)[:, None]  # slowed before it saw the target
     card = colregs.scorecard(arrays, [2.0], [3.0], ['crossing-stand-on'], 0, ROUTE, 60.0, 6.0,
                              5.0)[0]
@@ -401,14 +410,14 @@ def test_the_alteration_is_zero_without_onset_and_signed_by_the_first_side():
 
 
 def test_a_speed_change_with_a_port_turn_under_and_over_readable():
-    # 10 deg to port with speed at exactly 0.7 of cruise: a readable speed change.
-    card = _crossing(t_end=41.0, kind='crossing-give-way', fov_m=500.0,
+    # 10 deg to port with speed at exactly half of cruise: a readable speed change.
+    card = _crossing(t_end=41.0, kind='head-on', fov_m=500.0,
                      ox=lambda t: 400.0 - 10.0 * t,
-                     speeds=dict.fromkeys(range(2, 41), 3.5),
+                     speeds=dict.fromkeys(range(2, 41), 2.5),
                      yaws=dict.fromkeys(range(2, 41), math.pi / 2 + math.radians(10.0)))
-    assert card['min_speed_ratio'] == 0.7 and card['early'] and card['gave_way'] is True
+    assert card['min_speed_ratio'] == 0.5 and card['early'] and card['gave_way'] is True
     # 40 deg to port while slowing to half: still to port.
-    card = _crossing(t_end=41.0, kind='crossing-give-way', fov_m=500.0,
+    card = _crossing(t_end=41.0, kind='head-on', fov_m=500.0,
                      ox=lambda t: 400.0 - 10.0 * t,
                      speeds=dict.fromkeys(range(2, 41), 2.5),
                      yaws=dict.fromkeys(range(2, 41), math.pi / 2 + math.radians(40.0)))
@@ -435,3 +444,52 @@ def test_stand_on_turning_to_port_is_judged_by_the_side_of_the_target():
     half = _crossing(ox=lambda t: np.full_like(t, -0.5), oy=lambda t: 100.0 - 5.0 * t,
                      yaws=port_turn, fov_m=61.0)
     assert 0.0 < half['relative_bearing_deg'] < 1.0 and half['stood_on'] is False
+
+
+def test_astern_of_a_crossing_target_and_the_onset_range_and_tcpa():
+    # The constructed crossing from starboard: 40 deg to starboard at 15 s passes astern
+    # (east of the westbound target when closest); holding on crosses ahead.
+    good = _card(_arrays(-40.0, 15.0), 'crossing-give-way')
+    assert good['passed_astern'] is True and good['gave_way'] is True
+    # At the onset (15 s, sample 30): hull distance, and the TCPA at the two velocities then
+    # (the leader's heading 40 deg to starboard of north at 5 m/s, the target west at 5 m/s).
+    a = _arrays(-40.0, 15.0)
+    lead, target = a['positions'][30, 0], a['obstacles'][30, 0]
+    assert good['onset_s'] == 15.0
+    assert good['onset_range_m'] == pytest.approx(math.hypot(*(target - lead)) - 2.7 - 25.0)
+    heading = math.pi / 2 - math.radians(40.0)
+    r = target - lead
+    v = np.array([-5.0, 0.0]) - 5.0 * np.array([math.cos(heading), math.sin(heading)])
+    assert good['onset_tcpa_s'] == pytest.approx(-(r @ v) / (v @ v))
+    # A starboard turn of 40 deg for a target from port, which then passes astern of the
+    # team: the leader crosses ahead of it, so no give-way credit.
+    ahead = _card(_arrays(-40.0, 15.0, target_from='port'), 'crossing-give-way')
+    assert ahead['passed_astern'] is False and ahead['gave_way'] is False
+    # Overtaking and head-on do not ask for it.
+    assert _card(_arrays(-40.0, 15.0, target_from='port'), 'head-on')['gave_way'] is True
+    none = _card(_arrays(-40.0, 200.0), 'crossing-give-way')
+    assert none['onset_range_m'] is None and none['onset_tcpa_s'] is None
+
+
+def test_the_return_to_the_route_and_the_largest_swing():
+    t = np.arange(0.0, 61.0)
+    arrays = _still_leader(t, 200.0 - 10.0 * t, np.full_like(t, 50.0))  # CPA at 20 s
+    yaw = np.full_like(t, math.pi / 2)
+    yaw[10:30] = math.pi / 2 - math.radians(60.0)  # 60 deg to starboard, on course from 30 s
+    arrays['yaws'] = yaw[:, None]
+    arrays['positions'][22:36, 0, 0] = 30.0  # 30 m off the route from 22 to 35 s
+
+    def card():
+        return colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 500.0, 6.0,
+                                 5.0)[0]
+    assert card()['tcpa_s'] == 20.0 and card()['max_swing_deg'] == pytest.approx(60.0)
+    assert card()['returned_s'] == 36.0  # on course and within 25 m of the route
+    arrays['positions'][36:, 0, 0] = 25.0  # exactly 25 m counts as back
+    assert card()['returned_s'] == 36.0
+    arrays['positions'][36:, 0, 0] = 25.5
+    assert card()['returned_s'] is None
+    # The swing counts only from when the leader is up to speed.
+    arrays['speeds'] = np.where(t < 12.0, 1.0, 5.0)[:, None]
+    assert card()['max_swing_deg'] == pytest.approx(60.0)
+    arrays['speeds'] = np.where(t < 31.0, 1.0, 5.0)[:, None]
+    assert card()['max_swing_deg'] == 0.0

@@ -225,8 +225,10 @@ def main(argv: Optional[List[str]] = None) -> int:
 
 _CARD_FIELDS = ['situation', 'title', 'method', 'guard', 'target', 'type', 'planned_cpa_m',
                 'planned_tcpa_s', 'cpa_m', 'tcpa_s', 'detected_s', 'onset_s',
-                'onset_before_cpa_s', 'alteration_deg', 'min_speed_ratio',
-                'relative_bearing_deg', 'readable', 'early', 'clear', 'gave_way', 'stood_on']
+                'onset_before_cpa_s', 'onset_range_m', 'onset_tcpa_s', 'alteration_deg',
+                'min_speed_ratio', 'relative_bearing_deg', 'readable', 'readable_15', 'early',
+                'passed_astern', 'clear', 'returned_s', 'max_swing_deg', 'gave_way',
+                'stood_on']
 
 
 if __name__ == '__main__':

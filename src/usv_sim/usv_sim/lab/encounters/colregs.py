@@ -4,6 +4,7 @@ import math
 from typing import Any, Dict, List, Sequence
 
 import numpy as np
+from usv_guidance.path_geometry import cross_track_error
 from usv_msgs_py.geometry import wrap_to_pi
 
 GIVE_WAY = ('head-on', 'crossing-give-way', 'overtaking-give-way')
@@ -11,13 +12,25 @@ STAND_ON = ('crossing-stand-on', 'overtaking-stand-on')
 STARBOARD_REQUIRED = ('head-on', 'crossing-give-way')
 ALTER_DEG = 5.0
 """A heading more than this off the route's course is an alteration [deg]."""
-READABLE_DEG = 15.0
-"""Rule 16/8(b): an alteration 'large enough to be readily apparent' [deg] (or the speed
-below READABLE_SPEED of the cruise speed)."""
-READABLE_SPEED = 0.7
+READABLE_DEG = 30.0
+"""Rule 8(b): an alteration of course 'large enough to be readily apparent to another vessel
+observing visually or by radar' [deg]: 30 degrees, the figure the guidance on Rule 8 gives for
+a course change (e.g. Cockcroft and Lameijer, A Guide to the Collision Avoidance Rules, 7th
+ed., 2012, on Rule 8(b): 'probably at least 30 degrees'), or a speed change of at least half
+(READABLE_SPEED)."""
+READABLE_SPEED = 0.5
+"""Rule 8(b), speed: the leader's speed at or below this share of its cruise speed [1]."""
+READABLE_15_DEG = 15.0
+"""The scorecard's former, laxer 'readable' (15 degrees, or the speed at or below
+READABLE_15_SPEED of cruise), still reported as ``readable_15``."""
+READABLE_15_SPEED = 0.7
 EARLY_TR = 5.0
 """Rule 16: 'early' = the alteration began at least this many t_r before the closest approach
-(30 s for t_r = 6 s: the team's own scale; a ship's bridge would count minutes)."""
+(30 s for t_r = 6 s: the team's own scale; a ship's bridge would count minutes). The range
+and the TCPA at the onset are reported too (``onset_range_m``, ``onset_tcpa_s``)."""
+RETURN_XTE_M = 25.0
+"""The return to the path: the leader within this of the route [m], its heading within
+ALTER_DEG of the route's course, after the closest approach (``returned_s``)."""
 
 
 def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
@@ -39,13 +52,21 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     Per target: ``cpa_m`` (closest hull distance of any USV), ``tcpa_s`` (its time from the
     run's start), ``detected_s`` (first time within d of a USV), the leader's alteration
     in the window from detection to the closest approach: ``onset_s`` (first heading more than
-    ALTER_DEG off the route's course), ``alteration_deg`` (the largest deviation, signed by
-    the side it first turned to: + port, - starboard), ``min_speed_ratio``; and the verdicts
-    ``gave_way`` (a give-way vessel, Rules 13-16: acted readably, early, to starboard where
-    Rules 14-15 ask it, and stayed clear) or ``stood_on`` (a stand-on vessel, Rule 17: kept
-    course and speed until it could see the give-way vessel not acting, i.e. until
-    detection, and did not turn to port for a vessel on its own port side), ``clear`` (hulls
-    never closer than the safety margin).
+    ALTER_DEG off the route's course), ``onset_range_m`` and ``onset_tcpa_s`` (the hull
+    distance between the leader and the target, and the TCPA at constant velocities, at the
+    onset: how early, Rule 16), ``alteration_deg`` (the largest deviation, signed by the side it
+    first turned to: + port, - starboard), ``min_speed_ratio``; ``readable`` (Rule 8(b):
+    READABLE_DEG or a speed ratio of READABLE_SPEED), ``readable_15`` (the former 15 degrees
+    or 0.7), ``passed_astern`` (at the closest approach the leader was abaft the target's beam),
+    ``returned_s`` (first time after the closest approach the leader was back on its route,
+    RETURN_XTE_M and ALTER_DEG; None if never), ``max_swing_deg`` (the run's largest
+    deviation of the leader's heading from the route's course, from when it first reached
+    90 % of cruise speed); and the verdicts ``gave_way`` (a give-way vessel, Rules 13-16:
+    acted readably, early, to starboard where Rules 14-15 ask it, astern of a crossing target
+    (Rule 15: 'avoid crossing ahead'), and stayed clear) or ``stood_on`` (a stand-on vessel,
+    Rule 17: kept course and speed until it could see the give-way vessel not acting, i.e.
+    until detection, and did not turn to port for a vessel on its own port side), ``clear``
+    (hulls never closer than the safety margin).
     """
     t = np.asarray(arrays['times_s'], dtype=float) - float(arrays['times_s'][0])
     pos = np.asarray(arrays['positions'], dtype=float)
@@ -55,6 +76,10 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     seg = route[1] - route[0]
     course = math.atan2(seg[1], seg[0])
     dev = np.degrees(wrap_to_pi(yaw - course))  # (elementwise on the array)
+    lead = pos[:, leader]
+    xte = cross_track_error(lead, np.asarray(route, dtype=float))
+    up = np.nonzero(speed >= 0.9 * cruise_mps)[0]
+    swing = float(np.abs(dev[int(up[0]):]).max()) if up.size else 0.0
     rows = []
     for k, kind in enumerate(types):
         centre = np.hypot(pos[:, :, 0] - obs[:, None, k, 0], pos[:, :, 1] - obs[:, None, k, 1])
@@ -68,7 +93,6 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
                                'detected_s': None if i_det is None else float(t[i_det])}
         # Before detection, from when the leader first reached 90 % of its cruise speed (the
         # team starts from rest): did it keep course and speed?
-        up = np.nonzero(speed >= 0.9 * cruise_mps)[0]
         before = slice(int(up[0]) if up.size else 0, i_det if i_det is not None else i_cpa)
         altered_before = bool(np.any(np.abs(dev[before]) > ALTER_DEG)
                               or np.any(speed[before] < 0.9 * cruise_mps))
@@ -83,6 +107,18 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
         alteration = math.copysign(largest, first) if off.size else 0.0
         ratio = float(speed[window].min() / cruise_mps) if w_dev.size else 1.0
         readable = abs(alteration) >= READABLE_DEG or ratio <= READABLE_SPEED
+        readable_15 = abs(alteration) >= READABLE_15_DEG or ratio <= READABLE_15_SPEED
+        vel = _velocities(t, obs[:, k])
+        on_range = on_tcpa = None
+        if onset is not None:
+            i_on = int(window.start) + int(off[0])
+            on_range = float(hull[i_on, leader])
+            own_v = speed[i_on] * np.array([math.cos(yaw[i_on]), math.sin(yaw[i_on])])
+            on_tcpa = _tcpa(obs[i_on, k] - lead[i_on], vel[i_on] - own_v)
+        # At the closest approach: the leader abaft the target's beam (behind it)?
+        astern = bool(np.dot(lead[i_cpa] - obs[i_cpa, k], vel[i_cpa]) < 0.0)
+        back = np.nonzero((np.arange(len(t)) > i_cpa) & (xte <= RETURN_XTE_M)
+                          & (np.abs(dev) <= ALTER_DEG))[0]
         early = onset is not None and row['tcpa_s'] - onset >= EARLY_TR * t_r_s
         clear = row['cpa_m'] >= safety_margin_m
         # Where the target lies from the leader at detection: + port, - starboard.
@@ -92,22 +128,40 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
                                           - float(yaw[ref])))
         row.update({'onset_s': onset,
                     'onset_before_cpa_s': None if onset is None else row['tcpa_s'] - onset,
+                    'onset_range_m': on_range, 'onset_tcpa_s': on_tcpa,
                     'alteration_deg': alteration, 'min_speed_ratio': ratio,
                     'relative_bearing_deg': float(bearing), 'readable': bool(readable),
-                    'early': bool(early), 'clear': bool(clear)})
+                    'readable_15': bool(readable_15), 'early': bool(early),
+                    'passed_astern': astern, 'clear': bool(clear),
+                    'returned_s': float(t[back[0]]) if back.size else None,
+                    'max_swing_deg': swing})
         if kind in GIVE_WAY:
             side_ok = kind not in STARBOARD_REQUIRED or alteration < 0.0 or (
                 abs(alteration) < READABLE_DEG and ratio <= READABLE_SPEED)
-            row['gave_way'] = bool(readable and early and clear and side_ok)
+            astern_ok = kind != 'crossing-give-way' or astern
+            row['gave_way'] = bool(readable and early and clear and side_ok and astern_ok)
             row['stood_on'] = None
         elif kind in STAND_ON:
-            to_port_for_port = onset is not None and alteration > READABLE_DEG and bearing > 0
+            to_port_for_port = onset is not None and alteration > READABLE_15_DEG and bearing > 0
             row['stood_on'] = bool(not altered_before and not to_port_for_port and clear)
             row['gave_way'] = None
         else:
             row['gave_way'] = row['stood_on'] = None
         rows.append(row)
     return rows
+
+
+def _velocities(t: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """Return the velocities (T, 2) [m/s] of a sampled track (one-sided at the ends)."""
+    if len(t) < 2:
+        return np.zeros((len(t), 2))
+    return np.gradient(xy, t, axis=0)
+
+
+def _tcpa(r: np.ndarray, v: np.ndarray) -> float:
+    """Return the time [s] to the closest approach of relative position r and velocity v."""
+    vv = float(np.dot(v, v))
+    return 0.0 if vv < 1e-12 else max(0.0, -float(np.dot(r, v)) / vv)
 
 
 def route_costs(arrays: Dict[str, np.ndarray], leader: int, route: np.ndarray,

@@ -22,8 +22,9 @@ def summary_tables(cards: Sequence[Dict[str, Any]], runs: Sequence[Dict[str, Any
                    methods: Sequence[str], margin_m: float) -> str:
     """Return the markdown tables: per encounter type and method, then per method."""
     lines = ['| encounter type | method | targets | hulls < %g m | min CPA [m] | mean CPA [m] '
-             '| COLREGs kept | readable | early | starboard | mean onset before CPA [s] |'
-             % margin_m, '|---|---|---|---|---|---|---|---|---|---|---|']
+             '| COLREGs kept | readable | early | starboard | astern | back on route '
+             '| mean onset before CPA [s] |'
+             % margin_m, '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for kind in TYPES:
         for m in methods:
             rows = [c for c in cards if c['type'] == kind and c['method'] == m]
@@ -38,10 +39,13 @@ def summary_tables(cards: Sequence[Dict[str, Any]], runs: Sequence[Dict[str, Any
                 f"{_f(min(c['cpa_m'] for c in rows))} | {_f(_mean([c['cpa_m'] for c in rows]))}"
                 f" | {kept}/{len(rows)} | {sum(c['readable'] for c in rows)}/{len(rows)} | "
                 f"{sum(c['early'] for c in rows)}/{len(rows)} | {starboard}/{len(rows)} | "
+                f"{sum(c['passed_astern'] for c in rows)}/{len(rows)} | "
+                f"{sum(c['returned_s'] is not None for c in rows)}/{len(rows)} | "
                 f"{_f(_mean([c['onset_before_cpa_s'] for c in rows]))} |")
     lines += ['', '| method | situations | any hull < %g m | at goal | mean time lost [s] | '
-              'mean distance lost [m] | mean max XTE [m] | mean effort [rad] |' % margin_m,
-              '|---|---|---|---|---|---|---|---|']
+              'mean distance lost [m] | mean max XTE [m] | mean effort [rad] | '
+              'swing > 90 deg |' % margin_m,
+              '|---|---|---|---|---|---|---|---|---|']
     for m in methods:
         rows = [r for r in runs if r['method'] == m]
         lines.append(
@@ -50,7 +54,8 @@ def summary_tables(cards: Sequence[Dict[str, Any]], runs: Sequence[Dict[str, Any
             f"{_f(_mean([r['time_lost_s'] for r in rows]))} | "
             f"{_f(_mean([r['distance_lost_m'] for r in rows]))} | "
             f"{_f(_mean([r['max_cross_track_m'] for r in rows]))} | "
-            f"{_f(_mean([r['max_heading_change_rad'] for r in rows]), 2)} |")
+            f"{_f(_mean([r['max_heading_change_rad'] for r in rows]), 2)} | "
+            f"{sum(r['max_heading_change_rad'] > math.pi / 2 for r in rows)}/{len(rows)} |")
     return '\n'.join(lines) + '\n'
 
 
