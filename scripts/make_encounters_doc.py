@@ -89,7 +89,7 @@ def _findings(pc, pr, gc, gr) -> str:
                     for m in METHODS) + ' without the guard; '
         + ', '.join(f'{m} {_share(gc, m, "head-on", lambda c: c["onset_s"] is not None and c["alteration_deg"] < 0)}'
                     for m in METHODS) + ' with it.',
-        '- **Rules 15-16 (crossing give-way: early, readable, to starboard, clear)** kept: '
+        '- **Rules 15-16 (crossing give-way: early, readable, to starboard, astern, clear)** kept: '
         + ', '.join(f'{m} {_share(pc, m, "crossing-give-way", lambda c: c["gave_way"])}'
                     for m in METHODS) + ' without the guard; '
         + ', '.join(f'{m} {_share(gc, m, "crossing-give-way", lambda c: c["gave_way"])}'

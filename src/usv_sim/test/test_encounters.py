@@ -327,10 +327,12 @@ def test_the_route_course_and_the_bearing_hold_away_from_the_origin():
     b = colregs.scorecard(moved, [2.7], [25.0], ['crossing-give-way'], 0, route, 500.0, 6.0,
                           5.0)[0]
     for key in ('cpa_m', 'tcpa_s', 'detected_s', 'onset_s', 'alteration_deg',
-                'relative_bearing_deg'):
+                'relative_bearing_deg', 'onset_range_m', 'onset_tcpa_s', 'returned_s',
+                'max_swing_deg'):
         assert b[key] == pytest.approx(a[key], abs=1e-6), key
     assert a['onset_s'] == 15.0 and a['onset_before_cpa_s'] == a['tcpa_s'] - 15.0
     assert a['relative_bearing_deg'] < 0  # the target came from starboard
+    assert a['passed_astern'] is b['passed_astern'] is True
 
 
 def test_the_leader_must_first_reach_cruise_speed_before_its_course_is_judged():
@@ -493,3 +495,44 @@ def test_the_return_to_the_route_and_the_largest_swing():
     assert card()['max_swing_deg'] == pytest.approx(60.0)
     arrays['speeds'] = np.where(t < 31.0, 1.0, 5.0)[:, None]
     assert card()['max_swing_deg'] == 0.0
+
+
+def test_abeam_at_the_cpa_is_not_astern_and_the_onset_tcpa_at_its_limits():
+    # A still leader: the westbound target is closest exactly abeam, neither ahead nor astern.
+    card = _crossing(kind='crossing-give-way', yaws={9: math.pi / 2 - 0.6})
+    assert card['passed_astern'] is False
+    # The leader (by its heading and speed) and the target moving alike from the onset on:
+    # no relative motion, TCPA 0.
+    h = math.pi / 2 - 0.6
+    still = _crossing(t_end=41.0, kind='head-on', fov_m=500.0,
+                      ox=lambda t: 30.0 + 5.0 * math.cos(h) * (t - 20.0),
+                      oy=lambda t: 5.0 * math.sin(h) * (t - 20.0),
+                      yaws=dict.fromkeys(range(5, 41), h))
+    assert still['onset_s'] == 5.0 and still['onset_tcpa_s'] == 0.0
+    # Half a metre per second of closing, 40 m apart along it: 80 s.
+    slow = _crossing(t_end=200.0, kind='head-on', fov_m=500.0,
+                     ox=lambda t: np.zeros_like(t), oy=lambda t: 100.0 - 0.5 * t,
+                     yaws={120: math.pi / 2 - 0.6}, speeds={120: 0.0})
+    assert slow['onset_s'] == 120.0 and slow['onset_tcpa_s'] == pytest.approx(80.0)
+    # Opening at the onset (the leader heading south at 5 m/s, away from the slow target): 0,
+    # not negative.
+    gone = _crossing(t_end=200.0, kind='head-on', fov_m=500.0,
+                     ox=lambda t: np.zeros_like(t), oy=lambda t: 100.0 - 0.5 * t,
+                     yaws={120: -math.pi / 2})
+    assert gone['onset_s'] == 120.0 and gone['onset_tcpa_s'] == 0.0
+
+
+def test_velocities_of_short_tracks_and_the_swing_from_the_first_sample_up_to_speed():
+    v = colregs._velocities(np.array([0.0, 2.0]), np.array([[0.0, 0.0], [2.0, 4.0]]))
+    assert np.array_equal(v, [[1.0, 2.0], [1.0, 2.0]])
+    assert np.array_equal(colregs._velocities(np.array([0.0]), np.array([[3.0, 4.0]])),
+                          np.zeros((1, 2)))
+    t = np.arange(0.0, 21.0)
+    arrays = _still_leader(t, 100.0 - 10.0 * t, np.full_like(t, 50.0))
+    arrays['speeds'] = np.where(t < 12.0, 1.0, 5.0)[:, None]
+    arrays['yaws'][12, 0] = math.pi / 2 - math.radians(50.0)  # off at the first sample up
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0)[0]
+    assert card['max_swing_deg'] == pytest.approx(50.0)
+    arrays['speeds'][:] = 1.0  # never up to speed: no swing judged
+    card = colregs.scorecard(arrays, [2.0], [3.0], ['head-on'], 0, ROUTE, 60.0, 6.0, 5.0)[0]
+    assert card['max_swing_deg'] == 0.0
