@@ -1,0 +1,1 @@
+"""Rule-aware avoidance: COLREGs encounter classification (parts of the rule-aware mode)."""
