@@ -1,0 +1,135 @@
+"""The rule layer in constructed one-target encounters: early starboard turns, stand-on, return."""
+
+import math
+
+import pytest
+from usv_guidance.rules.supervisor import cpa, RuleParams, RuleSupervisor, Target
+
+NORTH = math.pi / 2
+CRUISE = 5.0
+
+
+def sail(target, seconds=400.0, dt=1.0, params=RuleParams(), turn_rate=None):
+    """
+    Sail north along x = 0 at 5 m/s under the rule layer, the target straight at its velocity.
+
+    The own ship's heading follows path course + offset at ``turn_rate`` [rad/s] (None: at
+    once). Returns the decisions, the closest distance and the largest |offset|.
+    """
+    sup = RuleSupervisor(params, t_r_s=6.0, cruise_mps=CRUISE)
+    x = y = 0.0
+    yaw, speed = NORTH, CRUISE
+    tx, ty, tvx, tvy = target
+    out, closest = [], math.inf
+    for _ in range(int(seconds / dt)):
+        d = sup.decide(x, y, yaw, speed, NORTH, [Target(1, tx, ty, tvx, tvy)])
+        out.append(d)
+        want = NORTH + d.offset_rad
+        if turn_rate is None:
+            yaw = want
+        else:
+            err = (want - yaw + math.pi) % (2 * math.pi) - math.pi
+            yaw += max(-turn_rate * dt, min(turn_rate * dt, err))
+        speed = CRUISE * d.speed_factor
+        x, y = x + speed * math.cos(yaw) * dt, y + speed * math.sin(yaw) * dt
+        tx, ty = tx + tvx * dt, ty + tvy * dt
+        closest = min(closest, math.hypot(tx - x, ty - y))
+    return out, closest, max(abs(d.offset_rad) for d in out)
+
+
+def first_action(decisions):
+    return next((k, d) for k, d in enumerate(decisions) if d.offset_rad != 0.0)
+
+
+def test_cpa_by_hand():
+    assert cpa(100.0, 30.0, -5.0, 0.0) == (pytest.approx(30.0), pytest.approx(20.0))
+    assert cpa(10.0, 0.0, 1.0, 0.0) == (10.0, 0.0)  # opening
+    assert cpa(3.0, 4.0, 0.0, 0.0) == (5.0, 0.0)  # no relative motion
+
+
+def test_head_on_turns_early_readably_to_starboard_and_returns():
+    decisions, closest, largest = sail((0.0, 1500.0, 0.0, -5.0))
+    k, d = first_action(decisions)
+    assert decisions[0].types[1] == 'head-on'
+    # Early: the risk appears when the CPA is 20 t_r = 120 s away (1200 m at 10 m/s).
+    assert k == pytest.approx(30, abs=1)
+    assert d.roles[1] == 'give-way' and d.offset_rad <= -math.radians(30.0)  # Rule 8, 14
+    assert closest >= 50.0 and largest <= math.radians(90.0)
+    assert decisions[-1].offset_rad == 0.0 and decisions[-1].roles[1] == 'none'  # back
+
+
+def test_crossing_from_starboard_gives_way_to_starboard_and_passes_astern():
+    decisions, closest, _ = sail((600.0, 600.0, -5.0, 0.0))
+    k, d = first_action(decisions)
+    assert d.types[1] == 'crossing-give-way' and k == 0  # a risk from the start: at once
+    assert d.offset_rad <= -math.radians(30.0)
+    assert closest >= 50.0
+    # Astern: the target crosses the own ship's track first (east to west, ahead of it).
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    assert sup._clears(0.0, 0.0, NORTH + d.offset_rad, CRUISE,
+                       Target(1, 600.0, 600.0, -5.0, 0.0), astern=True)
+    assert decisions[-1].offset_rad == 0.0
+
+
+def test_crossing_from_port_stands_on_until_the_give_way_vessel_plainly_does_not_act():
+    decisions, closest, _ = sail((-600.0, 600.0, 5.0, 0.0))
+    assert decisions[0].types[1] == 'crossing-stand-on'
+    assert decisions[0].roles[1] == 'stand-on' and decisions[0].offset_rad == 0.0
+    k, d = first_action(decisions)
+    # Held course and speed until the CPA was under 5 t_r = 30 s away: 90 s of 120.
+    assert all(x.roles[1] == 'stand-on' and x.offset_rad == 0.0 for x in decisions[:k])
+    assert k == pytest.approx(90, abs=2)
+    assert d.roles[1] == 'stand-on-acting' and d.offset_rad < 0.0  # never to port (17(c))
+    assert all(x.offset_rad <= 0.0 for x in decisions)
+    assert closest >= 25.0  # late by design: a stand-on vessel acts last
+
+
+def test_overtaking_keeps_clear_and_being_overtaken_stands_on():
+    decisions, closest, _ = sail((0.0, 300.0, 0.0, 2.0))
+    assert decisions[0].types[1] == 'overtaking-give-way'
+    k, d = first_action(decisions)
+    assert k == 0 and abs(d.offset_rad) >= math.radians(30.0) and closest >= 50.0
+    decisions, _, _ = sail((0.0, -300.0, 0.0, 8.0), seconds=120.0)
+    assert decisions[0].types[1] == 'overtaking-stand-on'
+    assert decisions[0].roles[1] == 'stand-on' and decisions[0].offset_rad == 0.0
+
+
+def test_no_risk_no_action_and_a_lost_target_ends_the_encounter():
+    # Abeam to starboard 400 m off, on a parallel course: no risk.
+    decisions, _, largest = sail((400.0, 0.0, 0.0, 5.0), seconds=60.0)
+    assert largest == 0.0 and all(d.roles[1] == 'none' for d in decisions)
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    d = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 0.0, 1000.0, 0.0, -5.0)])
+    assert d.roles[1] == 'give-way' and sup.role(1) == 'give-way'
+    d = sup.decide(0.0, 5.0, NORTH, CRUISE, NORTH, [])
+    assert d.offset_rad == 0.0 and sup.role(1) is None
+
+
+def test_the_held_alteration_is_kept_and_hulls_and_the_team_count():
+    # Each tick the same alteration: readable, not a new one every tick.
+    decisions, _, _ = sail((0.0, 1500.0, 0.0, -5.0))
+    acting = [d.offset_rad for d in decisions if d.offset_rad != 0.0]
+    assert len(set(acting)) == 1
+    # A larger domain (hulls, a team 100 m wide) needs at least as large an alteration.
+    small = RuleSupervisor(RuleParams(), 6.0, CRUISE).decide(
+        0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 0.0, 1000.0, 0.0, -5.0)])
+    big = RuleSupervisor(RuleParams(), 6.0, CRUISE, extent_m=100.0).decide(
+        0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 0.0, 1000.0, 0.0, -5.0, 60.0)])
+    assert big.offset_rad <= small.offset_rad < 0.0
+
+
+def test_with_a_turn_rate_limit_it_still_clears_and_never_swings_past_90_degrees():
+    for target in ((0.0, 1500.0, 0.0, -5.0), (600.0, 600.0, -5.0, 0.0), (0.0, 300.0, 0.0, 2.0)):
+        decisions, closest, largest = sail(target, turn_rate=10.0 / 6.0 / 5.0)
+        assert closest >= 40.0 and largest <= math.radians(90.0), target
+
+
+def test_params_are_checked_by_name():
+    with pytest.raises(ValueError, match='domain_m'):
+        RuleParams(domain_m=-1.0)
+    with pytest.raises(ValueError, match='offsets_deg'):
+        RuleParams(offsets_deg=(40.0, 30.0))
+    with pytest.raises(ValueError, match='offsets_deg'):
+        RuleParams(offsets_deg=(30.0, 100.0))
+    with pytest.raises(ValueError, match='slow_factor'):
+        RuleParams(slow_factor=0.0)

@@ -1,0 +1,240 @@
+"""
+What the rules ask of one vessel, target by target: give way early and to starboard, or stand on.
+
+The rule layer of the rule-aware mode (issue 25; not yet used by the guidance). Per tracked
+target, every decision:
+
+1. **Risk of collision** (Rule 7): sailing the planned course (the path's, at cruise speed)
+   against the target at its present velocity, the closest approach between the hulls would be
+   under ``domain_m`` (plus the team's extent, so the followers clear it too) within
+   ``horizon_tr`` t_r.
+2. **The encounter type** (:mod:`usv_guidance.rules.encounter`) is judged when the risk
+   appears and kept until the encounter is over.
+3. **Give-way** (head-on, crossing give-way, overtaking, and a risk in a geometry the rules
+   name no role for): alter course at once (Rule 16: early), to starboard (Rules 14, 15), by
+   the smallest of ``offsets_deg`` (from 30 degrees: Rule 8(b), readily apparent) that makes
+   the closest approach on the altered course ``domain_m`` or more, passing astern of a
+   crossing target (Rule 15); an overtaking vessel may pass on either side (Rule 13) and tries
+   starboard first. If no alteration of up to 90 degrees is enough it also halves its speed
+   (Rule 8(e)). The alteration is held (not chosen afresh each tick: a readable manoeuvre) and
+   only made larger if the held one no longer clears.
+4. **Stand-on** (crossing stand-on, being overtaken): keep course and speed (Rule 17(a)(i))
+   until the target is plainly not acting: the risk remains on the present course and the
+   time to the closest approach is under ``act_tr`` t_r; then act as give-way does, to
+   starboard (Rule 17(a)(ii), (c): not to port for a vessel on one's own port side).
+5. **Over**: once the target is past (the range opening) and clear (the range between hulls
+   over ``domain_m``), the encounter ends and the vessel returns to its path.
+
+The result: a course offset from the path's course (<= 0, starboard, never beyond 90 degrees
+either way) and a speed factor, and per target its type and role.
+"""
+
+from dataclasses import dataclass, field
+import math
+from typing import Dict, Optional, Sequence, Tuple
+
+from usv_guidance.rules.encounter import EncounterTracker, GIVE_WAY, relative_bearings, STAND_ON
+
+
+@dataclass(frozen=True)
+class RuleParams:
+    """
+    Tunables of the rule layer.
+
+    :ivar domain_m: the closest approach between hulls an alteration must achieve [m].
+    :ivar horizon_tr: a risk counts when the closest approach is this many t_r away or less.
+    :ivar act_tr: a stand-on vessel acts when the closest approach is under this many t_r.
+    :ivar offsets_deg: the alterations tried, smallest first [deg] (Rule 8(b): from 30).
+    :ivar margin_deg: the classification's hysteresis [deg].
+    :ivar slow_factor: the speed factor when no alteration is enough (Rule 8(e)).
+    """
+
+    domain_m: float = 50.0
+    horizon_tr: float = 20.0
+    act_tr: float = 5.0
+    offsets_deg: Tuple[float, ...] = (30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0)
+    margin_deg: float = 5.0
+    slow_factor: float = 0.5
+
+    def __post_init__(self) -> None:
+        """Refuse values out of range, naming the field."""
+        for name in ('domain_m', 'horizon_tr', 'act_tr', 'margin_deg', 'slow_factor'):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or v < 0.0:
+                raise ValueError(f'{name} must be a finite number >= 0, got {v!r}')
+        if not self.offsets_deg or any(not 0.0 < o <= 90.0 for o in self.offsets_deg) \
+                or list(self.offsets_deg) != sorted(self.offsets_deg):
+            raise ValueError('offsets_deg must be increasing, each in (0, 90], got '
+                             f'{self.offsets_deg!r}')
+        if not 0.0 < self.slow_factor <= 1.0:
+            raise ValueError(f'slow_factor must be in (0, 1], got {self.slow_factor}')
+
+
+@dataclass(frozen=True)
+class Target:
+    """A tracked target: position [m], velocity [m/s], and the two hull radii summed [m]."""
+
+    target_id: int
+    x: float
+    y: float
+    vx: float
+    vy: float
+    clearance_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class RuleDecision:
+    """
+    The rule layer's decision of one tick.
+
+    :ivar offset_rad: the course change from the path's course (< 0 starboard) [rad].
+    :ivar speed_factor: the share of the cruise speed to sail (1: unchanged).
+    :ivar roles: per target: ``none``, ``give-way``, ``stand-on`` or ``stand-on-acting``.
+    :ivar types: per target, its encounter type.
+    """
+
+    offset_rad: float
+    speed_factor: float
+    roles: Dict[int, str]
+    types: Dict[int, str]
+
+
+def cpa(px: float, py: float, vx: float, vy: float) -> Tuple[float, float]:
+    """Return (distance [m], time [s], >= 0) of the closest approach of relative motion."""
+    vv = vx * vx + vy * vy
+    t = 0.0 if vv < 1e-12 else max(0.0, -(px * vx + py * vy) / vv)
+    return math.hypot(px + vx * t, py + vy * t), t
+
+
+@dataclass
+class _Encounter:
+    role: str
+    offset_rad: float = 0.0
+    speed_factor: float = 1.0
+
+
+@dataclass
+class RuleSupervisor:
+    """
+    The rule layer of one vessel (see the module docstring).
+
+    :ivar params: its tunables. :ivar t_r_s: the vessel's maneuvering response time [s].
+    :ivar cruise_mps: the speed it sails its path at [m/s].
+    :ivar extent_m: how far the team reaches from this vessel [m] (0 alone).
+    """
+
+    params: RuleParams
+    t_r_s: float
+    cruise_mps: float
+    extent_m: float = 0.0
+    _tracker: EncounterTracker = field(default=None)  # type: ignore[assignment]
+    _active: Dict[int, _Encounter] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        """Start with no encounter."""
+        if self._tracker is None:
+            self._tracker = EncounterTracker(self.params.margin_deg)
+
+    def _clears(self, x: float, y: float, course: float, speed: float, tg: Target,
+                astern: bool) -> bool:
+        """Return True if sailing ``course`` at ``speed`` clears ``tg`` (and astern if asked)."""
+        ux, uy = speed * math.cos(course), speed * math.sin(course)
+        rx, ry, wx, wy = tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy
+        d, t = cpa(rx, ry, wx, wy)
+        if d - tg.clearance_m < self.params.domain_m + self.extent_m:
+            return False
+        if astern:
+            # At the closest approach, the own ship abaft the target's beam.
+            ox, oy = x + ux * t, y + uy * t
+            qx, qy = tg.x + tg.vx * t, tg.y + tg.vy * t
+            return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
+        return True
+
+    def _alteration(self, x: float, y: float, course: float, tg: Target, kind: str,
+                    at_least: float = 0.0) -> Tuple[float, float]:
+        """Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``."""
+        sides = (-1.0, 1.0) if kind == 'overtaking-give-way' else (-1.0,)
+        astern = kind == 'crossing-give-way'
+        for factor in (1.0, self.params.slow_factor):
+            for deg in self.params.offsets_deg:
+                if math.radians(deg) < at_least - 1e-12:
+                    continue
+                for side in sides:
+                    off = side * math.radians(deg)
+                    if self._clears(x, y, course + off, factor * self.cruise_mps, tg, astern):
+                        return off, factor
+        return -math.radians(self.params.offsets_deg[-1]), self.params.slow_factor
+
+    def decide(self, x: float, y: float, yaw: float, speed: float, path_course: float,
+               targets: Sequence[Target]) -> RuleDecision:
+        """
+        Return the decision for this tick.
+
+        :param x: own position [m]. :param y: [m]. :param yaw: own heading (REP 103) [rad].
+        :param speed: own speed [m/s]. :param path_course: the path's course here [rad].
+        :param targets: the tracked targets (a target not given is lost: its encounter ends).
+        """
+        p = self.params
+        horizon = p.horizon_tr * self.t_r_s
+        seen = {tg.target_id for tg in targets}
+        for tid in [k for k in self._active if k not in seen]:
+            self._end(tid)
+        roles: Dict[int, str] = {}
+        types: Dict[int, str] = {}
+        for tg in sorted(targets, key=lambda t: t.target_id):
+            tid = tg.target_id
+            course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
+            ux, uy = self.cruise_mps * math.cos(path_course), self.cruise_mps * math.sin(
+                path_course)
+            d_plan, t_plan = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
+            risk = (d_plan - tg.clearance_m < p.domain_m + self.extent_m
+                    and 0.0 < t_plan <= horizon)
+            enc = self._active.get(tid)
+            beta, alpha = relative_bearings(x, y, yaw, tg.x, tg.y, course)
+            kind = self._tracker.update(tid, beta, alpha, risk or enc is not None)
+            types[tid] = kind
+            range_m = math.hypot(tg.x - x, tg.y - y) - tg.clearance_m
+            vx, vy = speed * math.cos(yaw), speed * math.sin(yaw)
+            d_now, t_now = cpa(tg.x - x, tg.y - y, tg.vx - vx, tg.vy - vy)
+            if enc is not None and t_now <= 0.0 and range_m > p.domain_m + self.extent_m:
+                self._end(tid)  # past and clear: back to the path
+                enc = None
+                kind = types[tid] = self._tracker.update(tid, beta, alpha, False)
+                risk = False
+            if enc is None and risk:
+                enc = self._active[tid] = _Encounter(
+                    'stand-on' if kind in STAND_ON else 'give-way')
+            if enc is None:
+                roles[tid] = 'none'
+                continue
+            if enc.role == 'stand-on':
+                plainly_not = (d_now - tg.clearance_m < p.domain_m + self.extent_m
+                               and t_now < p.act_tr * self.t_r_s)
+                if plainly_not:
+                    enc.role = 'stand-on-acting'
+            if enc.role in ('give-way', 'stand-on-acting'):
+                as_kind = kind if kind in GIVE_WAY else 'head-on'
+                held = path_course + enc.offset_rad
+                astern = as_kind == 'crossing-give-way'
+                if enc.offset_rad == 0.0 or not self._clears(
+                        x, y, held, enc.speed_factor * self.cruise_mps, tg, astern):
+                    enc.offset_rad, enc.speed_factor = self._alteration(
+                        x, y, path_course, tg, as_kind, abs(enc.offset_rad))
+            roles[tid] = enc.role
+        acting = [e for e in self._active.values() if e.role != 'stand-on']
+        offset = 0.0
+        if acting:
+            starboard = [e.offset_rad for e in acting if e.offset_rad < 0.0]
+            offset = min(starboard) if starboard else max(e.offset_rad for e in acting)
+        factor = min((e.speed_factor for e in acting), default=1.0)
+        return RuleDecision(offset, factor, roles, types)
+
+    def _end(self, target_id: int) -> None:
+        self._active.pop(target_id, None)
+        self._tracker.release(target_id)
+
+    def role(self, target_id: int) -> Optional[str]:
+        """Return a target's role in an active encounter, or None."""
+        e = self._active.get(target_id)
+        return None if e is None else e.role
