@@ -83,3 +83,49 @@ def test_angles_outside_the_principal_range_are_the_same_angles():
     assert classify(365.0, -360.0) == classify(5.0, 0.0) == 'head-on'
     assert classify(-180.0, 0.0) == classify(180.0, 0.0) == 'overtaking-stand-on'
     assert classify(400.0, -340.0) == classify(40.0, 20.0)
+
+
+def test_exact_boundaries_strict_sectors_and_tolerances_of_0_001_rad():
+    from usv_guidance.rules.encounter import LIMIT_DEG
+    # More than 22.5 deg abaft the beam: 112.5 and 247.5 themselves are not.
+    assert classify(112.5, 0.0) == 'none' and classify(247.5, 0.0) == 'none'
+    assert classify(112.5 + 1e-9, 0.0) == 'overtaking-stand-on'
+    assert classify(0.0, 112.5) == 'none' and classify(0.0, 247.5) == 'none'
+    assert classify(0.0, 112.5 + 1e-9) == 'overtaking-give-way'
+    # Tolerances include their end plus 0.001 rad.
+    edge = 67.5 + LIMIT_DEG
+    assert classify(180.0, edge) == 'overtaking-stand-on'
+    assert classify(180.0, edge + 1e-9) == 'none'
+    assert classify(edge, 180.0) == 'overtaking-give-way'
+    assert classify(edge + 1e-9, 180.0) == 'none'
+    five = 5.0 + LIMIT_DEG
+    assert classify(five, -five) == 'head-on' and classify(-five, five) == 'head-on'
+    assert classify(five + 1e-9, 0.0) == 'crossing-give-way'
+    assert classify(0.0, five + 1e-9) == 'crossing-stand-on'
+    # Crossing sectors: beta (alpha) strictly over 0 and under 112.5, the other bearing
+    # strictly over -112.5 and at most 5 deg + 0.001 rad.
+    assert classify(112.5, -30.0) == 'none' and classify(30.0, -112.5) == 'none'
+    assert classify(30.0, -112.5 - 1e-9) == 'overtaking-give-way'
+    assert classify(30.0, -112.5 + 1e-9) == 'crossing-give-way'
+    assert classify(30.0, five) == 'crossing-give-way'
+    assert classify(30.0, five + 1e-9) == 'none'
+    assert classify(-30.0, 112.5) == 'none' and classify(-112.5, 30.0) == 'none'
+    assert classify(-112.5 - 1e-9, 30.0) == 'overtaking-stand-on'
+    assert classify(-112.5 + 1e-9, 30.0) == 'crossing-stand-on'
+    assert classify(five, 30.0) == 'crossing-stand-on'
+    assert classify(five + 1e-9, 30.0) == 'none'
+
+
+def test_signed_angles_and_the_robust_classification_neighbourhood():
+    from usv_guidance.rules.encounter import _signed, classify_robust
+    assert [_signed(d) for d in (180.0, -180.0, 540.0, 181.0, -181.0, 360.5, -179.5)] == \
+        [180.0, 180.0, 180.0, -179.0, 179.0, 0.5, -179.5]
+    assert classify_robust(30.0, -30.0, 0.0) == 'crossing-give-way'
+    assert classify_robust(4.3, 0.0, 0.5) == 'head-on'  # 5.3 would not be
+    assert classify_robust(0.0, 4.3, 0.5) == 'head-on'
+    assert classify_robust(0.0, -4.8, 0.5) is None  # -5.3 is not head-on
+    assert classify_robust(-4.8, 0.0, 0.5) is None
+    assert classify_robust(45.0, -108.0, 5.0) is None
+    tracker = EncounterTracker()
+    tracker.release(7)  # not tracked: nothing to end
+    assert tracker.held(7) is None

@@ -133,3 +133,136 @@ def test_params_are_checked_by_name():
         RuleParams(offsets_deg=(30.0, 100.0))
     with pytest.raises(ValueError, match='slow_factor'):
         RuleParams(slow_factor=0.0)
+
+
+def test_clears_by_hand_domain_hulls_team_and_astern():
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    # North at 5 m/s from (0, 0); a westbound target at 10 m/s.
+    assert not sup._clears(0.0, 0.0, NORTH, 5.0, Target(1, 200.0, 100.0, -10.0, 0.0), False)
+    # From (200, 160): closest 53.7 m at 22.4 s, the own ship then east of it (astern).
+    behind = Target(1, 200.0, 160.0, -10.0, 0.0)
+    assert sup._clears(0.0, 0.0, NORTH, 5.0, behind, False)
+    assert sup._clears(0.0, 0.0, NORTH, 5.0, behind, True)
+    # From (200, 40): as close, but ahead of it.
+    ahead = Target(1, 200.0, 40.0, -10.0, 0.0)
+    assert sup._clears(0.0, 0.0, NORTH, 5.0, ahead, False)
+    assert not sup._clears(0.0, 0.0, NORTH, 5.0, ahead, True)
+    # Hulls (5 m) and the team's extent (5 m) come off the 53.7 m.
+    assert not sup._clears(0.0, 0.0, NORTH, 5.0, Target(1, 200.0, 160.0, -10.0, 0.0, 5.0),
+                           False)
+    assert not RuleSupervisor(RuleParams(), 6.0, CRUISE, extent_m=5.0)._clears(
+        0.0, 0.0, NORTH, 5.0, behind, False)
+    # The same away from the origin.
+    assert sup._clears(700.0, -300.0, NORTH, 5.0, Target(1, 900.0, -140.0, -10.0, 0.0), True)
+    assert not sup._clears(700.0, -300.0, NORTH, 5.0, Target(1, 900.0, -260.0, -10.0, 0.0),
+                           True)
+
+
+def test_the_smallest_alteration_that_clears_slowing_down_and_the_last_resort():
+    sup = RuleSupervisor(RuleParams(domain_m=60.0), 6.0, CRUISE)
+    # Head-on, 15 m/s closing: the closer, the larger the alteration.
+    for y0, deg in ((400.0, 30.0), (300.0, 40.0), (250.0, 50.0), (200.0, 60.0),
+                    (150.0, 80.0)):
+        assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, y0, 0.0, -10.0),
+                               'head-on') == (pytest.approx(-math.radians(deg)), 1.0), y0
+    # Not below a held one.
+    off, _ = sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, 400.0, 0.0, -10.0), 'head-on',
+                             math.radians(45.0))
+    assert off == pytest.approx(-math.radians(50.0))
+    # Crossing close ahead: 80 deg at half speed passes astern where full speed cannot.
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 150.0, 75.0, -3.0, 0.0),
+                           'crossing-give-way') == (pytest.approx(-math.radians(80.0)), 0.5)
+    # Nothing clears: 90 deg to starboard at half speed.
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, 60.0, 0.0, -10.0), 'head-on') == (
+        pytest.approx(-math.radians(90.0)), 0.5)
+    # Overtaking: to port where starboard would not clear; starboard first otherwise.
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 20.0, 100.0, 0.0, 2.0),
+                           'overtaking-give-way') == (pytest.approx(math.radians(30.0)), 1.0)
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 20.0, 150.0, 0.0, 2.0),
+                           'overtaking-give-way') == (pytest.approx(-math.radians(30.0)), 1.0)
+    # Other roles never to port.
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 20.0, 100.0, 0.0, 2.0),
+                           'head-on')[0] < 0.0
+
+
+def test_decisions_are_the_same_away_from_the_origin_and_with_several_targets():
+    def run(dx, dy, targets):
+        sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+        return sup.decide(dx, dy, NORTH, CRUISE, NORTH,
+                          [Target(k, dx + tx, dy + ty, vx, vy) for k, (tx, ty, vx, vy)
+                           in targets])
+    head_on = [(1, (0.0, 1000.0, 0.0, -5.0))]
+    a, b = run(0.0, 0.0, head_on), run(3000.0, -2000.0, head_on)
+    assert a == b and a.offset_rad < 0.0
+    # Two give-way targets: the larger starboard alteration of the two.
+    two = [(2, (0.0, 1000.0, 0.0, -5.0)), (1, (0.0, 120.0, 0.0, -5.0))]
+    both = run(0.0, 0.0, two)
+    near = run(0.0, 0.0, [two[1]])
+    assert both.offset_rad == near.offset_rad < run(0.0, 0.0, [two[0]]).offset_rad
+    assert both.roles == {1: 'give-way', 2: 'give-way'}
+    # An overtaking alteration to port alone is taken as it is.
+    port = RuleSupervisor(RuleParams(domain_m=60.0), 6.0, CRUISE).decide(
+        0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 20.0, 100.0, 0.0, 2.0)])
+    assert port.offset_rad == pytest.approx(math.radians(30.0))
+
+
+def test_risk_counts_hulls_the_team_and_the_horizon():
+    def decide(target, extent=0.0, params=RuleParams()):
+        return RuleSupervisor(params, 6.0, CRUISE, extent).decide(
+            0.0, 0.0, NORTH, CRUISE, NORTH, [target])
+    # A reciprocal course 60 m off: no risk alone; a risk with 15 m of hulls or a wide team.
+    assert decide(Target(1, 60.0, 1000.0, 0.0, -5.0)).roles[1] == 'none'
+    assert decide(Target(1, 60.0, 1000.0, 0.0, -5.0, 15.0)).roles[1] == 'give-way'
+    assert decide(Target(1, 60.0, 1000.0, 0.0, -5.0), extent=15.0).roles[1] == 'give-way'
+    # The closest approach 130 s ahead: beyond 20 t_r = 120 s, not yet a risk.
+    assert decide(Target(1, 0.0, 1300.0, 0.0, -5.0)).roles[1] == 'none'
+    assert decide(Target(1, 0.0, 1300.0, 0.0, -5.0),
+                  params=RuleParams(horizon_tr=22.0)).roles[1] == 'give-way'
+    # A stationary target dead ahead is a risk (a vessel not under command, say).
+    assert decide(Target(1, 0.0, 500.0, 0.0, 0.0)).roles[1] == 'give-way'
+
+
+def test_a_held_alteration_grows_when_it_no_longer_clears_and_ends_past_and_clear():
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    first = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 0.0, 1000.0, 0.0, -5.0)])
+    # The target turns toward the altered course: the held alteration no longer clears.
+    after = sup.decide(0.0, 0.0, NORTH + first.offset_rad, CRUISE, NORTH,
+                       [Target(1, 60.0, 300.0, 2.0, -5.0)])
+    assert after.offset_rad < first.offset_rad
+    # Past (opening) but within the domain: still on; past and clear: over.
+    still = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 40.0, -10.0, 0.0, -5.0)])
+    assert still.roles[1] == 'give-way'
+    over = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 60.0, -10.0, 0.0, -5.0)])
+    assert over.roles[1] == 'none' and over.offset_rad == 0.0 and sup.role(1) is None
+
+
+def test_stand_on_acts_when_the_cpa_is_under_act_tr_and_too_close():
+    params = RuleParams(act_tr=5.0)
+    sup = RuleSupervisor(params, 6.0, CRUISE)
+    # From port, crossing; closest approach 0 at 120 s: stand on.
+    tg = Target(1, -600.0, 600.0, 5.0, 0.0)
+    assert sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [tg]).roles[1] == 'stand-on'
+    # 31 s to go: still; 29 s: act, to starboard.
+    at31 = Target(1, -155.0, 155.0, 5.0, 0.0)
+    assert sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [at31]).roles[1] == 'stand-on'
+    at29 = Target(1, -145.0, 145.0, 5.0, 0.0)
+    d = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [at29])
+    assert d.roles[1] == 'stand-on-acting' and d.offset_rad < 0.0
+    # A stand-on target that will pass clear on the present course is left alone.
+    sup = RuleSupervisor(params, 6.0, CRUISE)
+    sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [tg])
+    clear = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, -145.0, 300.0, 5.0, 0.0)])
+    assert clear.roles[1] == 'stand-on' and clear.offset_rad == 0.0
+
+
+def test_more_params_checks():
+    for bad in (math.nan, True, 'x'):
+        with pytest.raises(ValueError, match='horizon_tr'):
+            RuleParams(horizon_tr=bad)
+    RuleParams(domain_m=0.0, offsets_deg=(90.0,), slow_factor=1.0)
+    with pytest.raises(ValueError, match='offsets_deg must be increasing, each in'):
+        RuleParams(offsets_deg=())
+    with pytest.raises(ValueError, match='offsets_deg'):
+        RuleParams(offsets_deg=(0.5, 91.0))
+    with pytest.raises(ValueError, match='slow_factor'):
+        RuleParams(slow_factor=1.5)
