@@ -37,10 +37,14 @@ for pkg in usv_guidance usv_sim usv_msgs_py usv_planner; do
 done
 # Linters, import-purity checks (subprocesses), the rooms' size and layering check (it reads
 # the sources, which mutmut's trampolines make longer) and the ROS node test do not exercise
-# mutants.
+# mutants. Nor do the Dask cluster and usv-tune tests (test_cluster.py, test_tuning.py): they
+# test the executors, which are not mutated, and reach the cores only through whole batches
+# on local Dask clusters, 10-30 s a mutant and 200-300 s for one that hangs a worker (a full
+# run with them was not done after 80 minutes); the cores' own tests reach the same code.
 rm -f "$WORK"/tests/*/test_flake8.py "$WORK"/tests/*/test_pep257.py \
   "$WORK"/tests/*/test_core_is_ros_free.py "$WORK"/tests/usv_planner/test_planner_node.py \
-  "$WORK"/tests/usv_sim/test_rooms.py
+  "$WORK"/tests/usv_sim/test_rooms.py "$WORK"/tests/usv_sim/test_cluster.py \
+  "$WORK"/tests/usv_sim/test_tuning.py
 find "$WORK" -name __pycache__ -prune -exec rm -rf {} +
 python benchmarks/mutation_report.py config "${1:-}" ${MUTATION_TESTS:-} > "$WORK/setup.cfg"
 cd "$WORK"
