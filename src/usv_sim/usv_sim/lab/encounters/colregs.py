@@ -5,6 +5,7 @@ from typing import Any, Dict, List, Sequence
 
 import numpy as np
 from usv_guidance.path_geometry import cross_track_error
+from usv_guidance.rules.supervisor import cpa
 from usv_msgs_py.geometry import wrap_to_pi
 
 GIVE_WAY = ('head-on', 'crossing-give-way', 'overtaking-give-way')
@@ -160,8 +161,7 @@ def _velocities(t: np.ndarray, xy: np.ndarray) -> np.ndarray:
 
 def _tcpa(r: np.ndarray, v: np.ndarray) -> float:
     """Return the time [s] to the closest approach of relative position r and velocity v."""
-    vv = float(np.dot(v, v))
-    return 0.0 if vv < 1e-12 else max(0.0, -float(np.dot(r, v)) / vv)
+    return cpa(float(r[0]), float(r[1]), float(v[0]), float(v[1]))[1]
 
 
 def route_costs(arrays: Dict[str, np.ndarray], leader: int, route: np.ndarray,

@@ -7,6 +7,8 @@ import math
 import sys
 from typing import List, Optional, Tuple
 
+from usv_guidance.rules.supervisor import cpa as relative_cpa
+
 KNOT_MPS = 1852.0 / 3600.0
 DEFAULT_HULL_M = (50.0, 10.0)
 """Length, width [m] of a target ship whose file gives no dimensions (warned): the smallest
@@ -221,11 +223,7 @@ def _schema() -> str:
 def cpa(p_a: Tuple[float, float], v_a: Tuple[float, float], p_b: Tuple[float, float],
         v_b: Tuple[float, float]) -> Tuple[float, float]:
     """Return (CPA distance [m], TCPA [s], >= 0) of two ships at constant velocity."""
-    rx, ry = p_b[0] - p_a[0], p_b[1] - p_a[1]
-    vx, vy = v_b[0] - v_a[0], v_b[1] - v_a[1]
-    vv = vx * vx + vy * vy
-    t = 0.0 if vv < 1e-12 else max(0.0, -(rx * vx + ry * vy) / vv)
-    return math.hypot(rx + vx * t, ry + vy * t), t
+    return relative_cpa(p_b[0] - p_a[0], p_b[1] - p_a[1], v_b[0] - v_a[0], v_b[1] - v_a[1])
 
 
 def situation_files(path: str) -> List[str]:
