@@ -64,8 +64,33 @@ def test_latched_messages_wait_for_the_start_and_are_logged_at_tick_0(tmp_path):
     assert run_custom_data(rec.status)['usv.scenario'] == 's1_n3'
 
 
+def without_simulator(tmp_path):
+    rec = Recording(BagWriter(str(tmp_path / 'bag')), tf_depth=100)
+    assert rec.add_topic('/planner/path', 'nav_msgs/msg/Path', True, True, 1)
+    return rec
+
+
+def test_a_simulator_that_starts_seconds_after_the_planner_still_starts_the_bag(tmp_path):
+    # CI, parallel system tests on 2 cores: the simulator's status came over 2 s after the
+    # planner's latched map; the map was logged at 0 and the bag spanned 55 years.
+    rec = without_simulator(tmp_path)
+    rec.message('/planner/path', map_message())
+    for k in range(int(HOLD_S * 10)):  # the drain timer, 0.1 s apart, under HOLD_S
+        rec.drain(k / 10)
+    assert rec.bag.count == 0
+    assert rec.add_topic('/' + names.TOPIC_SIM_STATUS, 'std_msgs/msg/String', True, True, 1)
+    rec.drain(HOLD_S + 1.0)  # discovered, its latched status not in yet: still held
+    assert rec.bag.count == 0
+    rec.drain(10 * HOLD_S)
+    assert rec.bag.count == 0
+    rec.message('/' + names.TOPIC_SIM_STATUS, status('running'))
+    rec.drain(10 * HOLD_S + 0.1)
+    rec.close(10 * HOLD_S + 0.2)
+    assert log_times(tmp_path) == [('/planner/path', START), ('/sim/status', START)]
+
+
 def test_without_a_start_held_messages_go_out_after_hold_s(tmp_path):
-    rec = recording(tmp_path)
+    rec = without_simulator(tmp_path)
     rec.message('/planner/path', map_message())
     rec.drain(10.0)
     rec.drain(10.0 + HOLD_S)
@@ -152,7 +177,7 @@ def test_the_first_clock_starts_the_run_and_headerless_messages_take_the_latest_
 
 
 def test_held_headerless_messages_of_a_graph_without_a_simulator_are_logged_at_0(tmp_path):
-    rec = recording(tmp_path)
+    rec = without_simulator(tmp_path)
     rec.add_topic('/m', 'visualization_msgs/msg/MarkerArray', True, False, 10)
     rec.message('/m', markers())
     rec.drain(0.0)

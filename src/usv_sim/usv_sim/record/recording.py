@@ -3,7 +3,8 @@ The recorder's core (ROS-free): what a message's log time is, what waits, when t
 
 :class:`Recording` takes topics and their CDR bytes as ``recorder_node`` receives them and
 writes them through a :class:`usv_sim.record.bag.BagWriter`: repeats written once, messages
-without a time of their own held until the run's start is known (at most :data:`HOLD_S`), one
+without a time of their own held until the run's start is known (for as long as it takes once a
+simulator's status topic is in the graph, else at most :data:`HOLD_S`), one
 ``/tf`` per tick from the odometry, and, once the simulator reports ``done``, the answer to
 whether the bag holds the whole run (:meth:`Recording.missing`, :meth:`Recording.finished`).
 The rules are the node's (see :mod:`usv_sim.record.recorder_node`); wall times are passed in.
@@ -16,8 +17,16 @@ from usv_msgs_py import names
 from usv_sim.record.bag import (BagWriter, header_stamp_ns, odometry_tf_frame, qos_of, tf_message,
                                 TfBatcher, TYPESTORE)
 
-HOLD_S = 2.0
-"""Longest wall time messages wait for the run's start before they are written anyway [s]."""
+HOLD_S = 15.0
+"""
+Longest wall time messages wait for the run's start on a graph with no simulator yet [s].
+
+Once ``sim/status`` is discovered they wait for its start however long it takes: the status is
+latched, so it comes. Before that, a simulator may still be starting: in ``scripts/demo.sh`` it
+is started after the planner, whose latched map and path reach the recorder first, and on a
+loaded 2-core machine (CI's parallel system tests) its start has come more than 2 s (this bound's
+earlier value) after them, so the map was logged at time 0 and the bag spanned 55 years.
+"""
 DONE_WAIT_S = 10.0
 """Longest wall time after ``done`` the recorder waits for the run's last messages [s] (a repair
 under 20 % loss takes well under 2 s; a node killed between its answer and its diagnostics
@@ -70,6 +79,7 @@ class Recording:
         self.status: Optional[dict] = None
         self._start_ns: Optional[int] = None
         self._done_wall: Optional[float] = None
+        self._simulator = False
 
     def add_topic(self, topic: str, msgtype: str, reliable: bool, durable: bool,
                   depth: int) -> bool:
@@ -79,6 +89,8 @@ class Recording:
         self.bag.add_topic(topic, msgtype, [qos_of(reliable, durable, depth)])
         if durable:
             self._durable.add(topic)
+        if topic == '/' + names.TOPIC_SIM_STATUS:
+            self._simulator = True
         return True
 
     def message(self, topic: str, data: bytes) -> None:
@@ -105,7 +117,7 @@ class Recording:
             # kept for a late reader) and messages without a header (markers), which would be
             # logged at the latest /clock, still 0. Stamped messages are written at once. On a
             # graph without our simulator the start never comes: after HOLD_S of wall time
-            # the held messages are written with the time there is.
+            # with no sim/status topic the held messages are written with the time there is.
             stamped = []
             for t, d in pending:
                 if t in self._durable or header_stamp_ns(self.bag.types[t], d) is None:
@@ -115,7 +127,8 @@ class Recording:
             if self._held and self._held_since is None:
                 self._held_since = now
             pending = stamped
-            if self._held_since is not None and now - self._held_since > HOLD_S:
+            if (not self._simulator and self._held_since is not None
+                    and now - self._held_since > HOLD_S):
                 pending, self._held = self._held + pending, []
         else:
             pending, self._held = self._held + pending, []
