@@ -44,13 +44,13 @@ export USV_SHARED_DIR
 trap 'rm -rf "$USV_SHARED_DIR"' EXIT
 set +e
 echo "== pytest tests/ -m viewer (the real-viewer tests, alone) [${SECONDS} s]"
-python -m pytest tests/ -p no:cacheprovider -m viewer "$@"
+python -m pytest tests/ -p no:cacheprovider -m viewer --durations=5 "$@"
 viewer_rc=$?
 echo "== pytest tests/ (the other system tests, $JOBS processes) [${SECONDS} s]"
 if [ "$JOBS" -gt 1 ]; then
-  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" --durations=25 "$@"
 else
-  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' --durations=25 "$@"
 fi
 pytest_rc=$?
 echo "== done [${SECONDS} s]"

@@ -89,8 +89,7 @@ class Recording:
         self.bag.add_topic(topic, msgtype, [qos_of(reliable, durable, depth)])
         if durable:
             self._durable.add(topic)
-        if topic == '/' + names.TOPIC_SIM_STATUS:
-            self._simulator = True
+        self._simulator |= topic == '/' + names.TOPIC_SIM_STATUS
         return True
 
     def message(self, topic: str, data: bytes) -> None:
