@@ -15,6 +15,14 @@ if command -v npm >/dev/null && [ ! -d tests/foxglove/node_modules/@foxglove/ros
 fi
 rm -rf build/*/test_results
 mkdir -p log
+# Both pytest runs below share one demo bag (USV_SHARED_DIR): it is recorded now, beside the
+# colcon tests, whose last half-minute (usv_sim's tests alone) leaves a core idle; the tests
+# that need it wait for it (tests/conftest.py make_fresh_demo).
+USV_SHARED_DIR=$(mktemp -d /tmp/usv-tests.XXXXXX)
+export USV_SHARED_DIR
+python tests/conftest.py --fresh-demo "$USV_SHARED_DIR" > log/fresh-demo.log 2>&1 &
+demo_pid=$!
+trap 'kill $demo_pid 2>/dev/null; rm -rf "$USV_SHARED_DIR"' EXIT
 # usv_sim's tests (most of the time) beside the other three packages': colcon would wait for
 # its dependencies' tests first, which a test run does not need. Nothing runs beside the
 # real-viewer tests that follow: Chromium's software WebGL takes both cores, and the viewer
@@ -36,12 +44,8 @@ colcon test-result --test-result-base build --verbose || result_rc=$?
 # than cores pay. Each test takes a ROS domain of its own (tests/conftest.py); the modules whose
 # tests share session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of
 # its own). USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests (marker viewer) run
-# first, alone and one at a time. Both runs share one demo bag (USV_SHARED_DIR); the parallel
-# run's summary is the last line but one.
+# first, alone and one at a time. The parallel run's summary is the last line but one.
 JOBS=${USV_TEST_JOBS:-3}
-USV_SHARED_DIR=$(mktemp -d /tmp/usv-tests.XXXXXX)
-export USV_SHARED_DIR
-trap 'rm -rf "$USV_SHARED_DIR"' EXIT
 set +e
 echo "== pytest tests/ -m viewer (the real-viewer tests, alone) [${SECONDS} s]"
 python -m pytest tests/ -p no:cacheprovider -m viewer --durations=5 "$@"

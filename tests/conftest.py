@@ -90,22 +90,16 @@ def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=2
     return proc, bag, logs
 
 
-@pytest.fixture(scope='session')
-def fresh_demo(tmp_path_factory, worker_id):
+def make_fresh_demo(common):
     """
-    One full ``scripts/demo.sh s1_n3 eaw`` run of the current code, shared by every test of
-    the session that needs a fresh bag: (process, bag folder, log folder, environment).
+    Run the session's fresh demo into folder ``common`` unless it is there; return its record.
 
-    Shared across pytest-xdist's workers too: the first worker to ask runs the demo in the
-    session's common folder, holding a lock; the others wait for it and read its result. With
-    ``USV_SHARED_DIR`` set (``scripts/test.sh`` sets it for its two pytest runs) that folder
-    is the common one, so the viewer's run after the parallel one uses the same bag.
+    Holding a lock, so every process that asks at once gets the one run: the first runs it, the
+    others wait and read its record (``fresh_demo.json``: return code, output, bag, logs,
+    environment). ``scripts/test.sh`` starts it beside the colcon tests (``python
+    tests/conftest.py --fresh-demo DIR``), whose last half-minute leaves a core idle.
     """
-    common = tmp_path_factory.getbasetemp()
-    if os.environ.get('USV_SHARED_DIR'):
-        common = pathlib.Path(os.environ['USV_SHARED_DIR'])
-    elif worker_id != 'master':
-        common = common.parent  # the folder every worker's own basetemp is in
+    common = pathlib.Path(common)
     record = common / 'fresh_demo.json'
     with open(common / 'fresh_demo.lock', 'w') as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
@@ -121,7 +115,26 @@ def fresh_demo(tmp_path_factory, worker_id):
             record.write_text(json.dumps({'returncode': proc.returncode, 'stdout': proc.stdout,
                                           'stderr': proc.stderr, 'args': proc.args,
                                           'bag': bag, 'logs': logs, 'env': env}))
-    done = json.loads(record.read_text())
+    return json.loads(record.read_text())
+
+
+@pytest.fixture(scope='session')
+def fresh_demo(tmp_path_factory, worker_id):
+    """
+    One full ``scripts/demo.sh s1_n3 eaw`` run of the current code, shared by every test of
+    the session that needs a fresh bag: (process, bag folder, log folder, environment).
+
+    Shared across pytest-xdist's workers too (:func:`make_fresh_demo`): with
+    ``USV_SHARED_DIR`` set (``scripts/test.sh`` sets it for its two pytest runs) that folder
+    is the common one, so the viewer's run and the parallel one use the same bag; else the
+    session's.
+    """
+    common = tmp_path_factory.getbasetemp()
+    if os.environ.get('USV_SHARED_DIR'):
+        common = pathlib.Path(os.environ['USV_SHARED_DIR'])
+    elif worker_id != 'master':
+        common = common.parent  # the folder every worker's own basetemp is in
+    done = make_fresh_demo(common)
     proc = subprocess.CompletedProcess(done['args'], done['returncode'], done['stdout'],
                                        done['stderr'])
     return proc, done['bag'], done['logs'], done['env']
@@ -282,3 +295,11 @@ def pytest_runtest_protocol(item, nextitem):
         f.write(json.dumps({'test': item.nodeid, 'wall_s': round(t1 - t0, 1),
                             'cpu_s': round(own1 - own0 + kids1 - kids0, 1),
                             'children_s': round(kids1 - kids0, 1)}) + '\n')
+
+
+if __name__ == '__main__':
+    import sys
+
+    if sys.argv[1:2] != ['--fresh-demo'] or len(sys.argv) != 3:
+        sys.exit('usage: python tests/conftest.py --fresh-demo DIR')
+    sys.exit(make_fresh_demo(sys.argv[2])['returncode'])

@@ -1,5 +1,7 @@
 """Eq. (2) has Figure 3's shape; the series of Eqs. (3), (4), (7) diminishes and sums to w_s."""
 
+import math
+
 import numpy as np
 import pytest
 from usv_guidance.weights import adaptive_weight, common_ratio, series_weights
@@ -27,6 +29,22 @@ def test_series_is_strictly_decreasing_and_sums_to_w_s(z, w_s):
     p = common_ratio(z)
     assert 0 < p < 1
     assert np.allclose(w[1:] / w[:-1], p)
+
+
+@pytest.mark.parametrize('z', [2, 3, 5, 8, 13, 40])
+def test_the_ratio_is_the_root_to_the_last_bit(z):
+    import math
+
+    def excess(p):
+        return sum(p ** k for k in range(1, z + 1)) - 1.0
+    p = common_ratio(z)
+    assert excess(p) <= 0.0 < excess(math.nextafter(p, 1.0))  # the largest such double
+
+
+def test_the_default_ratio_is_the_one_every_result_was_made_with():
+    # SciPy's brentq gave this double for Z = 5 (docs/RESULTS.md and the calibration used it).
+    assert common_ratio(5) == 0.508660391642004
+    assert common_ratio(2) == (math.sqrt(5.0) - 1.0) / 2.0  # the golden ratio's inverse
 
 
 def test_series_needs_two_points():

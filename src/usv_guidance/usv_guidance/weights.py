@@ -11,13 +11,17 @@ a = w_s / 2) on the actual position, and p in (0, 1) solves
 so the Z + 1 weights a p^(z-1) are strictly decreasing and sum to w_s exactly as Eq. (4)
 demands of the whole series. p does not depend on w_s (a is a fixed share of it), so it is
 solved once per Z. Z >= 2 is needed: with Z = 1 the two weights would be equal (p = 1).
+
+p is found by bisection to the last bit: the largest double at which the excess is not
+positive. (Until 2026-12 it came from SciPy's brentq, which lands on either neighbour of the
+root; for the default Z = 5 that was this same double, so every result stands. Importing
+``scipy.optimize`` cost each guidance process about 0.25 s of CPU at start-up.)
 """
 
 from functools import lru_cache
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 def adaptive_weight(d_m: float, t_r_s: float, k_w: float = 0.2) -> float:
@@ -41,7 +45,15 @@ def common_ratio(z_points: int) -> float:
     def excess(p: float) -> float:
         return sum(p ** k for k in range(1, z_points + 1)) - 1.0
 
-    return brentq(excess, 1e-12, 1.0, xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    lo, hi = 0.5, 1.0  # excess(0.5) = -0.5 ** Z < 0 and excess(1) = Z - 1 > 0 for Z >= 2
+    while True:
+        mid = 0.5 * (lo + hi)
+        if mid <= lo or mid >= hi:  # lo and hi are neighbouring doubles
+            return lo
+        if excess(mid) > 0.0:
+            hi = mid
+        else:
+            lo = mid
 
 
 def series_weights(w_s: float, z_points: int) -> np.ndarray:
