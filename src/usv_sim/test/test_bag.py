@@ -55,7 +55,7 @@ def frame(child, stamp, x=0.0):
 
 
 def test_tf_batcher_gives_one_message_per_tick_with_every_frame():
-    batcher = TfBatcher()
+    batcher = TfBatcher(open_ticks=1)
     assert batcher.add(frame('usv_2/base_link', 0)) == []
     assert batcher.add(frame('usv_1/base_link', 0)) == []
     assert batcher.add(frame('usv_1/base_link', 0, x=5.0)) == []   # same child: replaced
@@ -66,6 +66,23 @@ def test_tf_batcher_gives_one_message_per_tick_with_every_frame():
     assert batcher.add(frame('usv_1/base_link', 100)) == []
     assert batcher.flush() == [(100, [frame('obstacle_1', 100), frame('usv_1/base_link', 100)])]
     assert batcher.flush() == []
+
+
+def test_tf_batcher_writes_a_tick_whole_when_the_vessels_odometry_comes_interleaved():
+    # The order a loaded subscriber took them in: usv_1 and usv_2 run a tick ahead of usv_3.
+    batcher, out = TfBatcher(), []
+    order = [('usv_1', 0), ('usv_2', 0), ('usv_1', 1), ('usv_2', 1), ('usv_3', 0),
+             ('usv_1', 2), ('usv_3', 1), ('usv_2', 2), ('usv_3', 2), ('usv_1', 3),
+             ('usv_2', 3), ('usv_3', 3), ('usv_1', 4), ('usv_2', 4), ('usv_3', 4)]
+    for name, tick in order:
+        out += batcher.add(frame(f'{name}/base_link', tick * 100))
+    assert [s for s, _ in out] == [0, 100]  # three ticks stay open
+    out += batcher.flush()
+    assert [s for s, _ in out] == [0, 100, 200, 300, 400]
+    assert all(len(frames) == 3 for _, frames in out)  # every tick whole
+    assert batcher.add(frame('usv_1/base_link', 400)) == [(400, [frame('usv_1/base_link', 400)])]
+    with pytest.raises(ValueError, match='open_ticks'):
+        TfBatcher(open_ticks=0)
 
 
 def test_bag_round_trip_with_tf_qos_and_log_times(tmp_path):

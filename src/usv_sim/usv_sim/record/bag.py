@@ -167,34 +167,44 @@ class TfBatcher:
     Gathers every transform of one tick into one ``/tf`` message.
 
     A viewer that seeks restores only the latest message of each topic: with one message per
-    tick holding every frame, the whole tree is there after any seek. A tick's batch is
-    complete when a transform of a later tick arrives (or at :meth:`flush`); a transform older
-    than the current tick (a late message) goes out alone, at its own stamp. A second
-    transform of the same child in one tick replaces the first.
+    tick holding every frame, the whole tree is there after any seek. The batches of the
+    ``open_ticks`` newest ticks stay open: a transform of a later tick closes the oldest (or
+    :meth:`flush` does), so a subscriber that takes one vessel's odometry of tick k + 1 before
+    another's of tick k (each topic is a reader of its own; a loaded machine interleaves them)
+    still writes tick k whole. (With one tick open, the first version, the recorder and the
+    live bridge each wrote such a tick in two parts, where their interleavings differed: a CI
+    run's bridge served a /tf the bag did not hold.) A transform of a tick already closed goes
+    out alone, at its own stamp. A second transform of the same child in one tick replaces the
+    first.
     """
 
-    def __init__(self) -> None:
-        """Start empty."""
-        self._stamp: Optional[int] = None
-        self._frames: Dict[str, TfFrame] = {}
+    def __init__(self, open_ticks: int = 3) -> None:
+        """Start empty, keeping the batches of the ``open_ticks`` newest ticks open."""
+        if open_ticks < 1:
+            raise ValueError(f'open_ticks must be >= 1, got {open_ticks}')
+        self._depth = int(open_ticks)
+        self._open: Dict[int, Dict[str, TfFrame]] = {}
+        self._closed: Optional[int] = None
 
     def add(self, frame: TfFrame) -> List[Tuple[int, List[TfFrame]]]:
         """Take one transform; return the batches now complete, as (stamp_ns, frames)."""
         stamp = frame[2]
-        if self._stamp is not None and stamp < self._stamp:
+        if self._closed is not None and stamp <= self._closed:
             return [(stamp, [frame])]
-        out = self.flush() if self._stamp is not None and stamp > self._stamp else []
-        self._stamp = stamp
-        self._frames[frame[1]] = frame
+        self._open.setdefault(stamp, {})[frame[1]] = frame
+        out = []
+        while len(self._open) > self._depth:
+            out.append(self._close(min(self._open)))
         return out
 
+    def _close(self, stamp: int) -> Tuple[int, List[TfFrame]]:
+        frames = self._open.pop(stamp)
+        self._closed = stamp
+        return stamp, sorted(frames.values(), key=lambda f: f[1])
+
     def flush(self) -> List[Tuple[int, List[TfFrame]]]:
-        """Return the pending batch, if any, and start empty."""
-        if self._stamp is None:
-            return []
-        out = [(self._stamp, sorted(self._frames.values(), key=lambda f: f[1]))]
-        self._stamp, self._frames = None, {}
-        return out
+        """Return the open batches, oldest first, and start empty."""
+        return [self._close(s) for s in sorted(self._open)]
 
 
 @dataclass
