@@ -7,6 +7,8 @@ from usv_guidance.rules.supervisor import cpa, RuleParams, RuleSupervisor, Targe
 
 NORTH = math.pi / 2
 CRUISE = 5.0
+TENS = (30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0)
+"""Alterations in steps of 10 degrees from 30 (the defaults start at 35), for exact tables."""
 
 
 def sail(target, seconds=400.0, dt=1.0, params=RuleParams(), turn_rate=None):
@@ -76,9 +78,9 @@ def test_crossing_from_port_stands_on_until_the_give_way_vessel_plainly_does_not
     assert decisions[0].types[1] == 'crossing-stand-on'
     assert decisions[0].roles[1] == 'stand-on' and decisions[0].offset_rad == 0.0
     k, d = first_action(decisions)
-    # Held course and speed until the CPA was under 5 t_r = 30 s away: 90 s of 120.
+    # Held course and speed until the CPA was under act_tr = 10 t_r = 60 s away: 60 s of 120.
     assert all(x.roles[1] == 'stand-on' and x.offset_rad == 0.0 for x in decisions[:k])
-    assert k == pytest.approx(90, abs=2)
+    assert k == pytest.approx(60, abs=2)
     assert d.roles[1] == 'stand-on-acting' and d.offset_rad < 0.0  # never to port (17(c))
     assert all(x.offset_rad <= 0.0 for x in decisions)
     assert closest >= 25.0  # late by design: a stand-on vessel acts last
@@ -159,7 +161,7 @@ def test_clears_by_hand_domain_hulls_team_and_astern():
 
 
 def test_the_smallest_alteration_that_clears_slowing_down_and_the_last_resort():
-    sup = RuleSupervisor(RuleParams(domain_m=60.0), 6.0, CRUISE)
+    sup = RuleSupervisor(RuleParams(domain_m=60.0, offsets_deg=TENS), 6.0, CRUISE)
     # Head-on, 15 m/s closing: the closer, the larger the alteration.
     for y0, deg in ((400.0, 30.0), (300.0, 40.0), (250.0, 50.0), (200.0, 60.0),
                     (150.0, 80.0)):
@@ -201,7 +203,7 @@ def test_decisions_are_the_same_away_from_the_origin_and_with_several_targets():
     assert both.offset_rad == near.offset_rad < run(0.0, 0.0, [two[0]]).offset_rad
     assert both.roles == {1: 'give-way', 2: 'give-way'}
     # An overtaking alteration to port alone is taken as it is.
-    port = RuleSupervisor(RuleParams(domain_m=60.0), 6.0, CRUISE).decide(
+    port = RuleSupervisor(RuleParams(domain_m=60.0, offsets_deg=TENS), 6.0, CRUISE).decide(
         0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 20.0, 100.0, 0.0, 2.0)])
     assert port.offset_rad == pytest.approx(math.radians(30.0))
 
@@ -227,7 +229,7 @@ def test_a_held_alteration_grows_when_it_no_longer_clears_and_ends_past_and_clea
     first = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 0.0, 1000.0, 0.0, -5.0)])
     # The target turns toward the altered course: the held alteration no longer clears.
     after = sup.decide(0.0, 0.0, NORTH + first.offset_rad, CRUISE, NORTH,
-                       [Target(1, 60.0, 300.0, 2.0, -5.0)])
+                       [Target(1, 150.0, 300.0, -3.0, -5.0)])
     assert after.offset_rad < first.offset_rad
     # Past (opening) but within the domain: still on; past and clear: over.
     still = sup.decide(0.0, 0.0, NORTH, CRUISE, NORTH, [Target(1, 40.0, -10.0, 0.0, -5.0)])

@@ -55,6 +55,10 @@ leader_speed_ratio * v_max, so the followers can close up; the followers' cap is
 Safety guard (beyond the paper, off unless asked): :class:`usv_guidance.guard.SafetyGuard`
 checks the command against the tracked obstacles and replaces it only when it would bring the
 USV inside the guard's radius; the output says what it did.
+
+Rule-aware mode (beyond the paper, ``GuidanceParams.colregs``, off unless asked): the leader's
+reference, the moving obstacles' repulsion radius and the largest heading swing change as
+:mod:`usv_guidance.rules.mode` says; with it off every step is the paper's, bit for bit.
 """
 
 from dataclasses import dataclass
@@ -68,6 +72,8 @@ from usv_guidance.land import LandField
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_guidance.path_geometry import PolylineDistance
 from usv_guidance.prediction import ObstacleTrack
+from usv_guidance.rules.mode import ModeParams, RuleMode, targets_of
+from usv_guidance.rules.supervisor import RuleDecision
 from usv_guidance.waypoints import WaypointTracker
 from usv_guidance.weights import adaptive_weight, series_weights
 from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState, WaypointPath
@@ -126,6 +132,7 @@ class GuidanceOutput:
     waypoint_index: int
     nominal_command: Optional[Command] = None
     guard_state: str = 'off'
+    rules: Optional[RuleDecision] = None
 
 
 class UsvGuidance:
@@ -138,7 +145,8 @@ class UsvGuidance:
     def __init__(self, usv_id: int, leader_id: int, limits: UsvLimits, method: str,
                  params: GuidanceParams, path: WaypointPath, dt_s: float,
                  land: Optional[LandField] = None, guard: Optional[GuardParams] = None,
-                 clearance: Optional[Mapping[int, float]] = None) -> None:
+                 clearance: Optional[Mapping[int, float]] = None,
+                 mode: Optional[ModeParams] = None) -> None:
         """
         Set up the guidance of USV ``usv_id``.
 
@@ -148,6 +156,8 @@ class UsvGuidance:
             radii [m] (ship-sized obstacles, beyond the paper): d_m of Eq. (2) and rho of
             Eq. (7) become distances between the hulls, the centre distance less it. An
             obstacle not named (or None) is a point, as in the paper.
+        :param mode: the rule-aware mode's tunables (used when ``params.colregs``; None: the
+            defaults).
         :raises ValueError: unknown method or non-positive dt.
         """
         if method not in METHODS:
@@ -169,6 +179,10 @@ class UsvGuidance:
         if guard is not None:
             self.guard = SafetyGuard(guard, limits, params.k_heading,
                                      land.distance if land is not None else None)
+        self.rules: Optional[RuleMode] = None
+        if params.colregs:
+            cap = limits.v_max_mps * (params.leader_speed_ratio if self.is_leader else 1.0)
+            self.rules = RuleMode(mode or ModeParams(), limits.t_r_s, cap, self.is_leader)
         self.set_path(path)
 
     @property
@@ -259,13 +273,22 @@ class UsvGuidance:
         now_s = self._seconds(me.stamp_ns)
         latest = self._update_tracks(detections, now_s)
         terms = self._obstacle_terms(x, y, latest)
-        w_s = max((t.w_s for t in terms), default=0.0)
+        repel = p.repel_radius_m
+        course = decision = None
+        if self.rules is not None and me.is_finite():
+            repel = self.rules.params.close_quarters_m
+            course, decision = self._rules_decide(me, team)
+        # (In the rule-aware mode only the terms at close quarters weigh the others.)
+        w_s = max((t.w_s for t in terms if self.rules is None or t.distance_m < repel),
+                  default=0.0)
         outer = 1.0 if self.method == 'unweighted' else 1.0 - w_s
 
         gi = gw = cons = (0.0, 0.0)
         if self.is_leader:
             self.waypoints.update(x, y)
             wx, wy = self.waypoints.los_point(x, y, p.los_lookahead_m)
+            if course is not None:
+                wx, wy = self.rules.reference(x, y, course, (wx, wy), p.los_lookahead_m)
             _, gwx, gwy = potentials.waypoint_terms(x, y, wx, wy, p.eta_2)
             gw = (gwx, gwy)
         else:
@@ -288,7 +311,7 @@ class UsvGuidance:
         for term in terms:
             _, tx, ty = potentials.moving_terms(x, y, term.points.tolist(),
                                                 term.weights.tolist(), p.eta_3,
-                                                p.repel_radius_m, term.clearance_m)
+                                                repel, term.clearance_m)
             gmx += tx
             gmy += ty
         gs = (0.0, 0.0)
@@ -304,7 +327,8 @@ class UsvGuidance:
         f_static = (-gs[0], -gs[1])
         total = (f_inter[0] + f_wp[0] + f_cons[0] + f_moving[0] + f_static[0],
                  f_inter[1] + f_wp[1] + f_cons[1] + f_moving[1] + f_static[1])
-        nominal, error = self._command(me, total)
+        free = gs != (0.0, 0.0) or any(t.distance_m < repel for t in terms)
+        nominal, error = self._command(me, total, course, free)
         command, state = nominal, 'off'
         if self.guard is not None and me.is_finite():
             # (A state of its own that is not finite has the gentle stop already; the guard
@@ -318,12 +342,35 @@ class UsvGuidance:
             force_waypoint=f_wp, force_moving=f_moving, force_static=f_static,
             force_consensus=f_cons, force_total=total, obstacles=terms,
             cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index,
-            nominal_command=nominal, guard_state=state)
+            nominal_command=nominal, guard_state=state, rules=decision)
 
-    def _command(self, me: UsvState, force: Tuple[float, float]) -> Tuple[Command, float]:
-        """Return the command of the force (see the module docstring) and its heading error."""
+    def _rules_decide(self, me: UsvState,
+                      team: Mapping[int, UsvState]) -> Tuple[float, Optional[RuleDecision]]:
+        """Return the path's course here [rad] and the leader's rule decision (followers: None)."""
+        self.waypoints.update(me.x, me.y)
+        (ax, ay), (bx, by) = self.path.points[self.waypoints.index - 1:self.waypoints.index + 1]
+        course = math.atan2(by - ay, bx - ax) if (ax, ay) != (bx, by) else me.yaw
+        extent = max((math.hypot(s.x - me.x, s.y - me.y) for k, s in team.items()
+                      if k != self.usv_id and s.is_finite()), default=0.0)
+        motions = {k: tr.motion() for k, tr in self._tracks.items()}
+        lx, ly = self.waypoints.los_point(me.x, me.y, self.params.los_lookahead_m)
+        decision = self.rules.decide(me.x, me.y, me.yaw, me.speed, course,
+                                     targets_of(motions, self._clearance), extent,
+                                     math.atan2(ly - me.y, lx - me.x))
+        return course, decision
+
+    def _command(self, me: UsvState, force: Tuple[float, float],
+                 course: Optional[float] = None, free: bool = True) -> Tuple[Command, float]:
+        """
+        Return the command of the force (see the module docstring) and its heading error.
+
+        :param course: rule-aware mode: the path's course here, the heading held within 90
+            degrees of it unless ``free`` (None: the paper's law, nothing held).
+        """
         p, lim = self.params, self.limits
         cap = lim.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
+        if self.rules is not None and self.is_leader:
+            cap *= self.rules.speed_factor
         speed_now = min(max(me.speed, 0.0), cap) if math.isfinite(me.speed) else 0.0
         magnitude = float(math.hypot(force[0], force[1]))
         if not math.isfinite(magnitude) or not math.isfinite(me.yaw):
@@ -334,15 +381,20 @@ class UsvGuidance:
         along = force[0] * heading[0] + force[1] * heading[1]
         if p.command_law == 'paper':
             if magnitude > 0.0:
-                full = wrap_to_pi(math.atan2(force[1], force[0]) - me.yaw)
+                psi = math.atan2(force[1], force[0])
+                if course is not None:
+                    psi = self.rules.limit_heading(psi, course, free)
+                full = wrap_to_pi(psi - me.yaw)
                 error = min(1.0, magnitude / p.heading_authority_mps2) * full
             else:
                 error = 0.0
         else:
             vx = speed_now * heading[0] + p.force_horizon_s * force[0]
             vy = speed_now * heading[1] + p.force_horizon_s * force[1]
-            error = (wrap_to_pi(math.atan2(vy, vx) - me.yaw) if math.hypot(vx, vy) > 1e-9
-                     else 0.0)
+            psi = math.atan2(vy, vx)
+            if course is not None:
+                psi = self.rules.limit_heading(psi, course, free)
+            error = wrap_to_pi(psi - me.yaw) if math.hypot(vx, vy) > 1e-9 else 0.0
         yaw_rate = min(max(p.k_heading * error, -lim.w_max), lim.w_max)
         # ||F|| cos(psi_F - theta) is F's component along the heading: the same in both laws.
         accel = min(max(along, -lim.a_max), lim.a_max)

@@ -64,6 +64,10 @@ class GuidanceParams:
     :ivar track_window: detections of one obstacle used for the cubic fit (>= 4).
     :ivar track_timeout_s: a track not refreshed for this long is dropped [s].
     :ivar collision_distance_m: d_m below which a run counts a collision [m]; paper 10 m.
+    :ivar colregs: the rule-aware mode (beyond the paper, off by default): the leader gives
+        way early, readably and to starboard, stands on when the rules say so, and returns to
+        its path (usv_guidance.rules.supervisor); the field's repulsion of moving obstacles
+        acts only at close quarters (usv_guidance.rules.mode). Any method.
     """
 
     k_w: float = 0.2
@@ -91,11 +95,16 @@ class GuidanceParams:
     track_window: int = 20
     track_timeout_s: float = 2.0
     collision_distance_m: float = 10.0
+    colregs: bool = False
 
     def __post_init__(self) -> None:
         """Refuse values out of range, naming the field."""
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.type in ('bool', bool):
+                if not isinstance(value, bool):
+                    raise ValueError(f'{f.name} must be true or false, got {value!r}')
+                continue
             if f.name in _CHOICES:
                 if value not in _CHOICES[f.name]:
                     raise ValueError(f'{f.name} must be one of {", ".join(_CHOICES[f.name])}, '

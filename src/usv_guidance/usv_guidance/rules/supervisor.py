@@ -12,21 +12,30 @@ target, every decision:
    appears and kept until the encounter is over.
 3. **Give-way** (head-on, crossing give-way, overtaking, and a risk in a geometry the rules
    name no role for): alter course at once (Rule 16: early), to starboard (Rules 14, 15), by
-   the smallest of ``offsets_deg`` (from 30 degrees: Rule 8(b), readily apparent) that makes
+   the smallest of ``offsets_deg`` (from 35 degrees: Rule 8(b), readily apparent) that makes
    the closest approach on the altered course ``domain_m`` or more, passing astern of a
    crossing target (Rule 15); an overtaking vessel may pass on either side (Rule 13) and tries
    starboard first. If no alteration of up to 90 degrees is enough it also halves its speed
-   (Rule 8(e)). The alteration is held (not chosen afresh each tick: a readable manoeuvre) and
-   only made larger if the held one no longer clears.
+   (Rule 8(e); not when being overtaken, where it would only let the overtaking vessel close
+   the sooner). The alteration is held (not chosen afresh each tick: a readable manoeuvre) and
+   only made larger if the held one no longer clears. Once the path's own course, sailed from
+   where the vessel now is, clears the target by ``resume_margin`` x ``domain_m``, the
+   alteration has done its work: the vessel sails parallel to its path (offset 0, the
+   encounter still on) until the target is past and clear; should the parallel course stop
+   clearing (by ``domain_m``: the hysteresis keeps it from flapping), the held alteration is
+   taken up again.
 4. **Stand-on** (crossing stand-on, being overtaken): keep course and speed (Rule 17(a)(i))
    until the target is plainly not acting: the risk remains on the present course and the
    time to the closest approach is under ``act_tr`` t_r; then act as give-way does, to
    starboard (Rule 17(a)(ii), (c): not to port for a vessel on one's own port side).
 5. **Over**: once the target is past (the range opening) and clear (the range between hulls
-   over ``domain_m``), the encounter ends and the vessel returns to its path.
+   over ``domain_m``, and the course back to the path, when given, clearing it by
+   ``domain_m`` too: an overtaking vessel does not cut back across the bow of the one it
+   passed, Rule 13(a)), the encounter ends and the vessel returns to its path.
 
 The result: a course offset from the path's course (<= 0, starboard, never beyond 90 degrees
-either way) and a speed factor, and per target its type and role.
+either way), whether an alteration is on (``active``: steer path course + offset, not back to
+the path), a speed factor, and per target its type and role.
 """
 
 from dataclasses import dataclass, field
@@ -43,18 +52,27 @@ class RuleParams:
 
     :ivar domain_m: the closest approach between hulls an alteration must achieve [m].
     :ivar horizon_tr: a risk counts when the closest approach is this many t_r away or less.
-    :ivar act_tr: a stand-on vessel acts when the closest approach is under this many t_r.
-    :ivar offsets_deg: the alterations tried, smallest first [deg] (Rule 8(b): from 30).
+    :ivar act_tr: a stand-on vessel acts when the closest approach is under this many t_r
+        (half the horizon: a give-way vessel that has not acted when half the time from the
+        risk's onset to the closest approach is gone is plainly not acting, Rule 17(a)(ii);
+        at 5 t_r a vessel overtaken by a faster one that does not keep clear could not get
+        out of its way in DNV's set).
+    :ivar offsets_deg: the alterations tried, smallest first [deg] (Rule 8(b): 30 and more;
+        the first is 35 so that the heading, which the command law brings to the ordered
+        course exponentially, is 30 degrees off within seconds and not only in the limit).
     :ivar margin_deg: the classification's hysteresis [deg].
     :ivar slow_factor: the speed factor when no alteration is enough (Rule 8(e)).
+    :ivar resume_margin: the path's course is resumed (parallel) once it clears by this many
+        times ``domain_m``.
     """
 
     domain_m: float = 50.0
     horizon_tr: float = 20.0
-    act_tr: float = 5.0
-    offsets_deg: Tuple[float, ...] = (30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0)
+    act_tr: float = 10.0
+    offsets_deg: Tuple[float, ...] = (35.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0)
     margin_deg: float = 5.0
     slow_factor: float = 0.5
+    resume_margin: float = 1.2
 
     def __post_init__(self) -> None:
         """Refuse values out of range, naming the field."""
@@ -69,6 +87,8 @@ class RuleParams:
                              f'{self.offsets_deg!r}')
         if not 0.0 < self.slow_factor <= 1.0:
             raise ValueError(f'slow_factor must be in (0, 1], got {self.slow_factor}')
+        if not (isinstance(self.resume_margin, (int, float)) and self.resume_margin >= 1.0):
+            raise ValueError(f'resume_margin must be >= 1, got {self.resume_margin!r}')
 
 
 @dataclass(frozen=True)
@@ -88,8 +108,10 @@ class RuleDecision:
     """
     The rule layer's decision of one tick.
 
-    :ivar offset_rad: the course change from the path's course (< 0 starboard) [rad].
+    :ivar offset_rad: the course to steer now, from the path's course (< 0 starboard) [rad].
     :ivar speed_factor: the share of the cruise speed to sail (1: unchanged).
+    :ivar active: an alteration is on (give-way or stand-on acting): steer path course +
+        ``offset_rad`` (0: parallel to the path), not back to the path.
     :ivar roles: per target: ``none``, ``give-way``, ``stand-on`` or ``stand-on-acting``.
     :ivar types: per target, its encounter type.
     """
@@ -98,6 +120,7 @@ class RuleDecision:
     speed_factor: float
     roles: Dict[int, str]
     types: Dict[int, str]
+    active: bool = False
 
 
 def cpa(px: float, py: float, vx: float, vy: float) -> Tuple[float, float]:
@@ -112,6 +135,7 @@ class _Encounter:
     role: str
     offset_rad: float = 0.0
     speed_factor: float = 1.0
+    steer_rad: float = 0.0
 
 
 @dataclass
@@ -137,12 +161,12 @@ class RuleSupervisor:
             self._tracker = EncounterTracker(self.params.margin_deg)
 
     def _clears(self, x: float, y: float, course: float, speed: float, tg: Target,
-                astern: bool) -> bool:
+                astern: bool, margin: float = 1.0) -> bool:
         """Return True if sailing ``course`` at ``speed`` clears ``tg`` (and astern if asked)."""
         ux, uy = speed * math.cos(course), speed * math.sin(course)
         rx, ry, wx, wy = tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy
         d, t = cpa(rx, ry, wx, wy)
-        if d - tg.clearance_m < self.params.domain_m + self.extent_m:
+        if d - tg.clearance_m < margin * self.params.domain_m + self.extent_m:
             return False
         if astern:
             # At the closest approach, the own ship abaft the target's beam.
@@ -156,7 +180,9 @@ class RuleSupervisor:
         """Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``."""
         sides = (-1.0, 1.0) if kind == 'overtaking-give-way' else (-1.0,)
         astern = kind == 'crossing-give-way'
-        for factor in (1.0, self.params.slow_factor):
+        # Being overtaken, slowing down only lets the overtaking vessel close the sooner.
+        slow = 1.0 if kind == 'overtaking-stand-on' else self.params.slow_factor
+        for factor in (1.0, slow):
             for deg in self.params.offsets_deg:
                 if math.radians(deg) < at_least - 1e-12:
                     continue
@@ -164,16 +190,19 @@ class RuleSupervisor:
                     off = side * math.radians(deg)
                     if self._clears(x, y, course + off, factor * self.cruise_mps, tg, astern):
                         return off, factor
-        return -math.radians(self.params.offsets_deg[-1]), self.params.slow_factor
+        return -math.radians(self.params.offsets_deg[-1]), slow
 
     def decide(self, x: float, y: float, yaw: float, speed: float, path_course: float,
-               targets: Sequence[Target]) -> RuleDecision:
+               targets: Sequence[Target],
+               return_course: Optional[float] = None) -> RuleDecision:
         """
         Return the decision for this tick.
 
         :param x: own position [m]. :param y: [m]. :param yaw: own heading (REP 103) [rad].
         :param speed: own speed [m/s]. :param path_course: the path's course here [rad].
         :param targets: the tracked targets (a target not given is lost: its encounter ends).
+        :param return_course: the course that would take the vessel back to its path [rad]
+            (None: not checked).
         """
         p = self.params
         horizon = p.horizon_tr * self.t_r_s
@@ -197,7 +226,9 @@ class RuleSupervisor:
             range_m = math.hypot(tg.x - x, tg.y - y) - tg.clearance_m
             vx, vy = speed * math.cos(yaw), speed * math.sin(yaw)
             d_now, t_now = cpa(tg.x - x, tg.y - y, tg.vx - vx, tg.vy - vy)
-            if enc is not None and t_now <= 0.0 and range_m > p.domain_m + self.extent_m:
+            if enc is not None and t_now <= 0.0 and range_m > p.domain_m + self.extent_m and (
+                    return_course is None or self._clears(x, y, return_course,
+                                                          self.cruise_mps, tg, False)):
                 self._end(tid)  # past and clear: back to the path
                 enc = None
                 kind = types[tid] = self._tracker.update(tid, beta, alpha, False)
@@ -214,21 +245,34 @@ class RuleSupervisor:
                 if plainly_not:
                     enc.role = 'stand-on-acting'
             if enc.role in ('give-way', 'stand-on-acting'):
-                as_kind = kind if kind in GIVE_WAY else 'head-on'
-                held = path_course + enc.offset_rad
-                astern = as_kind == 'crossing-give-way'
-                if enc.offset_rad == 0.0 or not self._clears(
-                        x, y, held, enc.speed_factor * self.cruise_mps, tg, astern):
-                    enc.offset_rad, enc.speed_factor = self._alteration(
-                        x, y, path_course, tg, as_kind, abs(enc.offset_rad))
+                self._steer(enc, x, y, path_course, tg,
+                            kind if kind in GIVE_WAY or kind == 'overtaking-stand-on'
+                            else 'head-on')
             roles[tid] = enc.role
         acting = [e for e in self._active.values() if e.role != 'stand-on']
         offset = 0.0
         if acting:
-            starboard = [e.offset_rad for e in acting if e.offset_rad < 0.0]
-            offset = min(starboard) if starboard else max(e.offset_rad for e in acting)
+            starboard = [e.steer_rad for e in acting if e.steer_rad < 0.0]
+            offset = min(starboard) if starboard else max(e.steer_rad for e in acting)
         factor = min((e.speed_factor for e in acting), default=1.0)
-        return RuleDecision(offset, factor, roles, types)
+        return RuleDecision(offset, factor, roles, types, bool(acting))
+
+    def _steer(self, enc: _Encounter, x: float, y: float, path_course: float, tg: Target,
+               kind: str) -> None:
+        """Hold, grow, pause (parallel to the path) or take up again one alteration."""
+        astern = kind == 'crossing-give-way'
+        speed = enc.speed_factor * self.cruise_mps
+        parallel = enc.offset_rad != 0.0 and self._clears(
+            x, y, path_course, speed, tg, astern,
+            self.params.resume_margin if enc.steer_rad != 0.0 else 1.0)
+        if parallel:
+            enc.steer_rad = 0.0
+            return
+        if enc.offset_rad == 0.0 or not self._clears(
+                x, y, path_course + enc.offset_rad, speed, tg, astern):
+            enc.offset_rad, enc.speed_factor = self._alteration(
+                x, y, path_course, tg, kind, abs(enc.offset_rad))
+        enc.steer_rad = enc.offset_rad
 
     def _end(self, target_id: int) -> None:
         self._active.pop(target_id, None)

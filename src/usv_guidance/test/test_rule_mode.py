@@ -1,0 +1,124 @@
+"""The rule-aware mode in the guidance: constructed one-target runs of a lone leader, and parts."""
+
+import math
+
+import pytest
+from usv_guidance.guidance import UsvGuidance
+from usv_guidance.params import GuidanceParams
+from usv_guidance.rules.mode import MAX_SWING_RAD, ModeParams, RETURN_RAD, RuleMode
+from usv_guidance.rules.supervisor import RuleDecision
+from usv_msgs_py.domain import ObstacleObservation, UsvLimits, UsvState, WaypointPath
+from usv_msgs_py.geometry import wrap_to_pi
+
+DT = 0.1
+CRUISE = 0.8 * 7.0  # the leader's cap: leader_speed_ratio x v_max
+TCA = 120.0  # the target reaches the meeting point on the path then
+
+
+def sail(course, speed, colregs=True, method='eaw', seconds=240.0, give_way_at=None):
+    """
+    Sail a lone leader east along y = 0 at 5.6 m/s against one target; return the figures.
+
+    The target, on ``course`` [rad] at ``speed``, would meet it on the path at TCA s. With
+    ``give_way_at`` [s] the target itself turns 60 degrees to starboard then (a give-way
+    vessel acting).
+    """
+    path = WaypointPath.from_points([(0.0, 0.0), (3000.0, 0.0)])
+    g = UsvGuidance(1, 1, UsvLimits(t_r_s=6.0, v_max_mps=7.0), method,
+                    GuidanceParams(colregs=colregs, fov_radius_m=150.0), path, DT)
+    x = y = yaw = 0.0
+    v = CRUISE
+    mx = CRUISE * TCA
+    tx, ty = mx - speed * TCA * math.cos(course), -speed * TCA * math.sin(course)
+    closest, swing, first, speeds = math.inf, 0.0, None, []
+    for k in range(int(seconds / DT)):
+        t = k * DT
+        if give_way_at is not None and abs(t - give_way_at) < DT / 2:
+            course -= math.radians(60.0)
+        stamp = k * 100_000_000
+        # AIS-like reports at any range (the field itself still acts within d = 150 m).
+        out = g.step({1: UsvState(x, y, yaw, v, stamp_ns=stamp)},
+                     [ObstacleObservation(7, tx, ty, stamp)])
+        v = out.command.speed
+        yaw += out.command.yaw_rate * DT
+        x, y = x + v * math.cos(yaw) * DT, y + v * math.sin(yaw) * DT
+        tx, ty = tx + speed * math.cos(course) * DT, ty + speed * math.sin(course) * DT
+        closest = min(closest, math.hypot(tx - x, ty - y))
+        swing = max(swing, abs(wrap_to_pi(yaw)))
+        speeds.append(v)
+        if first is None and abs(yaw) > math.radians(1.0):
+            first = (t, yaw)
+        if first is not None and t < first[0] + 30.0 and abs(yaw) > abs(first[1]):
+            first = (first[0], yaw)  # the largest heading of the first alteration's 30 s
+    return {'closest': closest, 'swing': swing, 'first': first, 'y': y, 'speeds': speeds,
+            'allowed': g.rules.swings_allowed if g.rules else None}
+
+
+@pytest.mark.parametrize('name, course, speed', [
+    ('head-on', math.pi, 5.0),
+    ('crossing from starboard', math.pi / 2, 5.0),
+    ('overtaking', 0.0, 2.0),
+])
+def test_give_way_is_early_readable_to_starboard_and_back_to_the_path(name, course, speed):
+    r = sail(course, speed)
+    t_first, heading = r['first']
+    assert t_first < TCA - 60.0, name  # early: a minute and more before the CPA
+    assert heading <= -math.radians(30.0), name  # Rules 8, 14, 15: 30 degrees to starboard
+    assert r['closest'] >= 50.0, name  # the domain
+    assert r['swing'] <= MAX_SWING_RAD and r['allowed'] == 0, name
+    assert abs(r['y']) < 2.0, name  # back on the path
+
+
+def test_stand_on_holds_course_and_speed_while_the_give_way_vessel_acts():
+    # From port, crossing: the target gives way 60 s before the CPA; we hold on.
+    r = sail(-math.pi / 2, 5.0, give_way_at=TCA - 60.0)
+    assert r['first'] is None  # never off the path's course by a degree
+    assert min(r['speeds']) == pytest.approx(CRUISE)
+
+
+def test_stand_on_acts_to_starboard_when_the_give_way_vessel_does_not():
+    r = sail(-math.pi / 2, 5.0)
+    t_first, heading = r['first']
+    assert TCA - 11.0 * 6.0 < t_first < TCA  # within act_tr = 10 t_r of the CPA, not before
+    assert heading < 0.0  # Rule 17(c): not to port for a vessel on our port side
+    assert r['closest'] >= 40.0 and r['swing'] <= MAX_SWING_RAD
+
+
+def test_the_heading_is_held_within_90_degrees_unless_free():
+    mode = RuleMode(ModeParams(), 6.0, CRUISE, True)
+    assert mode.limit_heading(1.0, 0.0, False) == 1.0
+    assert mode.limit_heading(2.5, 0.0, False) == MAX_SWING_RAD
+    assert mode.limit_heading(-2.5, 0.0, False) == -MAX_SWING_RAD
+    assert mode.limit_heading(-0.8, 1.0, False) == pytest.approx(1.0 - MAX_SWING_RAD)
+    assert mode.limit_heading(-2.5, 1.0, False) == 1.0 + MAX_SWING_RAD  # the nearer side
+    assert mode.swings_allowed == 0
+    assert mode.limit_heading(2.5, 0.0, True) == 2.5 and mode.swings_allowed == 1
+
+
+def test_the_reference_is_the_altered_course_or_the_los_point_at_most_45_degrees_off():
+    mode = RuleMode(ModeParams(), 6.0, CRUISE, True)
+    assert mode.reference(0.0, 0.0, 0.0, (30.0, 10.0), 50.0) == (30.0, 10.0)  # LOS
+    far = mode.reference(0.0, -300.0, 0.0, (10.0, 0.0), 50.0)  # LOS 88 degrees off
+    assert math.atan2(far[1] + 300.0, far[0]) == pytest.approx(RETURN_RAD)
+    mode.decision = RuleDecision(-math.radians(30.0), 1.0, {}, {}, True)
+    alt = mode.reference(0.0, 0.0, 0.0, (30.0, 10.0), 50.0)
+    assert alt == pytest.approx((50.0 * math.cos(math.radians(30.0)),
+                                 -50.0 * math.sin(math.radians(30.0))))
+    mode.decision = RuleDecision(0.0, 1.0, {}, {}, True)  # parallel to the path
+    assert mode.reference(0.0, -80.0, 0.0, (30.0, 0.0), 50.0) == (50.0, -80.0)
+
+
+def test_followers_have_no_supervisor_and_the_mode_is_off_by_default():
+    assert RuleMode(ModeParams(), 6.0, CRUISE, False).decide(0, 0, 0, 1, 0, (), 0.0) is None
+    path = WaypointPath.from_points([(0.0, 0.0), (1000.0, 0.0)])
+    g = UsvGuidance(1, 1, UsvLimits(6.0, 7.0), 'eaw', GuidanceParams(), path, DT)
+    assert g.rules is None and g.step({1: UsvState(0.0, 0.0, 0.0, 5.0)}, []).rules is None
+
+
+def test_bad_values_are_refused():
+    for bad in (0.0, -1.0, math.inf, True, 'x'):
+        with pytest.raises(ValueError, match='close_quarters_m'):
+            ModeParams(close_quarters_m=bad)
+    for bad in (1, 'yes', None):
+        with pytest.raises(ValueError, match='colregs must be true or false'):
+            GuidanceParams(colregs=bad)
