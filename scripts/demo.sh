@@ -10,7 +10,8 @@
 # the bag path, the run's metrics (usv-analyze) and its figures, written into the bag's folder
 # (figures/<scenario>/, the time-lapse among them). Exits non-zero when any node failed.
 # Environment: USV_TRIAL, USV_SEED (a robustness trial), USV_FAMILY=1 (the trial draws from the
-# erratic family), USV_GUARD=1 (the safety guard on), USV_BAG (bag folder to create),
+# erratic family), USV_GUARD=1 (the safety guard on), USV_COLREGS=1 (the rule-aware mode on),
+# USV_BAG (bag folder to create),
 # USV_LOG_DIR (node logs), USV_FIGURES=0 (no figures after the run), USV_LOCKSTEP=false +
 # USV_RTF (paced mode), USV_RESPAWN=1 (restart a guidance node that dies, as launch's respawn
 # would), USV_LIVE=1 (serve the graph
@@ -34,7 +35,7 @@ LOG_DIR=${USV_LOG_DIR:-log/demo/$name-$METHOD-$stamp}
 PARAMS="$LOG_DIR/params"
 mkdir -p "$LOG_DIR"
 ids=$(usv-params "$SCENARIO" --out "$PARAMS" --method "$METHOD" --trial "${USV_TRIAL:-0}" \
-      ${USV_SEED:+--seed "$USV_SEED"} ${USV_FAMILY:+--family} ${USV_GUARD:+--guard} \
+      ${USV_SEED:+--seed "$USV_SEED"} ${USV_FAMILY:+--family} ${USV_GUARD:+--guard} ${USV_COLREGS:+--colregs} \
       ${USV_PARAMS:+--params "$USV_PARAMS"}) || exit 2
 
 pids=()

@@ -2,7 +2,9 @@
 usv-encounters end to end on DNV's standard set: a head-on, a crossing give-way and an
 overtaking situation (trafficgen 0.9.1 files, committed) imported and run with every method
 and the safety guard: every method keeps the hulls clear of every target ship, and the
-outputs (rows, scorecard, summary, figures) are written. Bad input: one line and exit 2.
+outputs (rows, scorecard, summary, figures) are written. The same three with the rule-aware
+mode on and the guard off: every rule kept, no hull within 10 m, no swing over 90 degrees.
+Bad input: one line and exit 2.
 """
 
 import csv
@@ -18,15 +20,21 @@ SET = os.path.join(ROOT, 'data', 'encounters', 'dnv_baseline', 'situations')
 PICK = ('traffic_situation_01.json', 'traffic_situation_02.json', 'traffic_situation_04.json')
 
 
-def test_head_on_crossing_and_overtaking_with_the_guard_stay_clear(tmp_path):
+def run_picked(tmp_path, *options):
+    """Run usv-encounters on the three picked situations; return (process, output folder)."""
     pytest.importorskip('trafficgen')
     src = tmp_path / 'situations'
     src.mkdir()
     for name in PICK:
         (src / name).write_bytes(open(os.path.join(SET, name), 'rb').read())
     out = tmp_path / 'out'
-    proc = subprocess.run(['usv-encounters', 'run', str(src), '--guard', '--jobs', '2',
+    proc = subprocess.run(['usv-encounters', 'run', str(src), *options, '--jobs', '2',
                            '--out', str(out)], capture_output=True, text=True, timeout=600)
+    return proc, out
+
+
+def test_head_on_crossing_and_overtaking_with_the_guard_stay_clear(tmp_path):
+    proc, out = run_picked(tmp_path, '--guard')
     assert proc.returncode == 0, proc.stderr
     cards = json.load(open(out / 'scorecard.json'))
     assert {c['type'] for c in cards} == {'head-on', 'crossing-give-way',
@@ -52,6 +60,20 @@ def test_head_on_crossing_and_overtaking_with_the_guard_stay_clear(tmp_path):
     ours = [r for r in json.load(open(out / 'runs.json'))
             if r['scenario'] == 'traffic_situation_02' and r['method'] == 'eaw'][0]
     assert {k: batch[k] for k in batch} == {k: ours[k] for k in batch}
+
+
+def test_with_the_rule_aware_mode_every_rule_is_kept_without_the_guard(tmp_path):
+    proc, out = run_picked(tmp_path, '--colregs', '--no-figures')
+    assert proc.returncode == 0, proc.stderr
+    cards = json.load(open(out / 'scorecard.json'))
+    assert len(cards) == 3 * 3
+    for c in cards:
+        assert c['colregs'] is True and c['guard'] is False
+        # Rules 8, 13-16: readable, early, to starboard (head-on, crossing), astern of the
+        # crossing target, clear; and the leader back on its route afterwards.
+        assert c['gave_way'] and c['cpa_m'] >= 10.0 and c['returned_s'] is not None, c
+        assert c['max_swing_deg'] <= 90.0, c
+    assert 'rule-aware mode on' in (out / 'summary.md').read_text()
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path):

@@ -135,9 +135,14 @@ def test_a_constructed_starboard_give_way_passes_and_a_port_one_fails():
 
 
 def test_a_constructed_stand_on_keeps_course_and_does_not_turn_to_port_for_a_port_vessel():
-    kept = _card(_arrays(-40.0, 15.0, 'port'), 'crossing-stand-on')
+    # Acting 25 s before the crossing (the TCPA then under STAND_ON_TR t_r = 60 s): kept.
+    kept = _card(_arrays(-40.0, 35.0, 'port'), 'crossing-stand-on')
+    assert kept['onset_tcpa_s'] <= colregs.STAND_ON_TR * 6.0
     assert kept['relative_bearing_deg'] > 0 and kept['stood_on'] is True
-    to_port = _card(_arrays(40.0, 15.0, 'port'), 'crossing-stand-on')
+    # 45 s before (the TCPA at the onset 71 s): before the give-way vessel plainly failed.
+    soon = _card(_arrays(-40.0, 15.0, 'port'), 'crossing-stand-on')
+    assert soon['onset_tcpa_s'] > colregs.STAND_ON_TR * 6.0 and soon['stood_on'] is False
+    to_port = _card(_arrays(40.0, 35.0, 'port'), 'crossing-stand-on')
     assert to_port['stood_on'] is False
     # With a 250 m range the target is seen at about 25 s: a turn at 2 s is no stand-on.
     early = _card(_arrays(-40.0, 2.0, 'port'), 'crossing-stand-on', fov_m=250.0)

@@ -4,7 +4,7 @@
     usv-batch --scenario NAME_OR_FILE [--scenario ...] [--methods unweighted,aw,eaw]
               (a trafficgen situation .json is imported as usv-encounters does, into
               DIR/scenarios)
-              [--trials N] [--seed S] [--params FILE] [--family] [--guard]
+              [--trials N] [--seed S] [--params FILE] [--family] [--guard] [--colregs]
               [--jobs J | --scheduler ADDRESS] [--out DIR] [--json] [--no-figures]
               [--traces]
     usv-batch --resume DIR [--jobs J | --scheduler ADDRESS] [--json] [--no-figures]
@@ -58,7 +58,7 @@ from usv_sim.sim.runner import cached_map, check_scenario
 from usv_sim.sim.scenario import (apply_params, load_params_file, load_scenario, resolve_scenario,
                                   Scenario, ScenarioError)
 
-RUN_ARGS = ('scenario', 'methods', 'trials', 'seed', 'params', 'family', 'guard')
+RUN_ARGS = ('scenario', 'methods', 'trials', 'seed', 'params', 'family', 'guard', 'colregs')
 """The arguments that define a batch's runs: ``--resume`` takes them from the manifest."""
 
 
@@ -99,6 +99,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="trials >= 1 draw from each obstacle's erratic family, not from lambda")
     p.add_argument('--guard', action='store_true',
                    help='the safety guard on for every method (beyond the paper)')
+    p.add_argument('--colregs', action='store_true',
+                   help='the rule-aware mode on for every method (guidance.colregs; beyond '
+                        'the paper)')
     return p
 
 
@@ -119,8 +122,8 @@ def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: O
               jobs: int, figures: bool, family: bool = False, guard: Optional[bool] = None,
               first_trial: int = 0, params_file: Optional[str] = None,
               executor: Optional[Any] = None, journal: Optional[Journal] = None,
-              done: Optional[Dict[tuple, dict]] = None, traces: Optional[str] = None
-              ) -> Tuple[List[Dict[str, object]], Dict[tuple, dict]]:
+              done: Optional[Dict[tuple, dict]] = None, traces: Optional[str] = None,
+              colregs: bool = False) -> Tuple[List[Dict[str, object]], Dict[tuple, dict]]:
     """
     Run every run; return the rows in order and the nominal arrays by (scenario, method).
 
@@ -135,11 +138,13 @@ def run_batch(paths: Sequence[str], methods: Sequence[str], trials: int, seed: O
         are not run again, but for the arrays of a nominal trial when ``figures``.
     :param traces: a folder: each run's trace is written there as the run completes (a run
         not run again, ``done``, keeps the trace it wrote then).
+    :param colregs: the rule-aware mode on in every run (else each scenario's
+        ``guidance.colregs``).
     """
     scenarios = [_scenario(p, params_file) for p in paths]
     payloads = [make_payload(sc) for sc in scenarios]  # plans here, once
     specs = [RunSpec(k, m, t, seed, figures and t == 0, family, guard,
-                     trace=traces is not None)
+                     (('colregs', True),) if colregs else (), trace=traces is not None)
              for k in range(len(paths)) for m in methods
              for t in range(first_trial, first_trial + trials)]
     rows: Dict[int, Dict[str, object]] = {}
@@ -244,6 +249,7 @@ def _from_manifest(args: argparse.Namespace) -> Optional[str]:
     args.trials, args.seed = manifest['trials'], manifest['seed']
     args.params, args.family = manifest['params'], manifest['family']
     args.guard = manifest['guard']
+    args.colregs = bool(manifest.get('colregs'))
     args.traces = args.traces or bool(manifest.get('traces'))
     return None
 
@@ -290,7 +296,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             journal.start({'scenarios': paths, 'methods': methods, 'trials': trials,
                            'seed': args.seed, 'params': params, 'family': bool(args.family),
                            'guard': True if args.guard else None,
-                           'traces': bool(args.traces),
+                           'colregs': bool(args.colregs), 'traces': bool(args.traces),
                            'digests': {f: optional_digest(f) for f in paths + [params]
                                        if f is not None}})
         if args.scheduler:
@@ -301,7 +307,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                                      params_file=params, executor=executor, journal=journal,
                                      done=done,
                                      traces=os.path.join(out_dir, 'traces') if args.traces
-                                     else None)
+                                     else None, colregs=bool(args.colregs))
         finally:
             journal.close()
     except (ScenarioError, MapError, PlanningError, ClusterError) as exc:

@@ -2,6 +2,7 @@
 ``usv-params``: write the ROS parameter files of every node of a scenario's graph.
 
     usv-params SCENARIO --out DIR [--method eaw] [--trial 0] [--seed S] [--family] [--guard]
+               [--colregs]
                [--params FILE]
 
 Writes ``DIR/planner.yaml``, ``DIR/sim.yaml`` and ``DIR/guidance_<i>.yaml`` (one per USV, the
@@ -13,7 +14,7 @@ gets its path as ``params_file``: it shares the sensing radius).
 """
 
 import argparse
-from dataclasses import asdict
+from dataclasses import asdict, replace
 import os
 import sys
 from typing import List, Optional
@@ -71,6 +72,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--family', action='store_true',
                    help='trials >= 1 draw from the erratic family')
     p.add_argument('--guard', action='store_true', help='turn the safety guard on')
+    p.add_argument('--colregs', action='store_true',
+                   help='turn the rule-aware mode on (the guidance parameter colregs)')
     p.add_argument('--params', default=None, metavar='FILE',
                    help="parameter file applied over the scenario's guidance parameters")
     args = p.parse_args(argv)
@@ -79,6 +82,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         scenario = load_scenario(args.scenario)
         if params_file:
             scenario = apply_params(scenario, load_params_file(params_file))
+        if args.colregs:
+            scenario = replace(scenario, guidance=replace(scenario.guidance, colregs=True))
         check_scenario(scenario)
         if scenario.map_yaml is None:
             raise ScenarioError(f"{scenario.source}: key 'map': open water (map: null) does "

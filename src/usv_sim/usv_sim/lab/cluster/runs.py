@@ -86,7 +86,8 @@ def row_of(scenario: Scenario, spec: RunSpec, seed: int, metrics: Dict[str, obje
     """Return the batch row of a finished run (the key fields, then every metric)."""
     row: Row = {'scenario': scenario.name, 'method': spec.method, 'trial': spec.trial,
                 'seed': seed, 'family': bool(spec.family),
-                'guard': bool(scenario.guard if spec.guard is None else spec.guard)}
+                'guard': bool(scenario.guard if spec.guard is None else spec.guard),
+                'colregs': bool(scenario.guidance.colregs)}
     row.update({k: metrics[k] for k in ROW_FIELDS})
     return row
 

@@ -29,6 +29,9 @@ class TeamOptions:
         of the erratic family of :mod:`usv_sim.sim.obstacle` (``erratic``, ``swerve``,
         ``zigzag``), triggered when a USV comes within the field of view d, with the
         obstacle defaults' turn and hold and a ship's turn-rate limit, ``SHIP_TURN_RATE``.
+    :ivar ais_range_m: the team's AIS receivers report every target within this range [m]
+        (``sensing.ais_range_m``; 3 nautical miles, a ship's AIS at sea; 0: only the radar-
+        like detection within d, as in the harbor scenarios).
     """
 
     n: int = 3
@@ -39,6 +42,7 @@ class TeamOptions:
     tail_s: float = 180.0
     dt_s: float = 0.1
     behavior: str = 'straight'
+    ais_range_m: float = 5556.0
 
 
 SHIP_TURN_RATE = 0.1
@@ -101,6 +105,7 @@ def scenario_doc(s: Situation, name: str, opts: TeamOptions) -> Tuple[Dict[str, 
                  'formation': 'wedge', 'hull_radius_m': round(r_usv, 3)},
         'obstacles': obstacles,
         'guidance': guidance,
+        **({'sensing': {'ais_range_m': opts.ais_range_m}} if opts.ais_range_m > 0.0 else {}),
         'encounter': {
             'source': os.path.basename(s.source), 'title': s.title,
             'origin_lat_lon': list(s.origin), 'window_s': [round(t0, 3), round(t1, 3)],

@@ -22,7 +22,7 @@ from usv_sim.sim.scenario import load_scenario, read_yaml, ScenarioError
 
 USAGE = """\
 usv-encounters import SITUATION.json|DIR --out DIR [team options]
-usv-encounters run SITUATION.json|DIR [--methods unweighted,aw,eaw] [--guard]
+usv-encounters run SITUATION.json|DIR [--methods unweighted,aw,eaw] [--guard] [--colregs]
                [--jobs J | --scheduler ADDRESS] --out DIR [--no-figures] [--traces]
                [team options]
 
@@ -58,6 +58,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--out', required=True, help='output folder')
     p.add_argument('--methods', default=','.join(METHODS))
     p.add_argument('--guard', action='store_true', help='the safety guard on for every method')
+    p.add_argument('--colregs', action='store_true',
+                   help='the rule-aware mode on for every method (guidance.colregs)')
     p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
     p.add_argument('--scheduler', default=None, metavar='ADDRESS')
     p.add_argument('--no-figures', action='store_true')
@@ -78,6 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
                         'behaviour of the erratic family, triggered at the field of view')
     p.add_argument('--tail', type=float, default=d.tail_s,
                    help=f'the route ends this long after the last [s] (default {d.tail_s:g})')
+    p.add_argument('--ais-range', type=float, default=d.ais_range_m,
+                   help='AIS reports of every target within this range [m] (default '
+                        f'{d.ais_range_m:g}, 3 nautical miles; 0: only the detection within d)')
     return p
 
 
@@ -119,10 +124,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     methods = [m.strip() for m in args.methods.split(',') if m.strip()]
     if not methods or any(m not in METHODS for m in methods):
         return _fail(f'--methods: choose from {", ".join(METHODS)}, got {args.methods!r}')
-    if args.jobs < 1 or args.team_size < 1 or args.t_r <= 0 or args.lead < 0 or args.tail < 0:
-        return _fail('--jobs and --team-size must be >= 1, --t-r > 0, --lead and --tail >= 0')
+    if args.jobs < 1 or args.team_size < 1 or args.t_r <= 0 or args.lead < 0 or args.tail < 0 \
+            or not args.ais_range >= 0:
+        return _fail('--jobs and --team-size must be >= 1, --t-r > 0, --lead, --tail and '
+                     '--ais-range >= 0')
     opts = TeamOptions(args.team_size, args.t_r, args.usv_length, args.usv_width, args.lead,
-                       args.tail, behavior=args.target_behavior)
+                       args.tail, behavior=args.target_behavior, ais_range_m=args.ais_range)
     try:
         if args.command == 'import':
             files = situation_files(args.input)
@@ -143,7 +150,8 @@ def main(argv: Optional[List[str]] = None) -> int:
         executor = make_executor(args.jobs, args.scheduler)
     except (EncounterError, ScenarioError, ClusterError) as exc:
         return _fail(str(exc))
-    specs = [RunSpec(k, m, 0, None, True, False, True if args.guard else None)
+    specs = [RunSpec(k, m, 0, None, True, False, True if args.guard else None,
+                     (('colregs', True),) if args.colregs else ())
              for k in range(len(scenarios)) for m in methods]
     progress = Progress(len(specs))
     results: Dict[int, Any] = {}
@@ -174,11 +182,11 @@ def main(argv: Optional[List[str]] = None) -> int:
                 sc.guidance.acceptance_radius_m))
             rows.append(row)
             c = scorecard(arrays, usv_hulls, target_hulls, meta['types'], leader, route,
-                          sc.guidance.fov_radius_m, lim.t_r_s, cruise,
-                          sc.guidance.collision_distance_m)
+                          max(sc.guidance.fov_radius_m, sc.sensing.ais_range_m), lim.t_r_s,
+                          cruise, sc.guidance.collision_distance_m)
             for card in c:
                 card.update({'situation': sc.name, 'title': meta.get('title', ''),
-                             'method': m, 'guard': row['guard'],
+                             'method': m, 'guard': row['guard'], 'colregs': row['colregs'],
                              'planned_cpa_m': meta['planned_cpa_m'][card['target'] - 1],
                              'planned_tcpa_s': meta['planned_tcpa_s'][card['target'] - 1]})
             cards += c
@@ -207,7 +215,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     margin = scenarios[0].guidance.collision_distance_m
     with open(os.path.join(args.out, 'summary.md'), 'w', encoding='utf-8') as f:
         f.write(f'# usv-encounters: {len(scenarios)} situations x {", ".join(methods)}'
-                f'{" (guard on)" if args.guard else ""}\n\n')
+                f'{" (guard on)" if args.guard else ""}'
+                f'{" (rule-aware mode on)" if args.colregs else ""}\n\n')
         f.write(summary_tables(cards, rows, methods, margin))
     if not args.no_figures:
         os.makedirs(os.path.join(args.out, 'figures'), exist_ok=True)
@@ -223,8 +232,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     return 0
 
 
-_CARD_FIELDS = ['situation', 'title', 'method', 'guard', 'target', 'type', 'planned_cpa_m',
-                'planned_tcpa_s', 'cpa_m', 'tcpa_s', 'detected_s', 'onset_s',
+_CARD_FIELDS = ['situation', 'title', 'method', 'guard', 'colregs', 'target', 'type',
+                'planned_cpa_m', 'planned_tcpa_s', 'cpa_m', 'tcpa_s', 'detected_s', 'onset_s',
                 'onset_before_cpa_s', 'onset_range_m', 'onset_tcpa_s', 'alteration_deg',
                 'min_speed_ratio', 'relative_bearing_deg', 'readable', 'readable_15', 'early',
                 'passed_astern', 'clear', 'returned_s', 'max_swing_deg', 'gave_way',

@@ -29,6 +29,13 @@ EARLY_TR = 5.0
 """Rule 16: 'early' = the alteration began at least this many t_r before the closest approach
 (30 s for t_r = 6 s: the team's own scale; a ship's bridge would count minutes). The range
 and the TCPA at the onset are reported too (``onset_range_m``, ``onset_tcpa_s``)."""
+STAND_ON_TR = 10.0
+"""Rule 17(a)(ii): a stand-on vessel keeps course and speed until the give-way vessel is
+plainly not acting, taken as the TCPA at the onset of its alteration (at the velocities then)
+this many t_r or less (half the 20 t_r
+at which the rule-aware mode sees a risk; the same convention as its ``act_tr``, so the
+scorecard and the mode agree on when acting is allowed; a choice, the Rules name no time).
+Before detection the stand-on vessel cannot know (the scorecard's first version's bound)."""
 RETURN_XTE_M = 25.0
 """The return to the path: the leader within this of the route [m], its heading within
 ALTER_DEG of the route's course, after the closest approach (``returned_s``)."""
@@ -47,7 +54,8 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     :param types: (m,) trafficgen's encounter type of each target.
     :param leader: the leader's index in the team arrays.
     :param route: (M, 2) the team's route (the own ship's) [m].
-    :param fov_radius_m: the sensing range d [m] (the team cannot act on what it does not see).
+    :param fov_radius_m: the sensing range [m] (the team cannot act on what it does not see):
+        d, or the AIS range where the team has AIS (``sensing.ais_range_m``).
     :param cruise_mps: the leader's cruise speed [m/s].
 
     Per target: ``cpa_m`` (closest hull distance of any USV), ``tcpa_s`` (its time from the
@@ -66,7 +74,8 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     acted readably, early, to starboard where Rules 14-15 ask it, astern of a crossing target
     (Rule 15: 'avoid crossing ahead'), and stayed clear) or ``stood_on`` (a stand-on vessel,
     Rule 17: kept course and speed until it could see the give-way vessel not acting, i.e.
-    until detection, and did not turn to port for a vessel on its own port side), ``clear``
+    until detection, and altered only once the TCPA was STAND_ON_TR t_r or less, and did not
+    turn to port for a vessel on its own port side), ``clear``
     (hulls never closer than the safety margin).
     """
     t = np.asarray(arrays['times_s'], dtype=float) - float(arrays['times_s'][0])
@@ -144,7 +153,12 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
             row['stood_on'] = None
         elif kind in STAND_ON:
             to_port_for_port = onset is not None and alteration > READABLE_15_DEG and bearing > 0
-            row['stood_on'] = bool(not altered_before and not to_port_for_port and clear)
+            # And after it: an alteration only once the give-way vessel was plainly not acting
+            # (Rule 17(a)(ii)): the TCPA at its onset at most STAND_ON_TR t_r. (With the AIS
+            # range the target is seen from the start, and detection alone bounds nothing.)
+            too_soon = on_tcpa is not None and on_tcpa > STAND_ON_TR * t_r_s
+            row['stood_on'] = bool(not altered_before and not too_soon and not to_port_for_port
+                                   and clear)
             row['gave_way'] = None
         else:
             row['gave_way'] = row['stood_on'] = None

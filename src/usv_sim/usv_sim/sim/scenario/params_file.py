@@ -21,7 +21,7 @@ PARAMS_NODE_KEY = '/**'
 def params_fields() -> Dict[str, type]:
     """Return every key a parameter file may set and its type (``guard.<field>`` for the guard)."""
     def typed(f: Any) -> type:
-        return {'int': int, 'str': str, 'float': float}.get(f.type, f.type)
+        return {'int': int, 'str': str, 'float': float, 'bool': bool}.get(f.type, f.type)
 
     out = {f.name: typed(f) for f in fields(GuidanceParams)}
     out.update({f'guard.{f.name}': typed(f) for f in fields(GuardParams)})
@@ -42,8 +42,8 @@ def check_params(overrides: Dict[str, Any], where: str) -> Dict[str, Any]:
             raise ScenarioError(f"{where}: key '{key}': not a guidance parameter (any field "
                                 'of GuidanceParams, or guard.<field of GuardParams>)')
         kind = known[key]
-        if kind is str:
-            ok = isinstance(value, str)
+        if kind in (str, bool):
+            ok = isinstance(value, kind)
         elif kind is int:
             ok = isinstance(value, int) and not isinstance(value, bool)
         else:

@@ -167,6 +167,10 @@ def _params(path: str, reader: _Reader, key: str, cls: type) -> Any:
                 values[f.name] = g.integer(f.name)
             elif f.type in ('str', str):
                 values[f.name] = g.string(f.name)
+            elif f.type in ('bool', bool):
+                values[f.name] = g.raw(f.name)
+                if not isinstance(values[f.name], bool):
+                    raise g.error(f.name, f'expected true or false, got {values[f.name]!r}')
             else:
                 values[f.name] = g.number(f.name)
     try:
@@ -282,7 +286,8 @@ def load_scenario(name_or_path: str) -> Scenario:
     oids = [o.config.obstacle_id for o in obstacles]
     if len(set(oids)) != len(oids):
         raise top.error('obstacles', f'obstacle ids must be unique, got {oids}')
-    sensing = top.sub('sensing', ('noise_std_m', 'drop_probability'))
+    sensing = top.sub('sensing', ('noise_std_m', 'drop_probability', 'ais_range_m',
+                                  'ais_noise_std_m', 'ais_drop_probability', 'ais_latency_s'))
     path_file = top.raw('path_file')
     if path_file is not None:
         path_file = top.string('path_file')
@@ -311,7 +316,12 @@ def load_scenario(name_or_path: str) -> Scenario:
         obstacles=tuple(obstacles), guidance=guidance,
         sensing=SensingConfig(
             noise_std_m=sensing.number('noise_std_m', 0.0, lo=0.0),
-            drop_probability=sensing.number('drop_probability', 0.0, lo=0.0, hi=0.999)),
+            drop_probability=sensing.number('drop_probability', 0.0, lo=0.0, hi=0.999),
+            ais_range_m=sensing.number('ais_range_m', 0.0, lo=0.0),
+            ais_noise_std_m=sensing.number('ais_noise_std_m', 0.0, lo=0.0),
+            ais_drop_probability=sensing.number('ais_drop_probability', 0.0, lo=0.0,
+                                                hi=0.999),
+            ais_latency_s=sensing.number('ais_latency_s', 0.0, lo=0.0, hi=60.0)),
         source=os.path.abspath(path), guard=guard, guard_params=guard_params)
     params_file = top.raw('params')
     if params_file is not None:

@@ -43,7 +43,9 @@ Schema (defaults in brackets)::
                                    ``guidance`` and ``guard_params``; relative to the folder
     guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
     guard_params: {any field of usv_guidance.guard.GuardParams}
-    sensing: {noise_std_m [0], drop_probability [0]}
+    sensing: {noise_std_m [0], drop_probability [0],     the radar-like detection within d
+              ais_range_m [0: off], ais_noise_std_m [0], ais_drop_probability [0],
+              ais_latency_s [0]}      AIS reports beyond d (usv_sim.sim.sensing)
     encounter: {...}               metadata of a scenario imported by usv-encounters (the
                                    situation file, encounter types, planned CPAs): not read
                                    here, read by its scorecard
