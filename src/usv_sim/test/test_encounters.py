@@ -135,13 +135,16 @@ def test_a_constructed_starboard_give_way_passes_and_a_port_one_fails():
 
 
 def test_a_constructed_stand_on_keeps_course_and_does_not_turn_to_port_for_a_port_vessel():
-    # Acting 25 s before the crossing (the TCPA then under STAND_ON_TR t_r = 60 s): kept.
-    kept = _card(_arrays(-40.0, 35.0, 'port'), 'crossing-stand-on')
-    assert kept['onset_tcpa_s'] <= colregs.STAND_ON_TR * 6.0
+    # Acting 45 s before the crossing (the TCPA on the route then under STAND_ON_TR t_r =
+    # 60 s): kept.
+    kept = _card(_arrays(-40.0, 15.0, 'port'), 'crossing-stand-on')
+    assert kept['onset_tcpa_s'] == pytest.approx(45.0, abs=0.5)
     assert kept['relative_bearing_deg'] > 0 and kept['stood_on'] is True
-    # 45 s before (the TCPA at the onset 71 s): before the give-way vessel plainly failed.
-    soon = _card(_arrays(-40.0, 15.0, 'port'), 'crossing-stand-on')
-    assert soon['onset_tcpa_s'] > colregs.STAND_ON_TR * 6.0 and soon['stood_on'] is False
+    # The same turn by a vessel of t_r = 3 s (STAND_ON_TR t_r = 30 s): too soon, the
+    # give-way vessel was not yet plainly failing to act.
+    soon = colregs.scorecard(_arrays(-40.0, 15.0, 'port'), [2.7], [25.0],
+                             ['crossing-stand-on'], 0, ROUTE, 500.0, 3.0, 5.0)[0]
+    assert soon['onset_tcpa_s'] > colregs.STAND_ON_TR * 3.0 and soon['stood_on'] is False
     to_port = _card(_arrays(40.0, 35.0, 'port'), 'crossing-stand-on')
     assert to_port['stood_on'] is False
     # With a 250 m range the target is seen at about 25 s: a turn at 2 s is no stand-on.
@@ -458,15 +461,15 @@ def test_astern_of_a_crossing_target_and_the_onset_range_and_tcpa():
     # (east of the westbound target when closest); holding on crosses ahead.
     good = _card(_arrays(-40.0, 15.0), 'crossing-give-way')
     assert good['passed_astern'] is True and good['gave_way'] is True
-    # At the onset (15 s, sample 30): hull distance, and the TCPA at the two velocities then
-    # (the leader's heading 40 deg to starboard of north at 5 m/s, the target west at 5 m/s).
+    # At the onset (15 s, sample 30): hull distance, and the TCPA of the velocity the leader
+    # was acting on (the route's course, north, at its cruise speed of 5 m/s) against the
+    # target's then (west at 5 m/s).
     a = _arrays(-40.0, 15.0)
     lead, target = a['positions'][30, 0], a['obstacles'][30, 0]
     assert good['onset_s'] == 15.0
     assert good['onset_range_m'] == pytest.approx(math.hypot(*(target - lead)) - 2.7 - 25.0)
-    heading = math.pi / 2 - math.radians(40.0)
     r = target - lead
-    v = np.array([-5.0, 0.0]) - 5.0 * np.array([math.cos(heading), math.sin(heading)])
+    v = np.array([-5.0, 0.0]) - np.array([0.0, 5.0])
     assert good['onset_tcpa_s'] == pytest.approx(-(r @ v) / (v @ v))
     # A starboard turn of 40 deg for a target from port, which then passes astern of the
     # team: the leader crosses ahead of it, so no give-way credit.
@@ -506,25 +509,19 @@ def test_abeam_at_the_cpa_is_not_astern_and_the_onset_tcpa_at_its_limits():
     # A still leader: the westbound target is closest exactly abeam, neither ahead nor astern.
     card = _crossing(kind='crossing-give-way', yaws={9: math.pi / 2 - 0.6})
     assert card['passed_astern'] is False
-    # The leader (by its heading and speed) and the target moving alike from the onset on:
-    # no relative motion, TCPA 0.
+    # The target moving as the leader was to sail (north at the cruise 5 m/s) from the
+    # onset on: no relative motion on the route, TCPA 0, whatever the leader's own heading.
     h = math.pi / 2 - 0.6
     still = _crossing(t_end=41.0, kind='head-on', fov_m=500.0,
-                      ox=lambda t: 30.0 + 5.0 * math.cos(h) * (t - 20.0),
-                      oy=lambda t: 5.0 * math.sin(h) * (t - 20.0),
+                      ox=lambda t: np.full_like(t, 30.0), oy=lambda t: 5.0 * (t - 20.0),
                       yaws=dict.fromkeys(range(5, 41), h))
     assert still['onset_s'] == 5.0 and still['onset_tcpa_s'] == 0.0
-    # Half a metre per second of closing, 40 m apart along it: 80 s.
+    # 40 m ahead on the route, closing at 0.5 + 5 m/s (the leader stopped when it turned:
+    # its own turn does not move the CPA it was acting on).
     slow = _crossing(t_end=200.0, kind='head-on', fov_m=500.0,
                      ox=lambda t: np.zeros_like(t), oy=lambda t: 100.0 - 0.5 * t,
                      yaws={120: math.pi / 2 - 0.6}, speeds={120: 0.0})
-    assert slow['onset_s'] == 120.0 and slow['onset_tcpa_s'] == pytest.approx(80.0)
-    # Opening at the onset (the leader heading south at 5 m/s, away from the slow target): 0,
-    # not negative.
-    gone = _crossing(t_end=200.0, kind='head-on', fov_m=500.0,
-                     ox=lambda t: np.zeros_like(t), oy=lambda t: 100.0 - 0.5 * t,
-                     yaws={120: -math.pi / 2})
-    assert gone['onset_s'] == 120.0 and gone['onset_tcpa_s'] == 0.0
+    assert slow['onset_s'] == 120.0 and slow['onset_tcpa_s'] == pytest.approx(40.0 / 5.5)
 
 
 def test_velocities_of_short_tracks_and_the_swing_from_the_first_sample_up_to_speed():

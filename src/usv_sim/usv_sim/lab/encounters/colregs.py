@@ -63,8 +63,9 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     in the window from detection to the closest approach: ``onset_s`` (first heading more than
     ALTER_DEG off the route's course), ``onset_range_m`` and ``onset_tcpa_s`` (the hull
     distance between the leader and the target, and the TCPA at constant velocities, at the
-    onset: how early, Rule 16), ``alteration_deg`` (the largest deviation, signed by the side it
-    first turned to: + port, - starboard), ``min_speed_ratio``; ``readable`` (Rule 8(b):
+    onset, the leader's velocity taken as the route's course at cruise speed, the one it was
+    acting on: how early, Rule 16), ``alteration_deg`` (the largest deviation, signed by the
+    side it first turned to: + port, - starboard), ``min_speed_ratio``; ``readable`` (Rule 8(b):
     READABLE_DEG or a speed ratio of READABLE_SPEED), ``readable_15`` (the former 15 degrees
     or 0.7), ``passed_astern`` (at the closest approach the leader was abaft the target's beam),
     ``returned_s`` (first time after the closest approach the leader was back on its route,
@@ -123,7 +124,9 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
         if onset is not None:
             i_on = int(window.start) + int(off[0])
             on_range = float(hull[i_on, leader])
-            own_v = speed[i_on] * np.array([math.cos(yaw[i_on]), math.sin(yaw[i_on])])
+            # At the velocity it was sailing before it turned (the route's course at cruise):
+            # its own turn, 5 degrees in already, would move the CPA it was acting on.
+            own_v = cruise_mps * np.array([math.cos(course), math.sin(course)])
             on_tcpa = _tcpa(obs[i_on, k] - lead[i_on], vel[i_on] - own_v)
         # At the closest approach: the leader abaft the target's beam (behind it)?
         astern = bool(np.dot(lead[i_cpa] - obs[i_cpa, k], vel[i_cpa]) < 0.0)
