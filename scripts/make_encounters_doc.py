@@ -5,8 +5,9 @@ Write docs/ENCOUNTERS.md from runs of DNV's standard encounter set.
     python scripts/make_encounters_doc.py [--jobs 2] [--out out/encounters] [--reuse]
 
 Runs ``usv-encounters run`` on data/encounters/dnv_baseline/situations with the three methods,
-without and with the safety guard, and writes the tables of both runs, what they say (computed
-from the numbers, not written by hand) and two of the figures into docs/.
+without and with the safety guard, each without and with the rule-aware mode (``--colregs``),
+and writes the tables of the four runs, what they say (computed from the numbers, not written
+by hand) and figures into docs/.
 """
 
 import argparse
@@ -22,9 +23,10 @@ METHODS = ('unweighted', 'aw', 'eaw')
 FIGS = ('traffic_situation_01', 'traffic_situation_12')
 
 
-def _run(out: str, jobs: int, guard: bool) -> None:
+def _run(out: str, jobs: int, guard: bool, colregs: bool = False) -> None:
     cmd = ['usv-encounters', 'run', SET, '--jobs', str(jobs), '--out', out]
-    subprocess.run(cmd + (['--guard'] if guard else []), check=True)
+    subprocess.run(cmd + (['--guard'] if guard else []) + (['--colregs'] if colregs else []),
+                   check=True)
 
 
 def _load(out: str):
@@ -62,6 +64,33 @@ def _observations(cards, runs, label: str):
 def _share(cards, method, kind, key) -> str:
     rows = [c for c in cards if c['method'] == method and c['type'] == kind]
     return f'{sum(bool(key(c)) for c in rows)}/{len(rows)}'
+
+
+def _mode_findings(pc, pr, rc, rr) -> str:
+    """Return what the rule-aware mode changed (guard off), computed from the tables."""
+    lines = []
+    for m in METHODS:
+        def kept(cards, key, kinds):
+            rows = [c for c in cards if c['method'] == m and c[key] is not None
+                    and c['type'] in kinds]
+            return f'{sum(bool(c[key]) for c in rows)}/{len(rows)}'
+        give = ('head-on', 'crossing-give-way', 'overtaking-give-way')
+        stand = ('crossing-stand-on', 'overtaking-stand-on')
+        swings = {k: sum(r['max_heading_change_rad'] > math.pi / 2 for r in runs
+                         if r['method'] == m) for k, runs in (('off', pr), ('on', rr))}
+        close = {k: sum(not c['clear'] for c in cards if c['method'] == m)
+                 for k, cards in (('off', pc), ('on', rc))}
+        effort = {k: sum(r['max_heading_change_rad'] for r in runs if r['method'] == m)
+                  / max(1, sum(r['method'] == m for r in runs))
+                  for k, runs in (('off', pr), ('on', rr))}
+        lines.append(
+            f'- **{m}**: give-way kept {kept(pc, "gave_way", give)} without the mode, '
+            f'{kept(rc, "gave_way", give)} with it; stand-on {kept(pc, "stood_on", stand)} -> '
+            f'{kept(rc, "stood_on", stand)}; hulls within 10 m in {close["off"]} -> '
+            f'{close["on"]} encounters; a swing over 90 deg in {swings["off"]} -> '
+            f'{swings["on"]} of {len(rr) // len(METHODS)} situations; mean effort '
+            f'{effort["off"]:.2f} -> {effort["on"]:.2f} rad.')
+    return '\n'.join(lines)
 
 
 def _findings(pc, pr, gc, gr) -> str:
@@ -111,21 +140,31 @@ def main() -> None:
                    help='write the document from the runs already in --out')
     args = p.parse_args()
     plain, guard = os.path.join(args.out, 'plain'), os.path.join(args.out, 'guard')
+    rules, rules_guard = os.path.join(args.out, 'colregs'), os.path.join(args.out,
+                                                                         'colregs_guard')
     if not args.reuse:
         _run(plain, args.jobs, False)
         _run(guard, args.jobs, True)
+        _run(rules, args.jobs, False, True)
+        _run(rules_guard, args.jobs, True, True)
     (pc, pr), (gc, gr) = _load(plain), _load(guard)
+    (rc, rr), (rgc, rgr) = _load(rules), _load(rules_guard)
     figs = os.path.join(ROOT, 'docs', 'figures')
     os.makedirs(figs, exist_ok=True)
     for name in FIGS:
         shutil.copy(os.path.join(plain, 'figures', f'{name}.png'),
                     os.path.join(figs, f'encounter_{name[-2:]}.png'))
+        shutil.copy(os.path.join(rules, 'figures', f'{name}.png'),
+                    os.path.join(figs, f'encounter_{name[-2:]}_colregs.png'))
     findings = _findings(pc, pr, gc, gr)
     doc = TEMPLATE.format(findings=findings, 
         n_sit=len({x['scenario'] for x in pr}), n_enc=len(pc) // len(METHODS),
-        plain=_table(plain), guard=_table(guard),
+        plain=_table(plain), guard=_table(guard), rules=_table(rules),
+        rules_guard=_table(rules_guard), mode=_mode_findings(pc, pr, rc, rr),
         obs='\n'.join(_observations(pc, pr, 'without the guard')
-                      + _observations(gc, gr, 'with the guard')))
+                      + _observations(gc, gr, 'with the guard')
+                      + _observations(rc, rr, 'rule-aware mode, without the guard')
+                      + _observations(rgc, rgr, 'rule-aware mode, with the guard')))
     with open(os.path.join(ROOT, 'docs', 'ENCOUNTERS.md'), 'w', encoding='utf-8') as f:
         f.write(doc)
     print(os.path.join(ROOT, 'docs', 'ENCOUNTERS.md'))
@@ -135,7 +174,7 @@ TEMPLATE = """# The team on DNV's standard ship encounter set
 
 Generated by `python scripts/make_encounters_doc.py` (do not edit by hand): {n_sit} situations,
 {n_enc} encounters with target ships, each run with the three methods, without and with the
-safety guard.
+safety guard, without and with the rule-aware mode (`--colregs`, docs/RULES.md).
 
 ## The set
 
@@ -163,14 +202,18 @@ own ship sails north at 10 kn; the targets are 50-178 m ships at 3-19 kn.
   a collision is hulls closer than 10 m.
 - **Scale**: the field of view d = max(150 m, 10 s x (v_usv + v_target) + both hull radii)
   and Delta s = max(98.74 m, 12.34 s x v_target): at the harbor scenarios' speeds the rule
-  gives their 150 m and 98.74 m, at sea 150-260 m.
+  gives their 150 m and 98.74 m, at sea 150-260 m. d is the radar-like detection the field
+  acts on; beside it the team's AIS reports every target within 3 nautical miles
+  (`sensing.ais_range_m`, `usv-encounters --ais-range`; 0 turns it off), which the tracks
+  take (EAW's prediction, the guard, the rule-aware mode) but the field does not.
 - **Window**: the run starts 180 s before the first planned closest approach (every ship
   advanced along its track) and the route ends 180 s after the last.
 
 ## The scorecard
 
 Per situation, method and target ship (`scorecard.csv`): the encounter type, the planned and
-the actual CPA (between hulls) and TCPA, when the target came within d, and the leader's
+the actual CPA (between hulls) and TCPA, when the target was first sensed (within d, or
+within the AIS range where the team has AIS), and the leader's
 alteration between detection and the CPA: onset (heading more than 5 deg off the route),
 the range and the TCPA at the onset, size and side (the side it first turned to), speed;
 whether the leader passed astern of the target, when it was back on its route (within 25 m,
@@ -181,8 +224,10 @@ reported as `readable_15`), early (begun at least 5 t_r = 30 s before the CPA), 
 starboard where Rules 14 and 15 ask it, astern of a crossing target (Rule 15), and the hulls
 stayed clear. **Stand-on** (crossing
 stand-on, being overtaken, Rule 17): kept when course and speed held until the target was in
-sight (before that the team cannot know the give-way vessel is not acting), no turn to port
-for a vessel on its own port side, and clear. Per situation: time and distance lost against
+sight (before that the team cannot know the give-way vessel is not acting) and until the CPA
+was 10 t_r = 60 s away (before that the give-way vessel is not yet plainly failing to act;
+`STAND_ON_TR`, the rule-aware mode's `act_tr`; with the AIS range the first bound alone
+would allow any early turn), no turn to port for a vessel on its own port side, and clear. Per situation: time and distance lost against
 sailing the route straight, cross-track error and effort.
 
 ## Without the guard
@@ -192,6 +237,14 @@ sailing the route straight, cross-track error and effort.
 ## With the safety guard (`--guard`)
 
 {guard}
+
+## With the rule-aware mode (`--colregs`), without the guard
+
+{rules}
+
+## With the rule-aware mode and the guard
+
+{rules_guard}
 
 ## What the numbers say
 
@@ -203,20 +256,30 @@ Compared:
 
 {findings}
 
+What the rule-aware mode changed, guard off (without -> with):
+
+{mode}
+
 Why, from the design rather than the numbers: the fields were made for a harbor, where the
-obstacle is a point seen 150 m away at 15 m/s of closing speed; at sea the team sees ships
-of 50-180 m only 150-260 m away (the scale rule) at 10-20 m/s, 10-25 s of warning, so an
-alteration begins late by a ship's standard whatever the method. AW and EAW scale the
+obstacle is a point seen 150 m away at 15 m/s of closing speed; at sea the field acts on
+ships of 50-180 m only within d = 150-260 m (the scale rule) at 10-20 m/s, 10-25 s of
+warning, so without the rule-aware mode an alteration begins late by a ship's standard
+whatever the method (the AIS tracks change what EAW predicts and the guard sees, not when
+the field acts). AW and EAW scale the
 repulsion by w_s = exp(-K_w d / t_r) <= 1 where the unweighted field uses 1: in the harbor
 that was the aim (less effort for an agile team), against ship-sized, fast targets the
 smaller margin shows as the infringements above. And no field knows COLREGs: the
-side of an alteration is whatever the field pushes the USV to. A COLREGs-aware term (a
-starboard bias for give-way roles, holding course as stand-on) is open work that this
-benchmark can now measure.
+side of an alteration is whatever the field pushes the USV to. The rule-aware mode
+(docs/RULES.md) decides from the AIS tracks when the risk appears, 20 t_r before the CPA,
+and steers the leader by a held course offset; the field then acts only at close quarters.
 
 ![Head-on (situation 01): tracks, hulls at the closest approach, CPA](figures/encounter_01.png)
 
+![The same with the rule-aware mode](figures/encounter_01_colregs.png)
+
 ![Crossing give-way and stand-on (situation 12)](figures/encounter_12.png)
+
+![The same with the rule-aware mode](figures/encounter_12_colregs.png)
 """
 
 

@@ -161,6 +161,10 @@ def main() -> int:
                 f'{ci([r["max_cross_track_m"] for r in off])} / '
                 f'{ci([r["max_cross_track_m"] for r in on])} |')
 
+    lines += ['', '### With the rule-aware mode (`--colregs`, beyond the paper)', '',
+              'These scenarios with the rule-aware mode on (issue 25), with and without the '
+              'guard, and why', 'the mode does not meet its goals here: '
+              '[docs/RULES.md](RULES.md), "The paper\'s harbor', 'scenarios".']
     lines += ['', '## 4. The paper\'s claims', '',
               '| claim (paper) | measured | holds |', '|---|---|---|']
     for sc in SCENARIOS:
