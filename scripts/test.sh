@@ -22,7 +22,7 @@ USV_SHARED_DIR=$(mktemp -d /tmp/usv-tests.XXXXXX)
 export USV_SHARED_DIR
 python tests/conftest.py --fresh-demo "$USV_SHARED_DIR" > log/fresh-demo.log 2>&1 &
 demo_pid=$!
-trap 'kill $demo_pid 2>/dev/null; rm -rf "$USV_SHARED_DIR"' EXIT
+trap 'kill $demo_pid 2>/dev/null || true; rm -rf "$USV_SHARED_DIR"' EXIT
 # usv_sim's tests (most of the time) beside the other three packages': colcon would wait for
 # its dependencies' tests first, which a test run does not need. Nothing runs beside the
 # real-viewer tests that follow: Chromium's software WebGL takes both cores, and the viewer
