@@ -26,8 +26,9 @@ Off by default (``GuidanceParams.colregs``); on, for any method, the guidance of
    the team's extent (the farthest team mate), so the followers clear it too. Their swing is
    held as the leader's is.
 
-Choices the issue leaves open, made here: the path's course is the direction of the leader's
-current segment; a follower's is that of the segment nearest to it.
+Choices the issue leaves open, made here: the path's course is the direction of the current
+segment of the USV's own waypoint tracker (the leader's, or a follower's advanced by the
+follower's own position).
 """
 
 from dataclasses import dataclass
