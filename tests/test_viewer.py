@@ -21,7 +21,6 @@ import json
 import os
 import shutil
 import subprocess
-import time
 
 import numpy as np
 import pytest
@@ -218,9 +217,11 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
     server = subprocess.Popen(['python3', os.path.join(VIEWER, 'serve.py'), str(http_port),
                                os.path.join(VIEWER, 'lichtblick'), str(data)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    # The viewer loads first (minutes on a busy 2-core machine, software WebGL) and retries the
-    # connection; the run starts once it is ready. Paced at 1 (real time): LIVE_S of sim, the
-    # viewer's shots (every 2 s once sim time moves) within it.
+    # The viewer loads (11 s here alone: software WebGL) and retries the connection while the
+    # nodes start (10-20 s before tick 0), so the two start together (waiting for the viewer's
+    # ready first cost those seconds). A viewer that came up late would miss the run's start:
+    # the clocks and the last shot below say whether it saw enough. Paced at 1 (real time):
+    # LIVE_S of sim, the viewer's shots (every 2 s once sim time moves) within it.
     viewer = subprocess.Popen(
         ['node', os.path.join(cache, 'live.mjs'), '--app', f'http://127.0.0.1:{http_port}/',
          '--ws', f'ws://127.0.0.1:{ws_port}', '--layout-url', '/data/usv_layout.json',
@@ -229,10 +230,6 @@ def test_the_viewer_shows_a_live_run(ros_env, tmp_path, layout):
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     proc = None
     try:
-        for _ in range(3000):
-            if os.path.exists(os.path.join(out, 'ready')) or viewer.poll() is not None:
-                break
-            time.sleep(0.1)
         scenario = short_scenario(tmp_path, duration_s=LIVE_S)
         proc, bag, logs = start_live_demo(ros_env, tmp_path, scenario, 1.0, ws_port)
         stdout, stderr = viewer.communicate(timeout=400)

@@ -1,7 +1,7 @@
 // Connects Lichtblick (served locally, in headless Chromium) to a live Foxglove WebSocket server
 // the way a user does: the app URL with ?ds=foxglove-websocket&ds.url=..., then Layouts ->
-// "Import from file..." with the shipped layout; writes OUT/ready (the caller starts the run:
-// the viewer retries the connection meanwhile), waits until sim time moves, then screenshots
+// "Import from file..." with the shipped layout; writes OUT/ready (the run may start before or
+// after: the viewer retries the connection until it is up), waits until sim time moves, then screenshots
 // the panels a few times while the run goes on. Prints ONE JSON line (panel titles, the
 // viewer's clock at each shot and every 500 ms between shots, alerts, console errors, shots).
 // Usage: node live.mjs --app URL --ws ws://127.0.0.1:PORT --layout-url URL --layout-name NAME
@@ -51,7 +51,7 @@ try {
   else await page.getByRole("button", { name: "Import layout" }).click();
   await page.waitForTimeout(4000);
   summary.panels = await panels();
-  // Ready: the caller may start the run now (the viewer retries the connection until then).
+  // Ready: loaded, layout imported (the viewer retries the connection until the run is up).
   fs.writeFileSync(path.join(OUT, "ready"), "");
   const clockNow = () => page.evaluate(() =>
     (document.body.innerText.match(/\d{4}-\d\d-\d\d \d+:\d\d:\d\d\.\d+ [AP]M [A-Z]+/) ?? [null])[0]);

@@ -7,6 +7,7 @@ import shutil
 
 import pytest
 from usv_sim.lab.batch import main
+from usv_sim.lab.cluster import executors
 from usv_sim.lab.cluster.executors import ClusterError, code_fingerprint, DaskExecutor
 from usv_sim.lab.cluster.journal import Journal, read_rows
 from usv_sim.lab.cluster.runs import chunks, RunSpec
@@ -126,7 +127,9 @@ def test_batch_params_change_the_runs_like_the_scenario_key(tmp_path):
     assert json.load(open(b / 'batch.json'))['params'] == str(p)
 
 
-def test_bad_scheduler_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys):
+def test_bad_scheduler_is_one_line_exit_2_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    # Nothing listens on port 1: the client waits out its timeout (10 s for a user), 1 s here.
+    monkeypatch.setattr(executors, 'CONNECT_TIMEOUT_S', 1.0)
     out = tmp_path / 'never'
     for address in ('nonsense', 'tcp://127.0.0.1:1'):
         assert _run(out, '--scheduler', address) == 2

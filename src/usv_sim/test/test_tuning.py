@@ -116,7 +116,12 @@ def test_resumes_an_interrupted_study_as_if_never_stopped(space, tmp_path):
         str(full / 'params.yaml'))
 
 
-def test_bad_storage_or_other_spec_is_exit_2_and_writes_nothing(space, tmp_path, capsys):
+def test_bad_storage_or_other_spec_is_exit_2_and_writes_nothing(space, tmp_path, capsys,
+                                                               monkeypatch):
+    from usv_sim.lab.cluster import executors
+
+    # Nothing listens on port 1: the client waits out its timeout (10 s for a user), 1 s here.
+    monkeypatch.setattr(executors, 'CONNECT_TIMEOUT_S', 1.0)
     out = tmp_path / 'never'
     assert _tune(space, out, '--storage', 'nosuchdb://x/y') == 2
     err = capsys.readouterr().err

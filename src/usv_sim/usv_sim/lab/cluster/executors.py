@@ -112,13 +112,16 @@ class DaskExecutor:
     A worker lost while the client asks for the workers' code digests is left out of the check.
     """
 
-    def __init__(self, address: str, timeout_s: float = CONNECT_TIMEOUT_S) -> None:
+    def __init__(self, address: str, timeout_s: Optional[float] = None) -> None:
         """
         Connect to the scheduler at ``address`` and check its workers.
 
         :raises ClusterError: Dask missing, the scheduler unreachable, no worker within
-            ``timeout_s``, or a worker running other code than this client.
+            ``timeout_s`` (default :data:`CONNECT_TIMEOUT_S`, read when called), or a worker
+            running other code than this client.
         """
+        if timeout_s is None:
+            timeout_s = CONNECT_TIMEOUT_S
         try:
             from distributed import Client
         except ImportError:
