@@ -42,11 +42,12 @@ colcon test-result --test-result-base build --verbose || result_rc=$?
 # The system tests in parallel processes (pytest-xdist): most of a system test's time is
 # waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
 # than cores pay: with 3 the tests' wall times summed to 1,215 s against 692 CPU s (2026-12-18),
-# so a fourth fills the cores that the impaired-link and cluster tests leave waiting. Each test takes a ROS domain of its own (tests/conftest.py); the modules whose
+# and with 4 the cores were still 1.68 of 2 busy (650 CPU s in 388 s), so a fourth and a fifth
+# fill what the impaired-link and cluster tests leave waiting. Each test takes a ROS domain of its own (tests/conftest.py); the modules whose
 # tests share session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of
 # its own). USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests (marker viewer) run
 # first, alone and one at a time. The parallel run's summary is the last line but one.
-JOBS=${USV_TEST_JOBS:-4}
+JOBS=${USV_TEST_JOBS:-5}
 set +e
 echo "== pytest tests/ -m viewer (the real-viewer tests, alone) [${SECONDS} s]"
 python -m pytest tests/ -p no:cacheprovider -m viewer --durations=5 "$@"

@@ -116,8 +116,8 @@ def test_resumes_an_interrupted_study_as_if_never_stopped(space, tmp_path):
         str(full / 'params.yaml'))
 
 
-def test_bad_storage_or_other_spec_is_exit_2_and_writes_nothing(space, tmp_path, capsys,
-                                                               monkeypatch):
+def test_bad_storage_or_other_spec_is_exit_2_and_writes_nothing(
+        space, tmp_path, capsys, monkeypatch):
     from usv_sim.lab.cluster import executors
 
     # Nothing listens on port 1: the client waits out its timeout (10 s for a user), 1 s here.

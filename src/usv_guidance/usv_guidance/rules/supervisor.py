@@ -1,8 +1,8 @@
 """
 What the rules ask of one vessel, target by target: give way early and to starboard, or stand on.
 
-The rule layer of the rule-aware mode (issue 25; not yet used by the guidance). Per tracked
-target, every decision:
+The rule layer of the rule-aware mode (issue 25), the leader's (:mod:`usv_guidance.rules.mode`).
+Per tracked target, every decision:
 
 1. **Risk of collision** (Rule 7): sailing the planned course (the path's, at cruise speed)
    against the target at its present velocity, the closest approach between the hulls would be
