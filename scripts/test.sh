@@ -22,7 +22,7 @@ USV_SHARED_DIR=$(mktemp -d /tmp/usv-tests.XXXXXX)
 export USV_SHARED_DIR
 python tests/conftest.py --fresh-demo "$USV_SHARED_DIR" > log/fresh-demo.log 2>&1 &
 demo_pid=$!
-trap 'kill $demo_pid 2>/dev/null || true; rm -rf "$USV_SHARED_DIR"' EXIT
+trap 'kill $demo_pid ${niced_pid:-} 2>/dev/null || true; rm -rf "$USV_SHARED_DIR"' EXIT
 # usv_sim's tests (most of the time) beside the other three packages': colcon would wait for
 # its dependencies' tests first, which a test run does not need. Nothing runs beside the
 # real-viewer tests that follow: Chromium's software WebGL takes both cores, and the viewer
@@ -41,29 +41,52 @@ echo "== colcon test-result [${SECONDS} s]"
 colcon test-result --test-result-base build --verbose || result_rc=$?
 # The system tests in parallel processes (pytest-xdist): most of a system test's time is
 # waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
-# than cores pay: with 3 the tests' wall times summed to 1,215 s against 692 CPU s (2026-12-18),
-# and with 4 the cores were still 1.68 of 2 busy (650 CPU s in 388 s), so a fourth and a fifth
-# fill what the impaired-link and cluster tests leave waiting. Each test takes a ROS domain of its own (tests/conftest.py); the modules whose
-# tests share session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of
-# its own). USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests (marker viewer) run
-# first, alone and one at a time. The parallel run's summary is the last line but one.
-JOBS=${USV_TEST_JOBS:-5}
+# than cores pay: with 3 the tests' wall times summed to 1,215 s against 692 CPU s; with 4 the
+# system tests are CPU-bound (650 CPU s in 388 s) and a fifth gained nothing (2026-12-18).
+# Each test takes a ROS domain of its own (tests/conftest.py); the modules whose tests share
+# session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of its own).
+# USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests (marker viewer) run first,
+# alone among the ROS tests and one at a time. Beside them, at nice 19, the tests that are pure
+# computation with no clock in them (NICED: batches in-process, the mutation harness): the
+# viewer stage leaves half a core idle, and nice 19 takes only what the viewer does not use
+# (CFS weight 15 against 1024), so they do not slow its screenshots; what is left of them goes
+# on beside the parallel stage, still at nice 19. The parallel run's summary is printed last
+# but one, the niced run's before it.
+JOBS=${USV_TEST_JOBS:-4}
+NICED=(tests/test_safety.py tests/test_paper_results.py tests/test_mutation.py)
 set +e
+echo "== pytest ${NICED[*]} (pure computation, at nice 19, in the background) [${SECONDS} s]"
+nice -n 19 python -m pytest "${NICED[@]}" -p no:cacheprovider --durations=5 "$@" \
+  > log/pytest-niced.log 2>&1 &
+niced_pid=$!
 echo "== pytest tests/ -m viewer (the real-viewer tests, alone) [${SECONDS} s]"
 python -m pytest tests/ -p no:cacheprovider -m viewer --durations=5 "$@"
 viewer_rc=$?
+IGNORE=()
+for f in "${NICED[@]}"; do IGNORE+=(--ignore "$f"); done
 echo "== pytest tests/ (the other system tests, $JOBS processes) [${SECONDS} s]"
 if [ "$JOBS" -gt 1 ]; then
-  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' -n "$JOBS" --durations=25 "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' "${IGNORE[@]}" -n "$JOBS" \
+    --durations=25 "$@"
 else
-  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' --durations=25 "$@"
+  python -m pytest tests/ -p no:cacheprovider -m 'not viewer' "${IGNORE[@]}" --durations=25 "$@"
 fi
 pytest_rc=$?
+echo "== waiting for the niced tests [${SECONDS} s]"
+wait $niced_pid
+niced_rc=$?
+echo "== the niced tests (log/pytest-niced.log):"
+cat log/pytest-niced.log
 echo "== done [${SECONDS} s]"
-# 5: no test selected (a -k of the caller's that picks none of one run) is not a failure.
-[ $pytest_rc = 5 ] && [ $viewer_rc != 5 ] && pytest_rc=0
-[ $viewer_rc = 5 ] && [ $pytest_rc != 5 ] && viewer_rc=0
-[ $pytest_rc = 0 ] && pytest_rc=$viewer_rc
+# 5: no test selected (a -k of the caller's that picks none of one run) is not a failure,
+# unless no run selected any.
+if [ $pytest_rc = 5 ] && [ $viewer_rc = 5 ] && [ $niced_rc = 5 ]; then
+  pytest_rc=5
+else
+  for rc in pytest_rc viewer_rc niced_rc; do [ "${!rc}" = 5 ] && printf -v "$rc" 0; done
+  [ $pytest_rc = 0 ] && pytest_rc=$viewer_rc
+  [ $pytest_rc = 0 ] && pytest_rc=$niced_rc
+fi
 set -e
 if [ "${colcon_rc:-0}" != 0 ] || [ "${result_rc:-0}" != 0 ]; then
   echo "colcon test failed (colcon test rc=${colcon_rc:-0}, test-result rc=${result_rc:-0})" >&2
