@@ -268,3 +268,45 @@ def test_more_params_checks():
         RuleParams(offsets_deg=(0.5, 91.0))
     with pytest.raises(ValueError, match='slow_factor'):
         RuleParams(slow_factor=1.5)
+
+
+@pytest.mark.parametrize('side', [1.0, -1.0])
+def test_being_overtaken_it_acts_by_turning_away_from_the_side_the_overtaker_converges_from(
+        side):
+    # An overtaking ship 300 m astern on the starboard (side 1) or port (-1) quarter, 8 m/s,
+    # converging on the own ship's track: the closest approach 0 m, 100 s ahead. It does not
+    # keep clear, so the own ship stands on and then acts (Rule 17(a)(ii)): away from it, to
+    # port when it comes up on the starboard quarter (17(c) forbids that only in a crossing).
+    target = (60.0 * side, -300.0, -0.6 * side, 8.0)
+    decisions, closest, largest = sail(target, seconds=200.0, turn_rate=10.0 / 6.0 / 5.0)
+    assert decisions[0].types[1] == 'overtaking-stand-on'
+    assert decisions[0].roles[1] == 'stand-on' and decisions[0].offset_rad == 0.0
+    k, d = first_action(decisions)
+    assert d.roles[1] == 'stand-on-acting' and k > 0
+    assert math.copysign(1.0, d.offset_rad) == side  # away: > 0 is port
+    # Every alteration of the encounter on that side (held, only made larger, never swapped).
+    assert all(x.offset_rad * side >= 0.0 for x in decisions)
+    assert closest >= 50.0 and largest <= math.radians(90.0)
+
+
+def test_a_held_alteration_grows_on_its_own_side():
+    sup = RuleSupervisor(RuleParams(domain_m=60.0, offsets_deg=TENS), 6.0, CRUISE)
+    # Overtaking a slow ship 20 m to starboard: port clears at 30 degrees (the table above).
+    tg = Target(1, 20.0, 100.0, 0.0, 2.0)
+    assert sup._alteration(0.0, 0.0, NORTH, tg, 'overtaking-give-way') == (
+        pytest.approx(math.radians(30.0)), 1.0)
+    # A held port alteration of 40 degrees grows to port only, from 40.
+    assert sup._alteration(0.0, 0.0, NORTH, tg, 'overtaking-give-way', math.radians(40.0)) == (
+        pytest.approx(math.radians(40.0)), 1.0)
+    # Held to starboard: starboard, even where port would clear with less.
+    off, _ = sup._alteration(0.0, 0.0, NORTH, Target(1, 20.0, 150.0, 0.0, 2.0),
+                             'overtaking-give-way', -math.radians(30.0))
+    assert off <= -math.radians(30.0)
+    # Nothing clears: the last resort is on the held side (90 degrees, half speed).
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, 40.0, 0.0, -10.0),
+                           'overtaking-give-way', math.radians(30.0)) == (
+        pytest.approx(math.radians(90.0)), 0.5)
+    # Being overtaken: the last resort at full speed, on the held side.
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, -30.0, 0.0, 12.0),
+                           'overtaking-stand-on', math.radians(30.0)) == (
+        pytest.approx(math.radians(90.0)), 1.0)

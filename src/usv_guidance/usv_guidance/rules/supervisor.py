@@ -27,7 +27,9 @@ Per tracked target, every decision:
 4. **Stand-on** (crossing stand-on, being overtaken): keep course and speed (Rule 17(a)(i))
    until the target is plainly not acting: the risk remains on the present course and the
    time to the closest approach is under ``act_tr`` t_r; then act as give-way does, to
-   starboard (Rule 17(a)(ii), (c): not to port for a vessel on one's own port side).
+   starboard (Rule 17(a)(ii), (c): not to port for a vessel on one's own port side); being
+   overtaken, away from the side the overtaking vessel is on, the other side only if that
+   needs a larger alteration (17(c) forbids a turn to port only in a crossing).
 5. **Over**: once the target is past (the range opening) and clear (the range between hulls
    over ``domain_m``, and the course back to the path, when given, clearing it by
    ``domain_m`` too: an overtaking vessel does not cut back across the bow of the one it
@@ -176,21 +178,36 @@ class RuleSupervisor:
         return True
 
     def _alteration(self, x: float, y: float, course: float, tg: Target, kind: str,
-                    at_least: float = 0.0) -> Tuple[float, float]:
-        """Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``."""
-        sides = (-1.0, 1.0) if kind == 'overtaking-give-way' else (-1.0,)
+                    held: float = 0.0) -> Tuple[float, float]:
+        """
+        Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``.
+
+        Either side when overtaking (Rule 13: starboard first at equal size) or being
+        overtaken (Rule 17(c) forbids a turn to port only in a crossing: away from the side the
+        overtaking vessel is on first, seen from the path's course); starboard only otherwise.
+        A held alteration ``held`` (signed) is only made larger, and on its own side: a
+        readable manoeuvre does not swap sides.
+        """
+        either = kind in ('overtaking-give-way', 'overtaking-stand-on')
+        if held != 0.0 and either:
+            sides: Tuple[float, ...] = (math.copysign(1.0, held),)
+        elif kind == 'overtaking-stand-on':
+            on_port = math.cos(course) * (tg.y - y) - math.sin(course) * (tg.x - x) > 0.0
+            sides = (-1.0, 1.0) if on_port else (1.0, -1.0)
+        else:
+            sides = (-1.0, 1.0) if either else (-1.0,)
         astern = kind == 'crossing-give-way'
         # Being overtaken, slowing down only lets the overtaking vessel close the sooner.
         slow = 1.0 if kind == 'overtaking-stand-on' else self.params.slow_factor
         for factor in (1.0, slow):
             for deg in self.params.offsets_deg:
-                if math.radians(deg) < at_least - 1e-12:
+                if math.radians(deg) < abs(held) - 1e-12:
                     continue
                 for side in sides:
                     off = side * math.radians(deg)
                     if self._clears(x, y, course + off, factor * self.cruise_mps, tg, astern):
                         return off, factor
-        return -math.radians(self.params.offsets_deg[-1]), slow
+        return sides[0] * math.radians(self.params.offsets_deg[-1]), slow
 
     def decide(self, x: float, y: float, yaw: float, speed: float, path_course: float,
                targets: Sequence[Target],
@@ -271,7 +288,7 @@ class RuleSupervisor:
         if enc.offset_rad == 0.0 or not self._clears(
                 x, y, path_course + enc.offset_rad, speed, tg, astern):
             enc.offset_rad, enc.speed_factor = self._alteration(
-                x, y, path_course, tg, kind, abs(enc.offset_rad))
+                x, y, path_course, tg, kind, enc.offset_rad)
         enc.steer_rad = enc.offset_rad
 
     def _end(self, target_id: int) -> None:
