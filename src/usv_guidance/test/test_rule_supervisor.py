@@ -310,3 +310,19 @@ def test_a_held_alteration_grows_on_its_own_side():
     assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, -30.0, 0.0, 12.0),
                            'overtaking-stand-on', math.radians(30.0)) == (
         pytest.approx(math.radians(90.0)), 1.0)
+
+
+def test_being_overtaken_it_does_not_turn_to_port_while_it_meets_another_ship_head_on():
+    # The overtaking ship of the test above on the starboard quarter, 60 s from the closest
+    # approach (acting at once); alone, the own ship turns away from it, to port.
+    overtaker = Target(1, 36.0, -60.0, -0.6, 8.0)
+    alone = RuleSupervisor(RuleParams(), 6.0, CRUISE).decide(
+        0.0, 0.0, NORTH, CRUISE, NORTH, [overtaker])
+    assert alone.roles[1] == 'stand-on-acting' and alone.offset_rad > 0.0
+    # With a ship ahead on a reciprocal course (head-on, Rule 14), to starboard; a ship far
+    # astern on the port quarter going away changes nothing.
+    for other, port in ((Target(2, 0.0, 2500.0, 0.0, -5.0), False),
+                        (Target(2, -800.0, -800.0, -3.0, -3.0), True)):
+        d = RuleSupervisor(RuleParams(), 6.0, CRUISE).decide(
+            0.0, 0.0, NORTH, CRUISE, NORTH, [overtaker, other])
+        assert d.roles[1] == 'stand-on-acting' and (d.offset_rad > 0.0) == port, other

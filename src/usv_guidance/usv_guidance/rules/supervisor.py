@@ -44,7 +44,12 @@ from dataclasses import dataclass, field
 import math
 from typing import Dict, Optional, Sequence, Tuple
 
-from usv_guidance.rules.encounter import EncounterTracker, GIVE_WAY, relative_bearings, STAND_ON
+from usv_guidance.rules.encounter import (classify, EncounterTracker, GIVE_WAY, relative_bearings,
+                                          STAND_ON)
+
+STARBOARD_ONLY = ('head-on', 'crossing-give-way', 'crossing-stand-on')
+"""Encounters in which no turn to port is made, for them or for another target at the time
+(Rules 14 and 15: to starboard; 17(c): not to port for a vessel on one's own port side)."""
 
 
 @dataclass(frozen=True)
@@ -178,7 +183,7 @@ class RuleSupervisor:
         return True
 
     def _alteration(self, x: float, y: float, course: float, tg: Target, kind: str,
-                    held: float = 0.0) -> Tuple[float, float]:
+                    held: float = 0.0, port_ok: bool = True) -> Tuple[float, float]:
         """
         Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``.
 
@@ -186,11 +191,14 @@ class RuleSupervisor:
         overtaken (Rule 17(c) forbids a turn to port only in a crossing: away from the side the
         overtaking vessel is on first, seen from the path's course); starboard only otherwise.
         A held alteration ``held`` (signed) is only made larger, and on its own side: a
-        readable manoeuvre does not swap sides.
+        readable manoeuvre does not swap sides. ``port_ok`` False (another target met head-on
+        or crossing): being overtaken, starboard only.
         """
-        either = kind in ('overtaking-give-way', 'overtaking-stand-on')
-        if held != 0.0 and either:
-            sides: Tuple[float, ...] = (math.copysign(1.0, held),)
+        either = kind == 'overtaking-give-way' or (kind == 'overtaking-stand-on' and port_ok)
+        if kind == 'overtaking-stand-on' and not port_ok:
+            sides: Tuple[float, ...] = (-1.0,)
+        elif held != 0.0 and either:
+            sides = (math.copysign(1.0, held),)
         elif kind == 'overtaking-stand-on':
             on_port = math.cos(course) * (tg.y - y) - math.sin(course) * (tg.x - x) > 0.0
             sides = (-1.0, 1.0) if on_port else (1.0, -1.0)
@@ -228,6 +236,15 @@ class RuleSupervisor:
             self._end(tid)
         roles: Dict[int, str] = {}
         types: Dict[int, str] = {}
+        # A turn to port, which being overtaken allows, is not made while another target is
+        # met head-on or crossing (Rules 14, 15, 17(c)): its type this tick if judged already,
+        # else the one held since the last, else the one its bearings give now.
+        held = {tg.target_id: self._tracker.held(tg.target_id) for tg in targets}
+
+        def kind_of(tg: Target) -> str:
+            course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
+            return (types.get(tg.target_id) or held[tg.target_id]
+                    or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, course)))
         for tg in sorted(targets, key=lambda t: t.target_id):
             tid = tg.target_id
             course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
@@ -262,9 +279,11 @@ class RuleSupervisor:
                 if plainly_not:
                     enc.role = 'stand-on-acting'
             if enc.role in ('give-way', 'stand-on-acting'):
+                port_ok = not any(kind_of(o) in STARBOARD_ONLY for o in targets
+                                  if o.target_id != tid)
                 self._steer(enc, x, y, path_course, tg,
                             kind if kind in GIVE_WAY or kind == 'overtaking-stand-on'
-                            else 'head-on')
+                            else 'head-on', port_ok)
             roles[tid] = enc.role
         acting = [e for e in self._active.values() if e.role != 'stand-on']
         offset = 0.0
@@ -275,7 +294,7 @@ class RuleSupervisor:
         return RuleDecision(offset, factor, roles, types, bool(acting))
 
     def _steer(self, enc: _Encounter, x: float, y: float, path_course: float, tg: Target,
-               kind: str) -> None:
+               kind: str, port_ok: bool = True) -> None:
         """Hold, grow, pause (parallel to the path) or take up again one alteration."""
         astern = kind == 'crossing-give-way'
         speed = enc.speed_factor * self.cruise_mps
@@ -288,7 +307,7 @@ class RuleSupervisor:
         if enc.offset_rad == 0.0 or not self._clears(
                 x, y, path_course + enc.offset_rad, speed, tg, astern):
             enc.offset_rad, enc.speed_factor = self._alteration(
-                x, y, path_course, tg, kind, enc.offset_rad)
+                x, y, path_course, tg, kind, enc.offset_rad, port_ok)
         enc.steer_rad = enc.offset_rad
 
     def _end(self, target_id: int) -> None:
