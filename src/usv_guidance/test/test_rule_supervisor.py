@@ -319,9 +319,11 @@ def test_being_overtaken_it_does_not_turn_to_port_while_it_meets_another_ship_he
     alone = RuleSupervisor(RuleParams(), 6.0, CRUISE).decide(
         0.0, 0.0, NORTH, CRUISE, NORTH, [overtaker])
     assert alone.roles[1] == 'stand-on-acting' and alone.offset_rad > 0.0
-    # With a ship ahead on a reciprocal course (head-on, Rule 14), to starboard; a ship far
-    # astern on the port quarter going away changes nothing.
-    for other, port in ((Target(2, 0.0, 2500.0, 0.0, -5.0), False),
+    # With a ship ahead on a reciprocal course (head-on, Rule 14) whose closest approach is
+    # 200 s away (beyond the 20 t_r = 120 s of a risk, within twice that), to starboard; with
+    # it 300 s away, or a ship far astern on the port quarter going away, to port still.
+    for other, port in ((Target(2, 0.0, 2000.0, 0.0, -5.0), False),
+                        (Target(2, 0.0, 3000.0, 0.0, -5.0), True),
                         (Target(2, -800.0, -800.0, -3.0, -3.0), True)):
         d = RuleSupervisor(RuleParams(), 6.0, CRUISE).decide(
             0.0, 0.0, NORTH, CRUISE, NORTH, [overtaker, other])

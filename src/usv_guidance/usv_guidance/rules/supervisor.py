@@ -237,14 +237,24 @@ class RuleSupervisor:
         roles: Dict[int, str] = {}
         types: Dict[int, str] = {}
         # A turn to port, which being overtaken allows, is not made while another target is
-        # met head-on or crossing (Rules 14, 15, 17(c)): its type this tick if judged already,
-        # else the one held since the last, else the one its bearings give now.
+        # met head-on or crossing (Rules 14, 15, 17(c)): one in an encounter of such a type, or
+        # one of such a type (judged this tick, else held, else from its bearings now) whose
+        # closest approach on the planned course is under the domain within twice the horizon
+        # (a risk soon: a turn to port now would have to be undone for it).
         held = {tg.target_id: self._tracker.held(tg.target_id) for tg in targets}
+        ux, uy = self.cruise_mps * math.cos(path_course), self.cruise_mps * math.sin(path_course)
 
-        def kind_of(tg: Target) -> str:
+        def constrains(tg: Target) -> bool:
+            if tg.target_id in self._active:
+                return held[tg.target_id] in STARBOARD_ONLY
+            d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
+            if not (d - tg.clearance_m < p.domain_m + self.extent_m and 0.0 < t <= 2 * horizon):
+                return False
             course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
-            return (types.get(tg.target_id) or held[tg.target_id]
+            kind = (types.get(tg.target_id) or held[tg.target_id]
                     or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, course)))
+            return kind in STARBOARD_ONLY
+
         for tg in sorted(targets, key=lambda t: t.target_id):
             tid = tg.target_id
             course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
@@ -279,8 +289,7 @@ class RuleSupervisor:
                 if plainly_not:
                     enc.role = 'stand-on-acting'
             if enc.role in ('give-way', 'stand-on-acting'):
-                port_ok = not any(kind_of(o) in STARBOARD_ONLY for o in targets
-                                  if o.target_id != tid)
+                port_ok = not any(constrains(o) for o in targets if o.target_id != tid)
                 self._steer(enc, x, y, path_course, tg,
                             kind if kind in GIVE_WAY or kind == 'overtaking-stand-on'
                             else 'head-on', port_ok)
