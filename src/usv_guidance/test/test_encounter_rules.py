@@ -19,7 +19,7 @@ from usv_guidance.rules.encounter import classify, EncounterTracker, relative_be
     (247.4, -67.5, 'overtaking-stand-on'), (180.0, 67.6, 'none'),
     (0.0, 180.0, 'overtaking-give-way'), (67.5, 112.6, 'overtaking-give-way'),
     (-67.5, -112.6, 'overtaking-give-way'), (67.6, 180.0, 'none'),
-    (90.0, 90.0, 'none'),
+    (90.0, 90.0, 'none'), (0.0, -30.0, 'none'), (0.0, 30.0, 'crossing-stand-on'),
 ])
 def test_each_sector_on_both_sides_of_its_boundaries(beta, alpha, kind):
     assert classify(beta, alpha) == kind

@@ -122,3 +122,30 @@ def test_bad_values_are_refused():
     for bad in (1, 'yes', None):
         with pytest.raises(ValueError, match='colregs must be true or false'):
             GuidanceParams(colregs=bad)
+
+
+def test_targets_of_carries_ids_and_hull_clearances_and_the_limits_hold_at_their_edges():
+    from types import SimpleNamespace as Motion
+    from usv_guidance.rules.mode import targets_of
+    from usv_guidance.rules.supervisor import Target
+    motions = {4: Motion(x=1.0, y=2.0, vx=3.0, vy=4.0), 2: None,
+               3: Motion(x=-1.0, y=0.5, vx=0.0, vy=-2.0)}
+    want = (Target(3, -1.0, 0.5, 0.0, -2.0, 0.0), Target(4, 1.0, 2.0, 3.0, 4.0, 7.5))
+    assert targets_of(motions, {4: 7.5}) == want
+    ModeParams(close_quarters_m=0.5)
+    mode = RuleMode(ModeParams(), 6.0, CRUISE, True)
+    # Exactly 90 degrees off is within the limit (not counted); each free swing counts.
+    assert mode.limit_heading(1.0 + MAX_SWING_RAD, 1.0, False) == 1.0 + MAX_SWING_RAD
+    assert mode.swings_allowed == 0
+    mode.limit_heading(2.5, 0.0, True)
+    mode.limit_heading(-2.5, 0.0, True)
+    assert mode.swings_allowed == 2
+    # Away from the origin and off a north or east path: the LOS point exactly 45 degrees off
+    # is taken as it is; 50 degrees off, the point on the 45-degree line.
+    course, x, y = 0.7, 300.0, -200.0
+    on = (x + 100.0 * math.cos(course + RETURN_RAD), y + 100.0 * math.sin(course + RETURN_RAD))
+    assert mode.reference(x, y, course, on, 50.0) == on
+    off = (x + 100.0 * math.cos(course - math.radians(50.0)),
+           y + 100.0 * math.sin(course - math.radians(50.0)))
+    ref = mode.reference(x, y, course, off, 50.0)
+    assert math.atan2(ref[1] - y, ref[0] - x) == pytest.approx(course - RETURN_RAD)

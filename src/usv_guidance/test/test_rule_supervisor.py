@@ -328,3 +328,124 @@ def test_being_overtaken_it_does_not_turn_to_port_while_it_meets_another_ship_he
         d = RuleSupervisor(RuleParams(), 6.0, CRUISE).decide(
             0.0, 0.0, NORTH, CRUISE, NORTH, [overtaker, other])
         assert d.roles[1] == 'stand-on-acting' and (d.offset_rad > 0.0) == port, other
+
+
+def _moved(tg, angle, dx, dy):
+    """Return a target rotated by ``angle`` about the origin, then moved by (dx, dy)."""
+    c, s = math.cos(angle), math.sin(angle)
+    return Target(tg.target_id, c * tg.x - s * tg.y + dx, s * tg.x + c * tg.y + dy,
+                  c * tg.vx - s * tg.vy, s * tg.vx + c * tg.vy, tg.clearance_m)
+
+
+SCENES = {  # (numbers off the round ones: no tick exactly on a boundary of the rules)
+    'overtaken from starboard': [Target(1, 36.3, -61.7, -0.61, 8.03, 4.1)],
+    'overtaken, and a ship head-on': [Target(1, 36.3, -61.7, -0.61, 8.03),
+                                      Target(2, 10.3, 2003.7, 0.01, -5.03, 20.3)],
+    'overtaken, and a ship head-on in 300 s': [Target(1, 36.3, -61.7, -0.61, 8.03),
+                                               Target(2, 0.3, 3003.7, 0.01, -5.03)],
+    'crossing from starboard': [Target(1, 503.3, 497.1, -5.03, 0.01, 10.3)],
+    'crossing from port': [Target(1, -301.3, 298.7, 5.03, 0.01)],
+    'head-on and overtaking': [Target(1, 0.3, 1003.7, 0.01, -5.03),
+                               Target(2, -15.3, 151.7, 0.01, 2.03)],
+}
+
+
+@pytest.mark.parametrize('scene', sorted(SCENES))
+def test_every_decision_is_the_same_for_the_scene_turned_and_moved(scene):
+    # Sailing each scene for 121 s in steps of 0.93 s, and the same scene turned by 1.1 rad
+    # and moved by (1200, -700) m: the same roles, types and offsets (relative to the path)
+    # every tick.
+    def run(angle, dx, dy):
+        sup = RuleSupervisor(RuleParams(), 6.0, CRUISE, extent_m=12.0)
+        c, s = math.cos(angle), math.sin(angle)
+        x = y = 0.0
+        targets = list(SCENES[scene])
+        out = []
+        for _ in range(130):
+            course = NORTH + angle
+            d = sup.decide(c * x - s * y + dx, s * x + c * y + dy, course, CRUISE, course,
+                           [_moved(t, angle, dx, dy) for t in targets])
+            out.append((round(d.offset_rad, 9), d.speed_factor, d.roles, d.types, d.active))
+            heading = NORTH + d.offset_rad
+            x += 0.93 * CRUISE * d.speed_factor * math.cos(heading)
+            y += 0.93 * CRUISE * d.speed_factor * math.sin(heading)
+            targets = [Target(t.target_id, t.x + 0.93 * t.vx, t.y + 0.93 * t.vy, t.vx, t.vy,
+                              t.clearance_m) for t in targets]
+        return out
+    plain, turned = run(0.0, 0.0, 0.0), run(1.1, 1200.0, -700.0)
+    assert any(o[4] for o in plain), scene  # something happens in every scene
+    for k, (a, b) in enumerate(zip(plain, turned)):
+        assert a == b, (k, a, b)
+
+
+def test_the_side_an_overtaken_vessel_turns_to_first_by_hand():
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    east = 0.0
+    # Sailing east from (500, 200): a ship 30 m to the south (starboard) of the track, 0.5 m to
+    # the north (port), or dead astern; each overtaking at 10 m/s, 250 m behind.
+    for lateral, first in ((-30.0, 1.0), (0.5, -1.0), (0.0, -1.0)):
+        tg = Target(1, 250.0, 200.0 + lateral, 10.0, 0.0)
+        off, factor = sup._alteration(500.0, 200.0, east, tg, 'overtaking-stand-on')
+        assert math.copysign(1.0, off) == first and factor == 1.0, lateral
+        assert abs(off) == pytest.approx(math.radians(35.0)), lateral
+        # With a head-on or crossing target about: starboard only, never to port.
+        off, _ = sup._alteration(500.0, 200.0, east, tg, 'overtaking-stand-on', port_ok=False)
+        assert off == pytest.approx(-math.radians(35.0)), lateral
+
+
+def test_clears_on_the_domain_itself_and_astern_against_a_brute_force_closest_approach():
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    # Exactly the domain (50 m) is clear: lying still, a target passing 50 m abeam.
+    assert sup._clears(0.0, 0.0, NORTH, 0.0, Target(1, 50.0, 100.0, 0.0, -10.0), False)
+    assert not sup._clears(0.0, 0.0, NORTH, 0.0, Target(1, 49.9, 100.0, 0.0, -10.0), False)
+    # Astern: at the closest approach the own ship is abaft the target's beam, found here by
+    # stepping both ships along in 1 ms steps.
+    import numpy as np
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(200):
+        x, y, tx, ty = rng.uniform(-500.0, 500.0, 4)
+        course, tcourse = rng.uniform(-math.pi, math.pi, 2)
+        speed, tspeed = rng.uniform(1.0, 8.0, 2)
+        tg = Target(1, tx, ty, tspeed * math.cos(tcourse), tspeed * math.sin(tcourse))
+        ux, uy = speed * math.cos(course), speed * math.sin(course)
+        ts = np.arange(0.0, 400.0, 0.001)
+        gap = np.hypot(tx + tg.vx * ts - x - ux * ts, ty + tg.vy * ts - y - uy * ts)
+        k = int(gap.argmin())
+        if k == len(ts) - 1 or gap[k] < 60.0:
+            continue  # beyond the window, or not clear by distance: astern is not asked
+        t = ts[k]
+        behind = ((x + ux * t - tx - tg.vx * t) * tg.vx + (y + uy * t - ty - tg.vy * t) * tg.vy)
+        if abs(behind) < 1.0:
+            continue  # abeam to within the steps
+        assert sup._clears(x, y, course, speed, tg, True) == (behind < 0.0)
+        checked += 1
+    assert checked > 50
+
+
+def test_an_encounter_ends_past_and_clear_between_the_hulls_away_from_the_origin():
+    sup = RuleSupervisor(RuleParams(), 6.0, CRUISE)
+    ox, oy = 2000.0, -1500.0
+    assert sup.decide(ox, oy, NORTH, CRUISE, NORTH,
+                      [Target(1, ox, oy + 1000.0, 0.0, -5.0, 15.0)]).roles[1] == 'give-way'
+    # Past (opening), 60 m between the centres: 45 m between the hulls is inside the domain.
+    still = sup.decide(ox, oy, NORTH, CRUISE, NORTH,
+                       [Target(1, ox + 60.0, oy - 10.0, 0.0, -5.0, 15.0)])
+    assert still.roles[1] == 'give-way'
+    over = sup.decide(ox, oy, NORTH, CRUISE, NORTH,
+                      [Target(1, ox + 80.0, oy - 10.0, 0.0, -5.0, 15.0)])
+    assert over.roles[1] == 'none' and sup.role(1) is None
+    # Judged afresh once over: the type its bearings give now, not the head-on it was.
+    from usv_guidance.rules.encounter import classify, relative_bearings
+    now = classify(*relative_bearings(ox, oy, NORTH, ox + 80.0, oy - 10.0, -NORTH))
+    assert over.types[1] == now != 'head-on'
+
+
+def test_cpa_of_slow_relative_motion_and_more_params_by_name():
+    assert cpa(10.0, 0.0, -0.5, 0.0) == (pytest.approx(0.0), pytest.approx(20.0))
+    RuleParams(offsets_deg=(0.5, 90.0), resume_margin=1.0)
+    with pytest.raises(ValueError, match=r'^offsets_deg must be increasing, each in \(0, 90\]'):
+        RuleParams(offsets_deg=(0.0, 30.0))
+    for bad in ('x', 0.99):
+        with pytest.raises(ValueError, match=r'^resume_margin must be >= 1'):
+            RuleParams(resume_margin=bad)

@@ -200,7 +200,8 @@ class RuleSupervisor:
         elif held != 0.0 and either:
             sides = (math.copysign(1.0, held),)
         elif kind == 'overtaking-stand-on':
-            on_port = math.cos(course) * (tg.y - y) - math.sin(course) * (tg.x - x) > 0.0
+            # Dead astern counts as on the port side: starboard first, as everywhere else.
+            on_port = math.cos(course) * (tg.y - y) - math.sin(course) * (tg.x - x) >= 0.0
             sides = (-1.0, 1.0) if on_port else (1.0, -1.0)
         else:
             sides = (-1.0, 1.0) if either else (-1.0,)
