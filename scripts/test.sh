@@ -46,25 +46,29 @@ colcon test-result --test-result-base build --verbose || result_rc=$?
 # Each test takes a ROS domain of its own (tests/conftest.py); the modules whose tests share
 # session fixtures run on one worker (tests/conftest.py ONE_WORKER, a scheduler of its own).
 # USV_TEST_JOBS=1 runs them one at a time. The real-viewer tests (marker viewer) run first,
-# one at a time: Chromium's software WebGL takes a core and more, and the driver gives a
-# screenshot 30 s (a full-page shot takes 20-35 s here). Beside them, at nice 19, the tests
-# that are pure computation with no clock in them (NICED: batches in-process, the mutation
-# harness): they take what the viewer leaves (they did all 170 of their CPU seconds within its
-# stage, which took no longer for it: 216 s against 228 s without them the next run, on a
-# machine as slow). Once the viewer is done they go back to nice 0 (renice, where allowed):
-# left at 19 beside the CPU-bound parallel stage they were starved and ended 7 minutes after it.
-# The parallel run's summary is printed before the niced run's.
+# one at a time, the replay alone: Chromium's software WebGL takes a core and more, and the
+# driver gives a screenshot 30 s (a full-page shot takes 20-35 s here; with the batches below
+# beside the replay, even at nice 19, the seek's shot timed out twice in one run, one retry
+# short of a failure). Beside the live run, whose shots may time out without failing it
+# (tests/test_viewer.py), the tests that are pure computation with no clock in them start at
+# nice 19 (NICED: batches in-process, the mutation harness); when it ends they are reniced to
+# 0 (where allowed): left at 19 beside the CPU-bound parallel stage they were starved and
+# ended 7 minutes after it. The parallel run's summary is printed before the niced run's.
 JOBS=${USV_TEST_JOBS:-4}
 NICED=(tests/test_safety.py tests/test_paper_results.py tests/test_mutation.py)
+LIVE=tests/test_viewer.py::test_the_viewer_shows_a_live_run
 descendants() { local p; for p in $(pgrep -P "$1"); do echo "$p"; descendants "$p"; done; }
 set +e
+echo "== pytest tests/ -m viewer (the real-viewer replay, alone) [${SECONDS} s]"
+python -m pytest tests/ -p no:cacheprovider -m viewer --deselect "$LIVE" --durations=5 "$@"
+viewer_rc=$?
 echo "== pytest ${NICED[*]} (pure computation, at nice 19, in the background) [${SECONDS} s]"
 nice -n 19 python -m pytest "${NICED[@]}" -p no:cacheprovider --durations=5 "$@" \
   > log/pytest-niced.log 2>&1 &
 niced_pid=$!
-echo "== pytest tests/ -m viewer (the real-viewer tests) [${SECONDS} s]"
-python -m pytest tests/ -p no:cacheprovider -m viewer --durations=5 "$@"
-viewer_rc=$?
+echo "== pytest $LIVE (the real viewer on a live run) [${SECONDS} s]"
+python -m pytest "$LIVE" -p no:cacheprovider -m viewer --durations=5 "$@"
+live_rc=$?
 renice -n 0 -p $niced_pid $(descendants $niced_pid) >/dev/null 2>&1 || true
 IGNORE=()
 for f in "${NICED[@]}"; do IGNORE+=(--ignore "$f"); done
@@ -84,11 +88,11 @@ cat log/pytest-niced.log
 echo "== done [${SECONDS} s]"
 # 5: no test selected (a -k of the caller's that picks none of one run) is not a failure,
 # unless no run selected any.
-if [ $pytest_rc = 5 ] && [ $viewer_rc = 5 ] && [ $niced_rc = 5 ]; then
+if [ $pytest_rc = 5 ] && [ $viewer_rc = 5 ] && [ $live_rc = 5 ] && [ $niced_rc = 5 ]; then
   pytest_rc=5
 else
-  for rc in pytest_rc viewer_rc niced_rc; do [ "${!rc}" = 5 ] && printf -v "$rc" 0; done
-  for rc in viewer_rc niced_rc; do [ $pytest_rc = 0 ] && pytest_rc=${!rc}; done
+  for rc in pytest_rc viewer_rc live_rc niced_rc; do [ "${!rc}" = 5 ] && printf -v "$rc" 0; done
+  for rc in viewer_rc live_rc niced_rc; do [ $pytest_rc = 0 ] && pytest_rc=${!rc}; done
 fi
 set -e
 if [ "${colcon_rc:-0}" != 0 ] || [ "${result_rc:-0}" != 0 ]; then

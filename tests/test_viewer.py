@@ -28,11 +28,12 @@ import pytest
 from conftest import bag_mcap, ROOT
 
 # Marked ``viewer``: scripts/test.sh runs these one at a time before the parallel run of the
-# other system tests, with only pure computation at nice 19 beside them. The driver gives a
-# screenshot 30 s (../shared/viewer, not ours to change), and software WebGL beside other work
-# takes longer: two Chromiums at once failed both replays in a fresh-clone run, and one beside
-# the lockstep runs failed again at nice -10 (Chromium's renderer does not keep the niceness
-# it is started with).
+# other system tests, the replay alone. The driver gives a screenshot 30 s (../shared/viewer,
+# not ours to change), and software WebGL beside other work takes longer: two Chromiums at
+# once failed both replays in a fresh-clone run, one beside the lockstep runs failed again at
+# nice -10 (Chromium's renderer does not keep the niceness it is started with), and beside
+# batches at nice 19 the seek's full-page shot timed out twice in one run. The live run
+# tolerates a shot that times out; the pure-computation tests run beside it at nice 19.
 pytestmark = pytest.mark.viewer
 
 VIEWER = os.environ.get('USV_VIEWER_DIR', os.path.join(ROOT, '..', 'shared', 'viewer'))
