@@ -130,6 +130,11 @@ class RuleDecision:
     active: bool = False
 
 
+def _course_of(tg: 'Target', yaw: float) -> float:
+    """Return a target's course [rad] from its velocity (the own ``yaw`` if it lies still)."""
+    return math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
+
+
 def cpa(px: float, py: float, vx: float, vy: float) -> Tuple[float, float]:
     """Return (distance [m], time [s], >= 0) of the closest approach of relative motion."""
     vv = vx * vx + vy * vy
@@ -204,7 +209,7 @@ class RuleSupervisor:
             on_port = math.cos(course) * (tg.y - y) - math.sin(course) * (tg.x - x) >= 0.0
             sides = (-1.0, 1.0) if on_port else (1.0, -1.0)
         else:
-            sides = (-1.0, 1.0) if either else (-1.0,)
+            sides = (-1.0, 1.0) if kind == 'overtaking-give-way' else (-1.0,)
         astern = kind == 'crossing-give-way'
         # Being overtaken, slowing down only lets the overtaking vessel close the sooner.
         slow = 1.0 if kind == 'overtaking-stand-on' else self.params.slow_factor
@@ -251,16 +256,13 @@ class RuleSupervisor:
             d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
             if not (d - tg.clearance_m < p.domain_m + self.extent_m and 0.0 < t <= 2 * horizon):
                 return False
-            course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
             kind = (types.get(tg.target_id) or held[tg.target_id]
-                    or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, course)))
+                    or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, _course_of(tg, yaw))))
             return kind in STARBOARD_ONLY
 
         for tg in sorted(targets, key=lambda t: t.target_id):
             tid = tg.target_id
-            course = math.atan2(tg.vy, tg.vx) if math.hypot(tg.vx, tg.vy) > 1e-6 else yaw
-            ux, uy = self.cruise_mps * math.cos(path_course), self.cruise_mps * math.sin(
-                path_course)
+            course = _course_of(tg, yaw)
             d_plan, t_plan = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
             risk = (d_plan - tg.clearance_m < p.domain_m + self.extent_m
                     and 0.0 < t_plan <= horizon)
