@@ -2,17 +2,17 @@
 Static obstacles of Eq. (8) from the harbor map: the nearest land point to a USV.
 
 The map's land cells are the static obstacles o_l. We take, as the one o_l acting on a USV, the
-centre of the land cell nearest to it (an exact Euclidean distance transform with indices, so
-the look-up is O(1) per step); the paper sums over every detected static obstacle, which on a
-raster would make the force grow with the map's resolution. Unknown cells count as land. Off
+centre of the land cell nearest to it (an exact Euclidean distance transform with indices,
+cached on disk by :mod:`usv_planner.distance`, so the look-up is O(1) per step); the paper
+sums over every detected static obstacle, which on a raster would make the force grow with the
+map's resolution. Unknown cells count as land. Off
 the map there is no land term.
 """
 
 import math
 from typing import Optional, Tuple
 
-import numpy as np
-from scipy import ndimage
+from usv_planner.distance import nearest_indices
 from usv_planner.map_io import HarborMap
 
 
@@ -25,9 +25,7 @@ class LandField:
         water = harbor.water
         self._has_land = not bool(water.all())
         if self._has_land:
-            _, (rows, cols) = ndimage.distance_transform_edt(water, return_indices=True)
-            self._rows = rows.astype(np.int32)
-            self._cols = cols.astype(np.int32)
+            self._rows, self._cols = nearest_indices(water)
 
     def nearest_land(self, x: float, y: float) -> Optional[Tuple[float, float]]:
         """Return the centre (x, y) [m] of the land cell nearest to (x, y), or None."""

@@ -3,9 +3,10 @@ Safety-distance constrained A* (Section 3.1 of the paper; Singh et al., 2018).
 
 The USV is a circle of radius d_s (72 m in the paper, after IMO inland-waterway guidance): a
 cell is traversable when it is water and its clearance, the Euclidean distance from its centre
-to the centre of the nearest land cell (scipy's exact distance transform, in metres), is at
-least d_s. Cells outside the image are not land: the map's edge is open water or the end of the
-chart, and a plan never leaves the grid anyway. Unknown cells count as land (conservative).
+to the centre of the nearest land cell (scipy's exact distance transform, in metres, cached
+on disk by :mod:`usv_planner.distance`), is at least d_s. Cells outside the image are not
+land: the map's edge is open water or the end of the chart, and a plan never leaves the grid
+anyway. Unknown cells count as land (conservative).
 
 The search graph: 8-connected cells, a straight move costs ``res`` and a diagonal one
 ``res * sqrt(2)`` metres, and a diagonal move is allowed only when both cells it passes between
@@ -29,8 +30,7 @@ import time
 from typing import Callable, List, Optional, Sequence, Tuple
 
 import numpy as np
-from scipy import ndimage
-
+from usv_planner.distance import distances
 from usv_planner.jps import jps_cells, JumpTables
 from usv_planner.map_io import HarborMap
 
@@ -115,7 +115,7 @@ def clearance_m(harbor: HarborMap) -> np.ndarray:
     water = harbor.water
     if water.all():
         return np.full(water.shape, np.inf)
-    return ndimage.distance_transform_edt(water) * harbor.resolution
+    return distances(water) * harbor.resolution
 
 
 def traversable_mask(harbor: HarborMap, safety_distance_m: float,
