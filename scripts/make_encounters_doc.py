@@ -54,7 +54,9 @@ def _observations(cards, runs, label: str):
             f'- {label}, **{m}**: hulls closer than the 10 m margin in {close} of {len(c)} '
             f'encounters ({sit} of {len(r)} situations); the give-way rules kept in '
             f'{sum(bool(x["gave_way"]) for x in give)} of {len(give)} give-way encounters, '
-            f'stand-on in {sum(bool(x["stood_on"]) for x in stand)} of {len(stand)}; a '
+            f'stand-on in {sum(bool(x["stood_on"]) for x in stand)} of {len(stand)} '
+            f'({sum(bool(x["stood_on"]) or x.get("excused_by") is not None for x in stand)} '
+            'with those whose turn was made for another ship, Rule 2(b)); a '
             f'closest approach of {min(x["cpa_m"] for x in c):.1f} m at worst; '
             f'{sum(bool(x["reached_goal"]) for x in r)} of {len(r)} leaders at the goal in '
             f'time; {sum(lost) / max(1, len(lost)):.0f} s lost on average.')
@@ -73,6 +75,9 @@ def _mode_findings(pc, pr, rc, rr) -> str:
         def kept(cards, key, kinds):
             rows = [c for c in cards if c['method'] == m and c[key] is not None
                     and c['type'] in kinds]
+            if key == 'stood_on':
+                return (f'{sum(bool(c[key]) for c in rows)}/{len(rows)} (or excused '
+                        f'{sum(bool(c[key]) or c.get("excused_by") is not None for c in rows)})')
             return f'{sum(bool(c[key]) for c in rows)}/{len(rows)}'
         give = ('head-on', 'crossing-give-way', 'overtaking-give-way')
         stand = ('crossing-stand-on', 'overtaking-stand-on')

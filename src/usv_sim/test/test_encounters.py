@@ -152,6 +152,67 @@ def test_a_constructed_stand_on_keeps_course_and_does_not_turn_to_port_for_a_por
     assert early['detected_s'] > 2.0 and early['stood_on'] is False
 
 
+def _two_targets(turn_at_s):
+    """Target 1 crossing from starboard (as in _arrays); target 2 far off, crossing from port."""
+    a = _arrays(-40.0, turn_at_s)
+    t = a['times_s']
+    far = np.stack([-(800.0 - 5.0 * t), np.full_like(t, 800.0)], axis=1)
+    a['obstacles'] = np.concatenate([a['obstacles'], far[:, None, :]], axis=1)
+    return a
+
+
+def test_a_stand_on_turn_made_for_another_ship_is_excused_not_kept():
+    # The leader turns 40 degrees to starboard at 15 s: a kept give-way for target 1, and
+    # for target 2 (crossing from port, the TCPA on the route then about 150 s) too soon.
+    give, stand = colregs.scorecard(_two_targets(15.0), [2.7], [25.0, 25.0],
+                                    ['crossing-give-way', 'crossing-stand-on'], 0, ROUTE,
+                                    2000.0, 6.0, 5.0)
+    assert give['gave_way'] is True and give['excused_by'] is None
+    assert give['stand_on_faults'] is None
+    assert stand['onset_s'] == give['onset_s'] == 15.0
+    assert stand['onset_tcpa_s'] > colregs.STAND_ON_TR * 6.0
+    assert stand['stood_on'] is False and stand['stand_on_faults'] == 'too soon'
+    assert stand['excused_by'] == 1
+    # The same turn at 50 s is late for target 1 (10 s before its CPA): no kept give-way,
+    # so nothing excuses the stand-on vessel's turn (still too soon for target 2).
+    give, stand = colregs.scorecard(_two_targets(50.0), [2.7], [25.0, 25.0],
+                                    ['crossing-give-way', 'crossing-stand-on'], 0, ROUTE,
+                                    2000.0, 6.0, 5.0)
+    assert give['gave_way'] is False
+    assert stand['stand_on_faults'] == 'too soon' and stand['excused_by'] is None
+    # Alone, target 2's row is the strict one.
+    a = _two_targets(15.0)
+    a['obstacles'] = a['obstacles'][:, 1:]
+    alone = colregs.scorecard(a, [2.7], [25.0], ['crossing-stand-on'], 0, ROUTE, 2000.0,
+                              6.0, 5.0)[0]
+    assert alone['stand_on_faults'] == 'too soon' and alone['excused_by'] is None
+
+
+def test_only_a_too_soon_alteration_shared_with_a_kept_manoeuvre_is_excused():
+    def row(target, onset, **kw):
+        base = {'target': target, 'onset_s': onset, 'gave_way': None, 'stood_on': None}
+        return base | kw
+
+    def excused(rows):
+        return [r['excused_by'] for r in colregs.excuse_multi_vessel(rows)]
+
+    soon = {'stood_on': False, 'stand_on_faults': 'too soon'}
+    assert excused([row(1, 10.0, gave_way=True), row(2, 10.0, **soon)]) == [None, 1]
+    # A permitted stand-on action for another ship excuses too; the first such target counts.
+    assert excused([row(1, 10.0, stood_on=True, stand_on_faults=''), row(2, 10.0, **soon),
+                    row(3, 10.0, gave_way=True)]) == [None, 1, None]
+    assert excused([row(1, 10.0, gave_way=False), row(2, 10.0, **soon)]) == [None, None]
+    assert excused([row(1, 10.5, gave_way=True), row(2, 10.0, **soon)]) == [None, None]
+    assert excused([row(1, None, gave_way=True), row(2, None, **soon)]) == [None, None]
+    for faults in ('too soon, not clear', 'altered before detection, too soon',
+                   'to port for a vessel on the port side', ''):
+        rows = [row(1, 10.0, gave_way=True), row(2, 10.0, stood_on=not faults,
+                                                 stand_on_faults=faults)]
+        assert excused(rows) == [None, None], faults
+    # Two stand-on rows that are both too soon do not excuse each other.
+    assert excused([row(1, 10.0, **soon), row(2, 10.0, **soon)]) == [None, None]
+
+
 def _bad(tmp_path, name, doc):
     f = tmp_path / name
     f.write_text(doc if isinstance(doc, str) else json.dumps(doc))

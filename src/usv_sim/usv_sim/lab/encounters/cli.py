@@ -237,7 +237,7 @@ _CARD_FIELDS = ['situation', 'title', 'method', 'guard', 'colregs', 'target', 't
                 'onset_before_cpa_s', 'onset_range_m', 'onset_tcpa_s', 'alteration_deg',
                 'min_speed_ratio', 'relative_bearing_deg', 'readable', 'readable_15', 'early',
                 'passed_astern', 'clear', 'returned_s', 'max_swing_deg', 'gave_way',
-                'stood_on']
+                'stood_on', 'stand_on_faults', 'excused_by']
 
 
 if __name__ == '__main__':

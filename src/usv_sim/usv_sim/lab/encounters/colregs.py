@@ -76,8 +76,9 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
     (Rule 15: 'avoid crossing ahead'), and stayed clear) or ``stood_on`` (a stand-on vessel,
     Rule 17: kept course and speed until it could see the give-way vessel not acting, i.e.
     until detection, and altered only once the TCPA was STAND_ON_TR t_r or less, and did not
-    turn to port for a vessel on its own port side), ``clear``
-    (hulls never closer than the safety margin).
+    turn to port for a vessel on its own port side; ``stand_on_faults`` names what failed),
+    ``clear`` (hulls never closer than the safety margin); ``excused_by``: see
+    :func:`excuse_multi_vessel`.
     """
     t = np.asarray(arrays['times_s'], dtype=float) - float(arrays['times_s'][0])
     pos = np.asarray(arrays['positions'], dtype=float)
@@ -160,12 +161,45 @@ def scorecard(arrays: Dict[str, np.ndarray], usv_hulls: Sequence[float],
             # (Rule 17(a)(ii)): the TCPA at its onset at most STAND_ON_TR t_r. (With the AIS
             # range the target is seen from the start, and detection alone bounds nothing.)
             too_soon = on_tcpa is not None and on_tcpa > STAND_ON_TR * t_r_s
-            row['stood_on'] = bool(not altered_before and not too_soon and not to_port_for_port
-                                   and clear)
+            faults = [why for why, bad in (('altered before detection', altered_before),
+                                           ('too soon', too_soon),
+                                           ('to port for a vessel on the port side',
+                                            to_port_for_port), ('not clear', not clear))
+                      if bad]
+            row['stood_on'] = not faults
+            row['stand_on_faults'] = ', '.join(faults)
             row['gave_way'] = None
         else:
             row['gave_way'] = row['stood_on'] = None
         rows.append(row)
+    return excuse_multi_vessel(rows)
+
+
+def excuse_multi_vessel(rows: List[Dict[str, Any]]) -> List[Dict[str, Any]]:
+    """
+    Mark the stand-on rows of one run whose only fault is an alteration made for another ship.
+
+    COLREGs name the duties toward one other vessel at a time; a vessel that must give way to
+    one ship cannot keep its course for a second one, and the rules leave such a meeting to
+    Rule 2(b) (special circumstances, a departure from the rules where necessary). Our
+    reading, a choice: a stand-on row whose only fault is ``too soon`` (no alteration before
+    detection, not to port for a vessel on the port side, clear) is *excused* when the
+    leader's alteration is the one it made for another target of the run, i.e. the same
+    onset, where that target's row is a kept give-way (``gave_way``) or a permitted stand-on
+    action (``stood_on`` with an onset). ``excused_by`` is that target's number (None
+    otherwise); ``stood_on`` stays the strict verdict; the tables report both.
+    """
+    for row in rows:
+        row.setdefault('excused_by', None)
+        row.setdefault('stand_on_faults', None)
+        if row.get('stood_on') is not False or row.get('stand_on_faults') != 'too soon':
+            continue
+        for other in rows:
+            if other is row or other['onset_s'] is None or other['onset_s'] != row['onset_s']:
+                continue
+            if other.get('gave_way') or other.get('stood_on'):
+                row['excused_by'] = other['target']
+                break
     return rows
 
 

@@ -20,11 +20,17 @@ def _f(v: float, nd: int = 1) -> str:
 
 def summary_tables(cards: Sequence[Dict[str, Any]], runs: Sequence[Dict[str, Any]],
                    methods: Sequence[str], margin_m: float) -> str:
-    """Return the markdown tables: per encounter type and method, then per method."""
+    """
+    Return the markdown tables: per encounter type and method, then per method.
+
+    "COLREGs kept" is the strict verdict (``gave_way`` or ``stood_on``); "kept or excused"
+    adds the stand-on encounters whose alteration was made for another ship
+    (:func:`usv_sim.lab.encounters.colregs.excuse_multi_vessel`, Rule 2(b)).
+    """
     lines = ['| encounter type | method | targets | hulls < %g m | min CPA [m] | mean CPA [m] '
-             '| COLREGs kept | readable | early | starboard | astern | back on route '
-             '| mean onset before CPA [s] |'
-             % margin_m, '|---|---|---|---|---|---|---|---|---|---|---|---|---|']
+             '| COLREGs kept | kept or excused (2(b)) | readable | early | starboard | astern '
+             '| back on route | mean onset before CPA [s] |'
+             % margin_m, '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|']
     for kind in TYPES:
         for m in methods:
             rows = [c for c in cards if c['type'] == kind and c['method'] == m]
@@ -33,11 +39,13 @@ def summary_tables(cards: Sequence[Dict[str, Any]], runs: Sequence[Dict[str, Any
             verdict = [c['gave_way'] if c['gave_way'] is not None else c['stood_on']
                        for c in rows]
             kept = sum(bool(v) for v in verdict)
+            excused = sum(c.get('excused_by') is not None for c in rows)
             starboard = sum(c['onset_s'] is not None and c['alteration_deg'] < 0 for c in rows)
             lines.append(
                 f"| {kind} | {m} | {len(rows)} | {sum(not c['clear'] for c in rows)} | "
                 f"{_f(min(c['cpa_m'] for c in rows))} | {_f(_mean([c['cpa_m'] for c in rows]))}"
-                f" | {kept}/{len(rows)} | {sum(c['readable'] for c in rows)}/{len(rows)} | "
+                f' | {kept}/{len(rows)} | {kept + excused}/{len(rows)} | '
+                f"{sum(c['readable'] for c in rows)}/{len(rows)} | "
                 f"{sum(c['early'] for c in rows)}/{len(rows)} | {starboard}/{len(rows)} | "
                 f"{sum(c['passed_astern'] for c in rows)}/{len(rows)} | "
                 f"{sum(c['returned_s'] is not None for c in rows)}/{len(rows)} | "
