@@ -8,16 +8,29 @@ from usv_sim.lab.batch import main, run_batch
 from usv_sim.sim.scenario import resolve_scenario
 
 
-def test_same_seed_gives_the_same_rows():
-    path = resolve_scenario('s1_n3')
+def test_same_seed_gives_the_same_rows(tmp_path):
+    # Cut at 130 s of its 250 (past the obstacle's first detection at about 92 s): the rows'
+    # equality does not need the runs to the goal, and the ten of them were 21 s of colcon test.
+    import yaml
+    from usv_sim.sim.scenario import load_scenario
+
+    with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    doc.update(map=load_scenario('s1_n3').map_yaml, duration_s=130.0)
+    path = tmp_path / 's1_n3_130s.yaml'
+    path.write_text(yaml.safe_dump(doc))
     a, _ = run_batch([path], ['eaw', 'aw'], 2, 5, 2, False)
     b, _ = run_batch([path], ['eaw', 'aw'], 2, 5, 1, False)
-    assert a == b
+
+    def text(rows):  # equal to the bit, NaN included (no run reaches the goal by 130 s)
+        return json.dumps(rows, sort_keys=True)
+
+    assert text(a) == text(b)
     assert [(r['method'], r['trial']) for r in a] == [('eaw', 0), ('eaw', 1), ('aw', 0),
                                                       ('aw', 1)]
     c, _ = run_batch([path], ['eaw'], 2, 6, 1, False)
     # The nominal trial does not depend on the seed (only its recorded seed differs).
-    assert {**c[0], 'seed': 5} == a[0] and c[1] != a[1]
+    assert text({**c[0], 'seed': 5}) == text(a[0]) and text(c[1]) != text(a[1])
 
 
 def test_outputs(tmp_path, capsys):
