@@ -19,6 +19,7 @@ from usv_sim.sim import dynamics
 from usv_sim.sim.obstacle import MovingObstacle, ObstacleConfig
 from usv_sim.sim.scenario import Family, Region, Scenario
 from usv_sim.sim.sensing import detect
+from usv_sim.sim.vessels import vessel as vessels
 
 FAILSAFE = Command(speed=0.0, yaw_rate=0.0)
 """The failsafe command of a USV whose guidance is silent: stop (speed 0) and hold course."""
@@ -138,6 +139,8 @@ class World:
         self.dt_s = scenario.dt_s
         self.dt_ns = dynamics.dt_ns(scenario.dt_s)
         self.states = start_states(scenario, path)
+        # Each USV's vessel model (the paper's unicycle unless the scenario names a hull).
+        self.vessels = {u.usv_id: vessels.make(u.vessel) for u in scenario.usvs}
         self.start_ns = scenario.start_ns
         self.obstacles = [MovingObstacle(c, self.start_ns)
                           for c in obstacle_configs(scenario, trial, self.seed, family)]
@@ -190,8 +193,10 @@ class World:
         usvs = list(self.states.values())
         for o in self.obstacles:
             o.step(usvs, self.dt_s, self.dt_ns)
+        current = self.scenario.current_mps
         self.states = {
-            i: dynamics.step(s, commands.get(i, FAILSAFE), self.scenario.limits(i), self.dt_s)
+            i: self.vessels[i].step(s, commands.get(i, FAILSAFE), self.scenario.limits(i),
+                                    self.dt_s, current)
             for i, s in self.states.items()}
         self.tick += 1
         leader = self.states[self.scenario.leader_id]

@@ -16,6 +16,9 @@ from usv_sim.sim.scenario.schema import (DEFAULT_START_TIME, Family, FORMATIONS,
                                          TURN_DIRECTIONS, UsvSpec)
 from usv_sim.sim.scenario.start_time import parse_start_time
 from usv_sim.sim.sensing import SensingConfig
+from usv_sim.sim.vessels.catalog import CATALOG
+from usv_sim.sim.vessels.maneuvers import measured_t_r
+from usv_sim.sim.vessels.vessel import UNICYCLE
 import yaml
 
 SCENARIO_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
@@ -96,11 +99,23 @@ class _Reader:
         return _Reader(self.path, self.raw(name, {}), self.key(name), allowed)
 
 
+def _t_r(reader: '_Reader', vessel: str) -> float:
+    """Read a required ``t_r_s``: a number > 0, or ``measured`` (the vessel's maneuvers)."""
+    if reader.raw('t_r_s', required=True) == 'measured':
+        if vessel == UNICYCLE:
+            raise reader.error('t_r_s', "'measured' needs a vessel model (vessel: otter, ...): "
+                               'the unicycle has no maneuvers of its own')
+        return measured_t_r(vessel)
+    return reader.number('t_r_s', lo=0.0, lo_open=True)
+
+
+VESSELS = (UNICYCLE,) + tuple(sorted(CATALOG))
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
-        'guard_params', 'start_time', 'params', 'encounter')
-_TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m')
-_USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m')
+        'guard_params', 'start_time', 'params', 'encounter', 'environment')
+_TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m',
+         'vessel')
+_USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m', 'vessel')
 _OBSTACLE = ('id', 'start', 'goal', 'speed_mps', 'max_turn_rate_radps', 'behavior',
              'turn_rad', 'hold_s', 'trigger_range_m', 'region', 'family', 'hull_radius_m',
              'name')
@@ -225,7 +240,8 @@ def load_scenario(name_or_path: str) -> Scenario:
     team = top.sub('team', _TEAM)
     n = team.integer('n', required=True, lo=1)
     leader = team.integer('leader', 1)
-    t_r = team.number('t_r_s', required=True, lo=0.0, lo_open=True)
+    vessel = team.string('vessel', UNICYCLE, VESSELS)
+    t_r = _t_r(team, vessel)
     v_max = team.number('v_max_mps', required=True, lo=0.0, lo_open=True)
     d_ij = team.number('d_ij_m', guidance.d_ij_m, lo=0.0, lo_open=True)
     guidance = replace(guidance, d_ij_m=d_ij)
@@ -237,6 +253,7 @@ def load_scenario(name_or_path: str) -> Scenario:
     offsets = dict(zip(followers, _formation(formation, len(followers), d_ij)))
     offsets[leader] = (0.0, 0.0)
     limits = {i: (t_r, v_max) for i in ids}
+    vessels = {i: vessel for i in ids}
     hull = team.number('hull_radius_m', 0.0, lo=0.0)
     hulls = {i: hull for i in ids}
     overrides = team.raw('usvs', [])
@@ -247,12 +264,22 @@ def load_scenario(name_or_path: str) -> Scenario:
         uid = u.integer('id', required=True)
         if uid not in ids:
             raise u.error('id', f'{uid} is not a team id (ids are 1..{n})')
-        limits[uid] = (u.number('t_r_s', limits[uid][0], lo=0.0, lo_open=True),
-                       u.number('v_max_mps', limits[uid][1], lo=0.0, lo_open=True))
+        vessels[uid] = u.string('vessel', vessels[uid], VESSELS)
+        if u.has('t_r_s'):
+            t_r_uid = _t_r(u, vessels[uid])
+        elif team.raw('t_r_s') == 'measured':
+            t_r_uid = _t_r(team, vessels[uid])
+        else:
+            t_r_uid = limits[uid][0]
+        limits[uid] = (t_r_uid, u.number('v_max_mps', limits[uid][1], lo=0.0, lo_open=True))
         if u.has('offset_m'):
             offsets[uid] = u.point('offset_m')
         hulls[uid] = u.number('hull_radius_m', hulls[uid], lo=0.0)
-    usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i], hulls[i]) for i in ids)
+    usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i], hulls[i], vessels[i])
+                 for i in ids)
+    current = top.sub('environment', ('current',)).sub('current', ('speed_mps', 'direction_deg'))
+    c_speed = current.number('speed_mps', 0.0, lo=0.0, hi=20.0)
+    c_dir = math.radians(current.number('direction_deg', 0.0, lo=-360.0, hi=360.0))
 
     obstacles = []
     items = top.raw('obstacles', [])
@@ -322,7 +349,8 @@ def load_scenario(name_or_path: str) -> Scenario:
             ais_drop_probability=sensing.number('ais_drop_probability', 0.0, lo=0.0,
                                                 hi=0.999),
             ais_latency_s=sensing.number('ais_latency_s', 0.0, lo=0.0, hi=60.0)),
-        source=os.path.abspath(path), guard=guard, guard_params=guard_params)
+        source=os.path.abspath(path), guard=guard, guard_params=guard_params,
+        current_mps=(c_speed * math.sin(c_dir), c_speed * math.cos(c_dir)))
     params_file = top.raw('params')
     if params_file is not None:
         params_file = top.string('params')

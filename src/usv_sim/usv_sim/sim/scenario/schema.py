@@ -26,7 +26,10 @@ Schema (defaults in brackets)::
       d_ij_m: > 0 [guidance.d_ij_m]  equilibrium distance, also the formation spacing
       formation: wedge | line | column [wedge]   followers placed around the leader's start
       hull_radius_m: >= 0 [0]        the circle around each hull (0: a point, as in the paper)
-      usvs: [{id, t_r_s, v_max_mps, offset_m: [along, across], hull_radius_m}]   per-USV
+      vessel: unicycle | otter | cybership2 | cybership2_25m [unicycle]   the model sailed
+                                   (usv_sim.sim.vessels; the unicycle is the paper's Eq. 1)
+      t_r_s may be ``measured``: the t_r of the vessel's maneuvers (usv-characterize)
+      usvs: [{id, t_r_s, v_max_mps, offset_m: [along, across], hull_radius_m, vessel}]
     obstacles:
       - id, start [x, y], goal [x, y], speed_mps [8], max_turn_rate_radps [1.4],
         behavior: erratic | straight [erratic], turn_rad [0.8], hold_s [8],
@@ -46,6 +49,10 @@ Schema (defaults in brackets)::
     sensing: {noise_std_m [0], drop_probability [0],     the radar-like detection within d
               ais_range_m [0: off], ais_noise_std_m [0], ais_drop_probability [0],
               ais_latency_s [0]}      AIS reports beyond d (usv_sim.sim.sensing)
+    environment:
+      current: {speed_mps [0], direction_deg [0]}   a uniform current, flowing toward
+                                   direction_deg (clockwise from north): it carries every
+                                   vessel (the hulls through their relative velocity)
     encounter: {...}               metadata of a scenario imported by usv-encounters (the
                                    situation file, encounter types, planned CPAs): not read
                                    here, read by its scorecard
@@ -103,14 +110,15 @@ class UsvSpec:
     """
     One USV of the team.
 
-    Its id, limits, start offset (along, across) [m] from the leader and the radius of the
-    circle around its hull [m] (0: a point, the paper).
+    Its id, limits, start offset (along, across) [m] from the leader, the radius of the
+    circle around its hull [m] (0: a point, the paper) and its vessel model's name.
     """
 
     usv_id: int
     limits: UsvLimits
     offset_m: Tuple[float, float]
     hull_radius_m: float = 0.0
+    vessel: str = 'unicycle'
 
 
 @dataclass(frozen=True)
@@ -175,6 +183,7 @@ class Scenario:
     guard: bool = False
     guard_params: GuardParams = GuardParams()
     start_ns: int = 0
+    current_mps: Tuple[float, float] = (0.0, 0.0)
 
     @property
     def usv_ids(self) -> Tuple[int, ...]:

@@ -1,0 +1,236 @@
+"""The vessel models: the hull's physics, the thrusters, the autopilot, the maneuvers, the keys."""
+
+import math
+
+import numpy as np
+import pytest
+from usv_msgs_py.domain import Command, UsvLimits, UsvState
+from usv_sim.lab.experiments.characterize import main as characterize_main
+from usv_sim.sim import dynamics
+from usv_sim.sim.scenario import load_scenario, resolve_scenario, ScenarioError
+from usv_sim.sim.vessels import catalog, maneuvers
+from usv_sim.sim.vessels.actuators import GeneralizedForces, lag, TwinPropellers
+from usv_sim.sim.vessels.hull import hoerner_cd, Hull
+from usv_sim.sim.vessels.vessel import HullVessel, make, Unicycle
+import yaml
+
+LIMITS = UsvLimits(6.0, 7.0)
+
+
+def _sail(vessel, commands, state=None, dt=0.1, current=(0.0, 0.0)):
+    s = state or UsvState(0.0, 0.0, 0.0)
+    out = []
+    for c in commands:
+        s = vessel.step(s, c, LIMITS, dt, current)
+        out.append(s)
+    return out
+
+
+def test_the_unicycle_is_the_papers_step_bit_for_bit_and_a_current_drifts_it():
+    s = UsvState(10.0, -5.0, 0.3, 2.0, 0.0, 0)
+    for c in (Command(5.0, 0.4), Command(0.0, -2.0), Command(math.nan, math.inf)):
+        assert Unicycle().step(s, c, LIMITS, 0.1) == dynamics.step(s, c, LIMITS, 0.1)
+        drifted = Unicycle().step(s, c, LIMITS, 0.1, (0.5, -1.0))
+        plain = dynamics.step(s, c, LIMITS, 0.1)
+        assert drifted.x == plain.x + 0.05 and drifted.y == plain.y - 0.1
+        assert (drifted.yaw, drifted.speed) == (plain.yaw, plain.speed)
+    assert isinstance(make('unicycle'), Unicycle)
+    with pytest.raises(ValueError, match='unknown vessel .*otter'):
+        make('titanic')
+
+
+@pytest.mark.parametrize('name', sorted(catalog.CATALOG))
+def test_a_hull_at_rest_stays_at_rest_and_coasting_only_loses_speed(name):
+    v = HullVessel(catalog.spec_of(name))
+    rest = _sail(v, [Command(0.0, 0.0)] * 50)[-1]
+    assert (rest.x, rest.y, rest.yaw, rest.speed) == (0.0, 0.0, 0.0, 0.0)
+    v = HullVessel(catalog.spec_of(name))
+    s = UsvState(0.0, 0.0, 0.0, v.spec.v_max_mps * 0.8)
+    v.nu[:] = (s.speed, 0.0, 0.0)
+    hull = Hull(v.spec.hull)
+    nu, pose, speeds = v.nu.copy(), np.zeros(3), []
+    for _ in range(200):  # no thrust: the damping only takes energy out
+        pose, nu = hull.step(pose, nu, np.zeros(3), 0.1)
+        speeds.append(nu[0])
+    assert all(b < a for a, b in zip(speeds, speeds[1:])) and speeds[-1] > 0.0
+    assert pose[1] == 0.0 and pose[2] == 0.0  # straight ahead, no sway, no yaw
+
+
+@pytest.mark.parametrize('name', sorted(catalog.CATALOG))
+def test_full_thrust_reaches_the_top_speed_and_the_autopilot_holds_a_speed(name):
+    spec = catalog.spec_of(name)
+    v = HullVessel(spec)
+    settle = int(15 * spec.length_m ** 0.5 / 0.1) + 600
+    states = _sail(v, [Command(spec.v_max_mps, 0.0)] * settle)
+    assert states[-1].speed == pytest.approx(spec.v_max_mps, rel=0.02)
+    v = HullVessel(spec)
+    states = _sail(v, [Command(0.5 * spec.v_max_mps, 0.0)] * settle)
+    assert states[-1].speed == pytest.approx(0.5 * spec.v_max_mps, rel=0.01)
+    assert abs(states[-1].yaw) < 1e-9 and abs(states[-1].y) < 1e-6
+
+
+@pytest.mark.parametrize('name', sorted(catalog.CATALOG))
+def test_port_and_starboard_turns_are_mirror_images(name):
+    spec = catalog.spec_of(name)
+    cmds = [Command(0.8 * spec.v_max_mps, 0.0)] * 100 + [Command(0.8 * spec.v_max_mps, 1.0)] * 300
+    port = _sail(HullVessel(spec), cmds)
+    star = _sail(HullVessel(spec), [Command(c.speed, -c.yaw_rate) for c in cmds])
+    for a, b in zip(port, star):
+        assert b.x == pytest.approx(a.x, abs=1e-9) and b.y == pytest.approx(-a.y, abs=1e-9)
+        assert b.yaw == pytest.approx(-a.yaw, abs=1e-12)
+    assert port[-1].y > 0.0 and port[-1].yaw_rate > 0.0  # REP 103: a positive rate is to port
+
+
+def test_a_turn_is_the_same_turn_from_any_start_heading_and_place():
+    spec = catalog.spec_of('otter')
+    cmds = [Command(2.0, 0.0)] * 50 + [Command(2.0, 0.3)] * 200
+    a = _sail(HullVessel(spec), cmds)
+    psi0, x0, y0 = 2.0, 500.0, -300.0
+    b = _sail(HullVessel(spec), cmds, UsvState(x0, y0, psi0))
+    c, s = math.cos(psi0), math.sin(psi0)
+    for p, q in zip(a, b):
+        assert q.x == pytest.approx(x0 + c * p.x - s * p.y, abs=1e-6)
+        assert q.y == pytest.approx(y0 + s * p.x + c * p.y, abs=1e-6)
+        assert math.remainder(q.yaw - p.yaw - psi0, 2 * math.pi) == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize('name', ['otter', 'cybership2'])
+def test_a_hull_left_in_a_current_comes_to_drift_with_it(name):
+    # Without thrust (the hull alone) and told to stop (the autopilot holds no speed through
+    # the water, and a heading): either way it comes to move with the water.
+    spec = catalog.spec_of(name)
+    current = (0.3 * spec.v_max_mps, -0.1 * spec.v_max_mps)
+    hull, pose, nu = Hull(spec.hull), np.array([0.0, 0.0, 0.7]), np.zeros(3)
+    for _ in range(3000):
+        pose, nu = hull.step(pose, nu, np.zeros(3), 0.1, current)
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    assert c * nu[0] - s * nu[1] == pytest.approx(current[0], abs=0.01 * spec.v_max_mps)
+    assert s * nu[0] + c * nu[1] == pytest.approx(current[1], abs=0.01 * spec.v_max_mps)
+    v, st = HullVessel(spec), UsvState(0.0, 0.0, 0.7)
+    for _ in range(3000):
+        prev, st = st, v.step(st, Command(0.0, 0.0), LIMITS, 0.1, current)
+    assert (st.x - prev.x) / 0.1 == pytest.approx(current[0], abs=0.01 * spec.v_max_mps)
+    assert (st.y - prev.y) / 0.1 == pytest.approx(current[1], abs=0.01 * spec.v_max_mps)
+    assert abs(st.speed) < 0.01 * spec.v_max_mps and st.yaw == pytest.approx(0.7, abs=1e-3)
+
+
+def test_twin_propellers_allocate_the_force_and_moment_asked_within_their_limits():
+    p = catalog.otter().actuators
+    assert isinstance(p, TwinPropellers)
+    for tx, tn in ((100.0, 0.0), (50.0, 10.0), (0.0, -20.0), (-40.0, 5.0)):
+        f = p.forces(np.array(p.allocate(tx, tn)))
+        assert f[0] == pytest.approx(tx, abs=1e-9) and f[2] == pytest.approx(tn, abs=1e-9)
+        assert f[1] == 0.0
+    # More than they give: the shafts at their limits, the moment kept before the force.
+    shafts = p.allocate(1e6, 0.0)
+    assert shafts == (p.n_max, p.n_max)
+    f = p.forces(np.array(p.allocate(200.0, 60.0)))
+    assert f[2] == pytest.approx(60.0, abs=1e-9) and f[0] < 200.0
+    assert p.thrust(1e9) == p.thrust(p.n_max) and p.thrust(-1e9) == p.thrust(p.n_min)
+    assert p.surge_range_n == pytest.approx((-13.6 * 9.81, 24.4 * 9.81))  # the bollard pulls
+    g = GeneralizedForces(-1.0, 2.0, 0.5, 0.3)
+    assert list(g.command(5.0, -3.0)) == [2.0, -0.5] and list(g.command(-5.0, 0.1)) == [-1.0, 0.1]
+    x = lag(np.zeros(2), np.array([1.0, -2.0]), 0.5, 0.5)
+    assert x == pytest.approx([1 - math.exp(-1), -2 * (1 - math.exp(-1))])
+    assert list(lag(np.zeros(2), np.ones(2), 0.0, 0.1)) == [1.0, 1.0]
+
+
+def test_the_otter_is_the_python_vehicle_simulators_in_three_degrees_of_freedom():
+    spec = catalog.otter()
+    m = spec.hull.mass_matrix()
+    # Its autopilot's own figure for the yaw inertia with added mass (otter.py: 41.4).
+    assert m[2, 2] == pytest.approx(41.4, abs=0.05)
+    assert m[0, 0] == pytest.approx(80.0 + 5.5) and m[1, 1] == pytest.approx(80.0 + 82.5)
+    assert spec.v_max_mps == pytest.approx(6 * 0.5144)
+    assert hoerner_cd(0.988, 0.5) == pytest.approx(0.8284)  # a point of the table
+    assert hoerner_cd(100.0, 1.0) == pytest.approx(0.5593)  # held past the table
+
+
+def test_froude_scaling_keeps_every_motion_at_its_scale():
+    small, big = maneuvers.characterize('cybership2'), maneuvers.characterize('cybership2_25m')
+    lam = 25.0 / 1.255
+    assert big['speed_step']['a_max_mps2'] == pytest.approx(
+        small['speed_step']['a_max_mps2'], rel=0.03)
+    assert big['turning_circle']['turn_rate_rps'] == pytest.approx(
+        small['turning_circle']['turn_rate_rps'] / math.sqrt(lam), rel=0.03)
+    assert big['turning_circle']['tactical_diameter_m'] == pytest.approx(
+        small['turning_circle']['tactical_diameter_m'] * lam, rel=0.05)
+    assert big['zigzag_10_10']['first_overshoot_deg'] == pytest.approx(
+        small['zigzag_10_10']['first_overshoot_deg'], abs=1.0)
+
+
+def test_the_maneuvers_of_the_otter_and_the_t_r_they_give():
+    r = maneuvers.characterize('otter')
+    tc, st = r['turning_circle'], r['speed_step']
+    assert tc['turn_rate_rps'] == pytest.approx(math.radians(10.0), rel=0.02)  # its reference
+    assert 0.0 < tc['advance_m'] and 0.0 < tc['tactical_diameter_m'] < 40.0
+    assert 0.0 < st['a_max_mps2'] < 24.4 * 9.81 / 85.5  # less than full thrust from rest
+    assert r['t_r_s'] == max(r['t_r_accel_s'], r['t_r_turn_s'])
+    assert r['t_r_turn_s'] == pytest.approx(10.0 / tc['turn_rate_rps'])
+    assert 0.0 < r['zigzag_10_10']['first_overshoot_deg'] < 10.0
+    assert maneuvers.measured_t_r('otter') == r['t_r_s']
+
+
+def test_usv_characterize_lists_prints_and_refuses(capsys):
+    assert characterize_main(['--list']) == 0
+    assert capsys.readouterr().out.split() == ['unicycle'] + sorted(catalog.CATALOG)
+    assert characterize_main(['otter']) == 0
+    out = capsys.readouterr().out
+    assert 'turning circle' in out and 'zig-zag 10/10' in out and 't_r = ' in out
+    for bad in (['titanic'], ['unicycle'], []):
+        assert characterize_main(bad) == 2
+        err = capsys.readouterr().err
+        assert err.count('\n') == 1 and err.startswith('usv-characterize: '), err
+
+
+def _scenario(tmp_path, team=None, usvs=None, environment=None):
+    with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    doc['map'] = load_scenario('s1_n3').map_yaml
+    doc['team'].update(team or {})
+    if usvs is not None:
+        doc['team']['usvs'] = usvs
+    if environment is not None:
+        doc['environment'] = environment
+    path = tmp_path / 'v.yaml'
+    path.write_text(yaml.safe_dump(doc))
+    return str(path)
+
+
+def test_the_scenario_keys_vessel_measured_t_r_and_the_current(tmp_path):
+    sc = load_scenario(_scenario(tmp_path))
+    assert {u.vessel for u in sc.usvs} == {'unicycle'} and sc.current_mps == (0.0, 0.0)
+    sc = load_scenario(_scenario(tmp_path, {'vessel': 'otter', 't_r_s': 'measured'},
+                                 [{'id': 2, 'vessel': 'cybership2'}, {'id': 3, 't_r_s': 9.0}],
+                                 {'current': {'speed_mps': 0.5, 'direction_deg': 90.0}}))
+    by = {u.usv_id: u for u in sc.usvs}
+    assert [by[i].vessel for i in (1, 2, 3)] == ['otter', 'cybership2', 'otter']
+    assert by[1].limits.t_r_s == maneuvers.measured_t_r('otter')
+    assert by[2].limits.t_r_s == maneuvers.measured_t_r('cybership2')
+    assert by[3].limits.t_r_s == 9.0
+    assert sc.current_mps == pytest.approx((0.5, 0.0), abs=1e-12)  # toward the east
+    north = load_scenario(_scenario(tmp_path, environment={'current': {'speed_mps': 1.0}}))
+    assert north.current_mps == pytest.approx((0.0, 1.0), abs=1e-12)
+    for team, usvs, env, key in (
+            ({'vessel': 'titanic'}, None, None, 'team.vessel'),
+            ({'t_r_s': 'measured'}, None, None, 'team.t_r_s'),
+            ({'t_r_s': 'soon'}, None, None, 'team.t_r_s'),
+            (None, [{'id': 1, 'vessel': 'raft'}], None, 'team.usvs[0].vessel'),
+            (None, None, {'current': {'speed_mps': -1.0}}, 'environment.current.speed_mps'),
+            (None, None, {'wind': {}}, 'environment.wind'),
+            (None, None, {'current': {'knots': 2}}, 'environment.current.knots')):
+        with pytest.raises(ScenarioError, match=key.replace('[', r'\[').replace(']', r'\]')):
+            load_scenario(_scenario(tmp_path, team, usvs, env))
+
+
+def test_a_run_with_hulls_and_a_current_is_reproducible_and_drifts(tmp_path):
+    from usv_sim.sim.runner import run
+    from dataclasses import replace
+
+    sc = replace(load_scenario(_scenario(tmp_path, {'vessel': 'otter', 'v_max_mps': 3.0})),
+                 duration_s=30.0)
+    a, b = run(sc, 'eaw'), run(sc, 'eaw')
+    assert a.trace.positions == b.trace.positions
+    drifting = run(replace(sc, current_mps=(0.0, 0.5)), 'eaw')
+    assert drifting.trace.positions != a.trace.positions
+    assert all(math.isfinite(v) for p in a.trace.positions for xy in p for v in xy)

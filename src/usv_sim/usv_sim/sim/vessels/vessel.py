@@ -1,0 +1,103 @@
+"""
+One simulated vessel: the paper's unicycle, or a 3-DOF hull with its thrusters and autopilot.
+
+:func:`make` gives, for a vessel name, an object with ``step(state, command, limits, dt_s,
+current) -> UsvState``. ``unicycle`` is :func:`usv_sim.sim.dynamics.step` itself (a current
+then drifts it: the water's velocity added to its motion over the step; with no current the
+step is the paper's, bit for bit). A hull keeps its body velocity over ground (u, v, r) and
+its thruster state between steps; the :class:`UsvState` it returns carries the surge speed
+through the water u_r = u - u_c as ``speed`` and r as ``yaw_rate`` (the sway speed is the
+hull's own, :attr:`HullVessel.nu`). The commanded speed is a speed through the water for
+both models, as the unicycle's is (its current only drifts it): the autopilot's surge loop
+holds u_r, as one on a log's speed would; a vessel told to stop drifts with the water.
+"""
+
+import math
+from typing import Tuple
+
+import numpy as np
+from usv_msgs_py.domain import Command, UsvLimits, UsvState
+from usv_msgs_py.geometry import wrap_to_pi
+from usv_sim.sim import dynamics
+from usv_sim.sim.vessels.actuators import lag
+from usv_sim.sim.vessels.autopilot import Autopilot
+from usv_sim.sim.vessels.catalog import spec_of, VesselSpec
+
+UNICYCLE = 'unicycle'
+"""The paper's vessel model (Eq. 1), the default."""
+
+
+class Unicycle:
+    """The paper's unicycle with the limits of t_r, drifted by a current where there is one."""
+
+    name = UNICYCLE
+
+    def step(self, state: UsvState, command: Command, limits: UsvLimits, dt_s: float,
+             current: Tuple[float, float] = (0.0, 0.0)) -> UsvState:
+        """Return the state ``dt_s`` later (:func:`dynamics.step`, then the drift)."""
+        nxt = dynamics.step(state, command, limits, dt_s)
+        if current == (0.0, 0.0):
+            return nxt
+        return UsvState(nxt.x + current[0] * dt_s, nxt.y + current[1] * dt_s, nxt.yaw,
+                        nxt.speed, nxt.yaw_rate, nxt.stamp_ns)
+
+
+class HullVessel:
+    """A 3-DOF hull under its autopilot; see the module docstring."""
+
+    def __init__(self, spec: VesselSpec, max_step_s: float = 0.01) -> None:
+        """Start at rest with the thrusters stopped."""
+        from usv_sim.sim.vessels.hull import Hull
+
+        self.spec = spec
+        self.name = spec.name
+        self.hull = Hull(spec.hull, max_step_s)
+        self.autopilot = Autopilot(spec)
+        self.nu = np.zeros(3)
+        self.actuator = spec.actuators.start()
+        lo, hi = spec.actuators.surge_range_n
+        a = spec.actuators
+        n_max = getattr(a, 'n_max_nm', None)
+        if n_max is None:  # twin propellers: the moment of full ahead against full astern
+            n_max = a.lever_m * (a.thrust(a.n_max) - a.thrust(a.n_min))
+        self._limits = (lo, hi, n_max)
+
+    def step(self, state: UsvState, command: Command, limits: UsvLimits, dt_s: float,
+             current: Tuple[float, float] = (0.0, 0.0)) -> UsvState:
+        """
+        Return the state ``dt_s`` later: autopilot, thrusters, then the hull's equations.
+
+        ``limits`` (the paper's t_r limits) are the guidance's business, not the hull's: the
+        hull does what its thrusters allow.
+        """
+        u_c = current[0] * math.cos(state.yaw) + current[1] * math.sin(state.yaw)
+        if not self.nu.any() and state.speed > 0.0:
+            self.nu[0] = state.speed + u_c  # a vessel placed under way
+        tau_x, tau_n = self.autopilot.control(state.yaw, float(self.nu[0]) - u_c,
+                                              float(self.nu[2]), command.speed,
+                                              command.yaw_rate, dt_s, self._limits)
+        target = self.spec.actuators.command(tau_x, tau_n)
+        a = self.spec.actuators
+        # The thruster state over the step: exactly its lag; the forces held at the mean of
+        # the two ends (the lag's effect within 0.1 s is small beside the hull's inertia).
+        before = self.actuator
+        self.actuator = lag(before, target, a.time_constant_s, dt_s)
+        tau = 0.5 * (a.forces(before) + a.forces(self.actuator))
+        pose = np.array([state.x, state.y, state.yaw])
+        pose, self.nu = self.hull.step(pose, self.nu, tau, dt_s, current)
+        u_c = current[0] * math.cos(pose[2]) + current[1] * math.sin(pose[2])
+        return UsvState(float(pose[0]), float(pose[1]), wrap_to_pi(float(pose[2])),
+                        float(self.nu[0]) - u_c, float(self.nu[2]),
+                        state.stamp_ns + dynamics.dt_ns(dt_s))
+
+
+def make(name: str):
+    """Return a fresh vessel of model ``name`` (``unicycle`` or one of the catalog)."""
+    if name == UNICYCLE:
+        return Unicycle()
+    return HullVessel(spec_of(name))
+
+
+def finite_command(command: Command) -> bool:
+    """Return True when both of a command's numbers are finite."""
+    return math.isfinite(command.speed) and math.isfinite(command.yaw_rate)
