@@ -63,7 +63,7 @@ reference, the moving obstacles' repulsion radius and the largest heading swing 
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Sequence, Tuple
+from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from usv_guidance import potentials
@@ -74,6 +74,7 @@ from usv_guidance.path_geometry import PolylineDistance
 from usv_guidance.prediction import ObstacleTrack
 from usv_guidance.rules.mode import ModeParams, RuleMode, targets_of
 from usv_guidance.rules.supervisor import RuleDecision
+from usv_guidance.tracking import KalmanTrack, TRACKERS
 from usv_guidance.waypoints import WaypointTracker
 from usv_guidance.weights import adaptive_weight, series_weights
 from usv_msgs_py.domain import Command, ObstacleObservation, UsvLimits, UsvState, WaypointPath
@@ -173,7 +174,7 @@ class UsvGuidance:
         self.land = land
         self._clearance: Dict[int, float] = {int(k): float(v)
                                              for k, v in (clearance or {}).items()}
-        self._tracks: Dict[int, ObstacleTrack] = {}
+        self._tracks: Dict[int, Union[ObstacleTrack, KalmanTrack]] = {}
         self._origin_ns: Optional[int] = None
         self.guard: Optional[SafetyGuard] = None
         if guard is not None:
@@ -208,7 +209,10 @@ class UsvGuidance:
         for oid, det in latest.items():
             track = self._tracks.get(oid)
             if track is None:
-                track = self._tracks[oid] = ObstacleTrack(oid, self.params.track_window)
+                p = self.params
+                track = self._tracks[oid] = (
+                    KalmanTrack(oid, p.prediction_model, p.track_meas_std_m, p.track_accel_std)
+                    if p.prediction_model in TRACKERS else ObstacleTrack(oid, p.track_window))
             track.add(self._seconds(det.stamp_ns), det.x, det.y)
         timeout = self.params.track_timeout_s
         for oid in [k for k, tr in self._tracks.items() if now_s - tr.last_time_s > timeout]:

@@ -14,10 +14,11 @@ from dataclasses import dataclass, fields
 import math
 
 from usv_guidance.prediction import PREDICTION_MODELS
+from usv_guidance.tracking import TRACKERS
 
 METHODS = ('unweighted', 'aw', 'eaw')
 COMMAND_LAWS = ('paper', 'velocity')
-_CHOICES = {'command_law': COMMAND_LAWS, 'prediction_model': PREDICTION_MODELS}
+_CHOICES = {'command_law': COMMAND_LAWS, 'prediction_model': PREDICTION_MODELS + TRACKERS}
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,11 @@ class GuidanceParams:
         segment (Fossen's lookahead LOS).
     :ivar prediction_model: EAW's path prediction: ``cubic`` (the paper's cubic fit,
         extrapolated) or ``ctr`` (constant speed and turn rate, both taken from the cubic fit
-        at the newest detection).
+        at the newest detection); or a tracker (usv_guidance.tracking, beyond the paper):
+        ``kf`` (a constant-velocity Kalman filter) or ``imm`` (constant velocity and
+        coordinated turn); the guard and the rule layer then read its estimate too.
+    :ivar track_meas_std_m: a tracker's detection noise [m] (its R).
+    :ivar track_accel_std: a tracker's white-noise acceleration, sqrt(q) [m/s^1.5].
     :ivar prediction_reach: the predicted path is cut to this share of how far the USV lies
         ahead of the obstacle along its course, so no predicted point falls past the USV
         (where its repulsion would push the USV toward the obstacle).
@@ -94,6 +99,8 @@ class GuidanceParams:
     acceptance_radius_m: float = 40.0
     track_window: int = 20
     track_timeout_s: float = 2.0
+    track_meas_std_m: float = 1.0
+    track_accel_std: float = 0.5
     collision_distance_m: float = 10.0
     colregs: bool = False
 
@@ -116,7 +123,8 @@ class GuidanceParams:
                 raise ValueError(f'{f.name} must be finite, got {value}')
         positive = ('k_w', 'fov_radius_m', 'delta_s_m', 'd_ij_m', 'd_io_m', 'k_heading',
                     'force_horizon_s', 'acceptance_radius_m', 'track_timeout_s',
-                    'heading_authority_mps2', 'los_lookahead_m')
+                    'heading_authority_mps2', 'los_lookahead_m', 'track_meas_std_m',
+                    'track_accel_std')
         for name in positive:
             if getattr(self, name) <= 0.0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')

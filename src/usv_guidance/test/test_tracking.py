@@ -1,0 +1,123 @@
+"""The trackers: consistent on the motion they model, the IMM on a turn, and the track rules."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+from usv_guidance.params import GuidanceParams
+from usv_guidance.tracking import KalmanTrack, MIN_UPDATES
+
+DT = 0.1
+
+
+def _straight(rng, n=300, speed=(6.0, -3.0), accel_std=0.5):
+    """Return a target of white-noise acceleration (the CV model's truth), its detections."""
+    x = np.array([100.0, -50.0, *speed])
+    truth, seen = [], []
+    q = accel_std ** 2
+    cov = q * np.array([[DT ** 3 / 3, DT ** 2 / 2], [DT ** 2 / 2, DT]])
+    for _ in range(n):
+        for axis in (0, 1):
+            noise = rng.multivariate_normal([0.0, 0.0], cov)
+            x[axis] += x[axis + 2] * DT + noise[0]
+            x[axis + 2] += noise[1]
+        truth.append(x.copy())
+        seen.append(x[:2] + rng.normal(0.0, 1.0, 2))
+    return truth, seen
+
+
+def test_the_kf_is_consistent_on_the_motion_it_models():
+    # NEES of position and velocity over 40 Monte Carlo runs, averaged per step after the
+    # start: within the two-sided 99 % chi-square bounds (Bar-Shalom et al. 2001, 5.4.2).
+    rng = np.random.default_rng(11)
+    runs, steps = 40, 200
+    nees = np.zeros((runs, steps))
+    nis = []
+    for k in range(runs):
+        truth, seen = _straight(rng, steps)
+        tr = KalmanTrack(1, 'kf', meas_std_m=1.0, accel_std=0.5)
+        for i, ((x, y), t) in enumerate(zip(seen, truth)):
+            assert tr.add(i * DT, x, y)
+            est, cov = tr.estimate()
+            e = est[:4] - t
+            nees[k, i] = float(e @ np.linalg.inv(cov[:4, :4]) @ e)
+            if i >= 20:
+                nis.append(tr.last_nis)
+    mean = nees[:, 50:].mean(axis=0)  # past the start, per step, over the runs
+    lo, hi = stats.chi2.ppf([0.005, 0.995], 4 * runs) / runs
+    assert np.mean((mean > lo) & (mean < hi)) > 0.95
+    assert 1.9 < np.mean(nis) < 2.1  # 2 measured coordinates
+
+
+def _turn(rate, n=400, speed=8.0, noise=1.0, seed=3):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * DT
+    x = 500.0 + speed / rate * np.sin(rate * t)
+    y = 200.0 - speed / rate * (np.cos(rate * t) - 1.0)
+    return t, x + rng.normal(0.0, noise, n), y + rng.normal(0.0, noise, n), (x, y)
+
+
+def test_the_imm_follows_a_steady_turn_and_predicts_it_better_than_the_kf():
+    rate = 0.15
+    t, xs, ys, (tx, ty) = _turn(rate)
+    tracks = {m: KalmanTrack(1, m) for m in ('kf', 'imm')}
+    for k in range(300):
+        for tr in tracks.values():
+            tr.add(t[k], xs[k], ys[k])
+    imm = tracks['imm']
+    assert imm.mu[1] > 0.9  # the coordinated-turn model
+    assert imm.motion().turn_rate == pytest.approx(rate, rel=0.2)  # mixed with the CV model
+    # 50 m ahead along the true arc (speed 8 m/s: 6.25 s after the last detection, at 29.9 s).
+    truth = np.array([tx[299 + 62], ty[299 + 62]])
+    err = {m: np.hypot(*(tr.predict(50.0, 5)[-1] - truth)) for m, tr in tracks.items()}
+    # (the KF's straight line is 33 m off; the IMM's mixed turn rate, 15 % low, about 7 m)
+    assert err['imm'] < 10.0 and err['imm'] < 0.3 * err['kf'], err
+
+
+def test_the_imm_on_a_straight_run_keeps_to_the_cv_model_and_a_straight_prediction():
+    rng = np.random.default_rng(5)
+    truth, seen = _straight(rng, 300, accel_std=0.05)
+    tr = KalmanTrack(1, 'imm')
+    for i, (x, y) in enumerate(seen):
+        tr.add(i * DT, x, y)
+    m = tr.motion()
+    assert abs(m.turn_rate) < 0.01
+    assert math.hypot(m.vx - truth[-1][2], m.vy - truth[-1][3]) < 0.5
+    pts = tr.predict(60.0, 3)
+    heading = math.atan2(m.vy, m.vx)
+    for k, p in enumerate(pts, start=1):
+        assert math.hypot(p[0] - m.x, p[1] - m.y) == pytest.approx(20.0 * k, rel=0.01)
+        assert math.atan2(p[1] - m.y, p[0] - m.x) == pytest.approx(heading, abs=0.02)
+
+
+@pytest.mark.parametrize('model', ['kf', 'imm'])
+def test_the_track_rules_of_the_cubic_track_hold(model):
+    tr = KalmanTrack(7, model)
+    assert tr.motion() is None and tr.predict(50.0, 5) is None and len(tr) == 0
+    assert tr.last_time_s == -math.inf
+    for k in range(MIN_UPDATES - 1):
+        assert tr.add(k * DT, 10.0 * k * DT, 0.0)
+        assert tr.predict(50.0, 5) is None
+    assert not tr.add(0.0, 1.0, 1.0)  # not after the newest
+    assert not tr.add(5.0, math.nan, 1.0) and not tr.add(math.inf, 1.0, 1.0)
+    assert len(tr) == MIN_UPDATES - 1
+    assert tr.add(MIN_UPDATES * DT, 10.0 * MIN_UPDATES * DT, 0.0)
+    assert tr.predict(50.0, 5).shape == (5, 2)
+    still = KalmanTrack(8, model)
+    for k in range(20):
+        still.add(k * DT, 3.0, 4.0)
+    assert still.predict(50.0, 5) is None  # at rest: no direction of travel
+
+
+def test_bad_tracker_parameters_are_refused_by_name():
+    for kw, name in (({'model': 'ukf'}, 'tracker'), ({'meas_std_m': 0.0}, 'meas_std_m'),
+                     ({'accel_std': math.nan}, 'accel_std'),
+                     ({'switch_prob': 1.0}, 'switch_prob')):
+        with pytest.raises(ValueError, match=name):
+            KalmanTrack(1, **kw)
+    assert GuidanceParams(prediction_model='imm').prediction_model == 'imm'
+    for bad in ({'prediction_model': 'ukf'}, {'track_meas_std_m': 0.0},
+                {'track_accel_std': -1.0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            GuidanceParams(**bad)
