@@ -8,6 +8,7 @@ rows. The moments are made, not hoped for: the worker to be killed runs with the
 its host then. Skipped, saying why, where namespaces cannot be made.
 """
 
+import json
 import os
 import subprocess
 import sys
@@ -21,10 +22,23 @@ from hosts import Hosts, netns_available, sh
 # are of session scope: made once for the module's tests.
 
 PORT = 8786
-BATCH = ['--scenario', 's1_n3', '--scenario', 's1_n6', '--methods', 'unweighted,aw,eaw',
-         '--trials', '2', '--seed', '321', '--no-figures']
+DURATION_S = 120.0
+"""Each run's length [s of sim]: past the first detection of the obstacle (about 92 s in S1), so
+the methods' rows differ; what is tested is where the rows are made, not how a run ends (the
+whole runs, to the goal at about 250 s, made the module's seven batches cost 3-4 CPU minutes)."""
 RUNS = 12
 """2 scenarios x 3 methods x 2 trials: 12 tasks of one run (usv_sim.lab.cluster.runs.chunks)."""
+
+
+@pytest.fixture(scope='session')
+def batch_args(tmp_path_factory):
+    """usv-batch's arguments: S1 with 3 and 6 USVs, cut at DURATION_S, every method, 2 trials."""
+    from conftest import short_scenario
+
+    folder = tmp_path_factory.mktemp('scenarios')
+    return ['--scenario', short_scenario(folder, 's1_n3', duration_s=DURATION_S),
+            '--scenario', short_scenario(folder, 's1_n6', duration_s=DURATION_S),
+            '--methods', 'unweighted,aw,eaw', '--trials', '2', '--seed', '321', '--no-figures']
 
 
 def _rows(out):
@@ -46,8 +60,8 @@ def _wait_rows(out, n, proc, timeout_s=120.0):
 class Cluster:
     """A scheduler on host ``sched`` and one worker on each host ``w<k>``."""
 
-    def __init__(self, hosts, env, logs):
-        self.hosts, self.env, self.logs = hosts, env, logs
+    def __init__(self, hosts, env, logs, args):
+        self.hosts, self.env, self.logs, self.args = hosts, env, logs, args
         self.address = f'tcp://{hosts.addr["sched"]}:{PORT}'
         self.procs = {}
 
@@ -72,7 +86,7 @@ class Cluster:
         self.procs[name].wait(timeout=10)
 
     def batch(self, out, *extra):
-        cmd = ['usv-batch', *BATCH, '--out', str(out), '--scheduler', self.address, *extra]
+        cmd = ['usv-batch', *self.args, '--out', str(out), '--scheduler', self.address, *extra]
         return self.hosts.run('client', cmd, self.env, str(out) + '.log')
 
     def wait_workers(self, n, timeout_s=60.0):
@@ -84,7 +98,7 @@ class Cluster:
 
 
 @pytest.fixture(scope='session')
-def cluster(tmp_path_factory):
+def cluster(tmp_path_factory, batch_args):
     why = netns_available()
     if why:
         pytest.skip(f'network namespaces cannot be made here: {why}')
@@ -93,7 +107,7 @@ def cluster(tmp_path_factory):
     logs = tmp_path_factory.mktemp('cluster')
     with Hosts(['sched', 'w1', 'w2', 'client'],
                f'10.212.{int(env["ROS_DOMAIN_ID"])}') as hosts:
-        c = Cluster(hosts, env, logs)
+        c = Cluster(hosts, env, logs, batch_args)
         for name in ('sched', 'w1', 'w2'):
             c.start(name)
             if name == 'sched':
@@ -104,10 +118,12 @@ def cluster(tmp_path_factory):
 
 
 @pytest.fixture(scope='session')
-def local_rows(tmp_path_factory):
+def local_rows(tmp_path_factory, batch_args):
     out = tmp_path_factory.mktemp('local')
-    subprocess.run(['usv-batch', *BATCH, '--jobs', '2', '--out', str(out)], check=True,
+    subprocess.run(['usv-batch', *batch_args, '--jobs', '2', '--out', str(out)], check=True,
                    capture_output=True)
+    rows = json.loads((out / 'runs.json').read_text())
+    assert len(rows) == RUNS and len({r['min_obstacle_distance_m'] for r in rows}) > 2
     return (out / 'runs.json').read_bytes(), (out / 'runs.csv').read_bytes()
 
 
