@@ -82,6 +82,59 @@ def test_the_meta_of_a_harbor_run_and_of_an_encounter():
     assert meta['targets'][0]['encounter_type'] == 'head-on'
 
 
+def test_the_meta_names_every_documented_key_with_its_value():
+    sc = load_scenario(resolve_scenario('s1_n3'))
+    meta = scenario_meta(sc, 'eaw', 0)
+    assert meta['dt_s'] == sc.dt_s
+    assert meta['usvs'] == [{'id': u.usv_id, 'hull_radius_m': u.hull_radius_m}
+                            for u in sc.usvs]
+    assert meta['targets'] == [{'id': o.config.obstacle_id, 'hull_radius_m': o.hull_radius_m,
+                                'encounter_type': None} for o in sc.obstacles]
+
+
+def test_names_keep_capitals_and_the_json_is_strict_and_takes_numpy_numbers(tmp_path):
+    assert trace_name('S1_N3', 'EAW') == 'S1_N3-EAW'
+    assert trace_name('Traffic Situation 07', 'aw', 3) == 'Traffic_Situation_07-aw-3'
+    a = _arrays()
+    _, json_path = write_trace(str(tmp_path), 'n', a, (1, 2), (3,),
+                               {'seed': np.int64(7), 'rate': np.float32(0.5)})
+    text = open(json_path, encoding='utf-8').read()
+    doc = json.loads(text)
+    assert doc['seed'] == 7 and doc['rate'] == 0.5
+    assert text.startswith('{\n "') and '\n "ticks": 3' in text  # indent 1, as documented
+    with pytest.raises(ValueError):  # NaN is not JSON: refused, not written as NaN
+        write_trace(str(tmp_path), 'bad', a, (1, 2), (3,), {'x': math.nan})
+    with pytest.raises(TypeError, match='not JSON'):
+        write_trace(str(tmp_path), 'bad2', a, (1, 2), (3,), {'x': object()})
+
+
+def test_an_empty_run_and_an_empty_file(tmp_path):
+    a = _arrays(0)
+    csv_path, json_path = write_trace(str(tmp_path), 'empty', a, (1, 2), (3,), {})
+    assert open(csv_path).read().splitlines() == [','.join(FIELDS)]
+    assert json.load(open(json_path))['ticks'] == 0
+    back = read_trace(csv_path)
+    assert back['times_s'].shape == (0,) and back['usv']['ids'] == []
+    empty = tmp_path / 'nothing.csv'
+    empty.write_text('')
+    with pytest.raises(ValueError, match="nothing.csv: not a trace \\(header ''\\)"):
+        read_trace(str(empty))
+    bad = tmp_path / 'other.csv'
+    bad.write_text('a,b\n')
+    with pytest.raises(ValueError, match="header 'a,b'"):
+        read_trace(str(bad))
+
+
+def test_the_csv_has_one_line_end_per_row_and_reads_back_as_floats(tmp_path):
+    a = _arrays(2)
+    csv_path, _ = write_trace(str(tmp_path), 'u', a, (1, 2), (3,), {})
+    raw = open(csv_path, 'rb').read()
+    assert raw.count(b'\r\n') == 1 + 2 * 3 and b'\r\r' not in raw  # csv's own line ends
+    back = read_trace(csv_path)
+    assert back['usv']['positions'].dtype == np.float64
+    assert np.array_equal(back['usv']['positions'], a['positions'])
+
+
 def test_batch_traces_are_the_runs_and_leave_the_rows_unchanged(tmp_path):
     args = ['--scenario', 's1_n3', '--methods', 'aw', '--trials', '2', '--jobs', '1',
             '--no-figures']
