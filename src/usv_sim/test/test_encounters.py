@@ -145,11 +145,18 @@ def test_a_constructed_stand_on_keeps_course_and_does_not_turn_to_port_for_a_por
     soon = colregs.scorecard(_arrays(-40.0, 15.0, 'port'), [2.7], [25.0],
                              ['crossing-stand-on'], 0, ROUTE, 500.0, 3.0, 5.0)[0]
     assert soon['onset_tcpa_s'] > colregs.STAND_ON_TR * 3.0 and soon['stood_on'] is False
+    assert kept['stand_on_faults'] == '' and soon['stand_on_faults'] == 'too soon'
     to_port = _card(_arrays(40.0, 35.0, 'port'), 'crossing-stand-on')
     assert to_port['stood_on'] is False
+    assert to_port['stand_on_faults'] == 'to port for a vessel on the port side'
     # With a 250 m range the target is seen at about 25 s: a turn at 2 s is no stand-on.
     early = _card(_arrays(-40.0, 2.0, 'port'), 'crossing-stand-on', fov_m=250.0)
     assert early['detected_s'] > 2.0 and early['stood_on'] is False
+    assert early['stand_on_faults'].startswith('altered before detection')
+    # Straight on into the crossing vessel: not clear, and nothing else.
+    rammed = colregs.scorecard(_arrays(0.0, 1e9, 'port'), [2.7], [25.0],
+                               ['crossing-stand-on'], 0, ROUTE, 500.0, 6.0, 5.0)[0]
+    assert rammed['stand_on_faults'] == 'not clear'
 
 
 def _two_targets(turn_at_s):
@@ -203,6 +210,9 @@ def test_only_a_too_soon_alteration_shared_with_a_kept_manoeuvre_is_excused():
                     row(3, 10.0, gave_way=True)]) == [None, 1, None]
     assert excused([row(1, 10.0, gave_way=False), row(2, 10.0, **soon)]) == [None, None]
     assert excused([row(1, 10.5, gave_way=True), row(2, 10.0, **soon)]) == [None, None]
+    # Every other target is looked at, not only the first.
+    assert excused([row(1, 99.0, gave_way=True), row(2, 10.0, **soon),
+                    row(3, 10.0, gave_way=True)]) == [None, 3, None]
     assert excused([row(1, None, gave_way=True), row(2, None, **soon)]) == [None, None]
     for faults in ('too soon, not clear', 'altered before detection, too soon',
                    'to port for a vessel on the port side', ''):
