@@ -60,16 +60,24 @@ wait_gone() {  # wait_gone SECONDS PID...: true once every PID has exited, false
     nap 0.1
   done
 }
+RECORDER_CLOSE_S=10  # the recorder's time to finish the bag after SIGINT before SIGKILL
 cleanup() {  # SIGINT to every node still running, SIGTERM after 5 s, SIGKILL 1 s later
+  # (the recorder, which ignores further signals once it finishes the bag, is given
+  # RECORDER_CLOSE_S from the SIGINT: a fresh-clone CI run on a loaded machine saw it still
+  # writing the bag's metadata 5 s after the SIGINT, and the SIGTERM then cut it short)
   trap - INT TERM EXIT
-  local alive=() p
+  local alive=() others=() p
   for p in "${pids[@]}"; do kill -0 "$p" 2>/dev/null && alive+=("$p"); done
   [ ${#alive[@]} -eq 0 ] && return
+  for p in "${alive[@]}"; do [ "$p" = "${recorder_pid:-}" ] || others+=("$p"); done
   kill -INT "${alive[@]}" 2>/dev/null
   if ! wait_gone 5 "${alive[@]}"; then
-    for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -TERM "$p" 2>/dev/null; done
-    if ! wait_gone 1 "${alive[@]}"; then
-      for p in "${alive[@]}"; do kill -0 "$p" 2>/dev/null && kill -KILL "$p" 2>/dev/null; done
+    for p in "${others[@]}"; do kill -0 "$p" 2>/dev/null && kill -TERM "$p" 2>/dev/null; done
+    if [ ${#others[@]} -gt 0 ] && ! wait_gone 1 "${others[@]}"; then
+      for p in "${others[@]}"; do kill -0 "$p" 2>/dev/null && kill -KILL "$p" 2>/dev/null; done
+    fi
+    if [ -n "${recorder_pid:-}" ] && ! wait_gone $((RECORDER_CLOSE_S - 6)) "$recorder_pid"; then
+      kill -KILL "$recorder_pid" 2>/dev/null
     fi
   fi
   wait 2>/dev/null

@@ -219,6 +219,12 @@ def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
             spin_for(executor, 0.01)
         spin_for(executor, 0.5)
         rec.send_signal(sig)
+        # More signals while it finishes the bag (a second Ctrl-C, demo.sh's SIGTERM): they
+        # must not cut the close short (a loaded CI run saw that leave the MCAP unfinished).
+        for extra in (signal.SIGINT, signal.SIGTERM, signal.SIGINT):
+            time.sleep(0.02)
+            if rec.poll() is None:
+                rec.send_signal(extra)
         assert rec.wait(timeout=20) == 0
         with open(bag / f'{bag.name}.mcap', 'rb') as f:
             summary = make_reader(f).get_summary()
@@ -312,10 +318,11 @@ def test_demo_ctrl_c_stops_every_process_and_finishes_the_bag(ros_env, tmp_path)
     _, err = demo.communicate(timeout=30)
     assert demo.returncode == 130, (masks, err[-3000:])
     assert processes_of(logs) == []
-    # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL: 6 s and the polls at most,
-    # and a loaded machine's delays at each of its three steps (a fresh-clone run beside other
-    # tests measured 8.4 s).
-    assert time.monotonic() - t0 < 6.0 + 3 * LOADED_S
+    # demo.sh gives SIGINT 5 s, then SIGTERM 1 s, then SIGKILL, and the recorder, finishing
+    # the bag, RECORDER_CLOSE_S (10 s) from the SIGINT: that and the polls at most, and a
+    # loaded machine's delays at each of its steps (a fresh-clone run beside other tests
+    # measured 8.4 s, another 9.1 s, the recorder then SIGKILLed mid-close: now it is not).
+    assert time.monotonic() - t0 < 10.0 + 3 * LOADED_S
     record_fault('demo.sh Ctrl-C', all_stopped_after_s=round(time.monotonic() - t0, 2))
     with open(bag / 'bag.mcap', 'rb') as f:
         assert make_reader(f).get_summary() is not None  # finalized, not truncated

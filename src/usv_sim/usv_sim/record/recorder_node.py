@@ -106,12 +106,21 @@ class RecorderNode(Node):
                                'once)')
 
 
+def _close(node: RecorderNode) -> None:
+    """Finish the bag, deaf to further signals (only SIGKILL can cut it short now)."""
+    # A second Ctrl-C, or demo.sh's SIGTERM 5 s after its SIGINT, raised KeyboardInterrupt
+    # inside the bag's close on a loaded machine and left the MCAP without its summary.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    node.close()
+
+
 def main(args: Optional[List[str]] = None) -> int:
     """Record until the run is done or SIGINT/SIGTERM; the bag is always closed."""
     # SIGTERM ends the spin like SIGINT does, so the bag is finished either way.
     signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
     return run_node('recorder_node', RecorderNode, args, errors=(OSError,),
-                    done=lambda node: node.finished, on_exit=lambda node: node.close())
+                    done=lambda node: node.finished, on_exit=_close)
 
 
 if __name__ == '__main__':
