@@ -31,6 +31,11 @@ class TwinPropellers:
         return (2.0 * self.k_neg * self.n_min * abs(self.n_min),
                 2.0 * self.k_pos * self.n_max * self.n_max)
 
+    @property
+    def moment_max_nm(self) -> float:
+        """Return the largest yaw moment: one propeller full ahead, the other astern [N m]."""
+        return self.lever_m * (self.thrust(self.n_max) - self.thrust(self.n_min))
+
     def thrust(self, n: float) -> float:
         """Return one propeller's thrust [N] at shaft speed n [rad/s] (saturated)."""
         n = min(max(n, self.n_min), self.n_max)
@@ -91,6 +96,11 @@ class GeneralizedForces:
     def surge_range_n(self) -> Tuple[float, float]:
         """Return the (astern, ahead) surge force [N]."""
         return (self.x_min_n, self.x_max_n)
+
+    @property
+    def moment_max_nm(self) -> float:
+        """Return the largest yaw moment [N m]."""
+        return self.n_max_nm
 
     def start(self) -> np.ndarray:
         """Return the actuator state at rest (no force)."""

@@ -106,8 +106,8 @@ class Hull:
     def __init__(self, params: HullParams, max_step_s: float = 0.01) -> None:
         """Precompute M^-1 and the cross-flow strips."""
         self.params = params
-        self.m_inv = np.linalg.inv(params.mass_matrix())
-        self._mi = tuple(tuple(float(x) for x in row) for row in self.m_inv)
+        self._mi = tuple(tuple(float(x) for x in row)
+                         for row in np.linalg.inv(params.mass_matrix()))
         self.max_step_s = max_step_s
         self._strips: Tuple[float, ...] = ()
         if params.crossflow is not None:
@@ -148,11 +148,6 @@ class Hull:
             fn -= self._strip_k * qn
         return fx, fy, fn
 
-    def forces(self, nu: np.ndarray, nu_c: np.ndarray) -> np.ndarray:
-        """Return -C(nu_r) nu_r - D(nu_r) nu_r (+ cross-flow) [N, N, N m], tau excluded."""
-        return np.array(self._forces(float(nu[0] - nu_c[0]), float(nu[1] - nu_c[1]),
-                                     float(nu[2])))
-
     def _derivative(self, x: float, y: float, psi: float, u: float, v: float, r: float,
                     tau: Tuple[float, float, float], cx: float, cy: float):
         c, s = math.cos(psi), math.sin(psi)
@@ -167,13 +162,6 @@ class Hull:
         dv = mi[1][0] * fx + mi[1][1] * fy + mi[1][2] * fn - r * uc
         dr = mi[2][0] * fx + mi[2][1] * fy + mi[2][2] * fn
         return c * u - s * v, s * u + c * v, r, du, dv, dr
-
-    def derivative(self, pose: np.ndarray, nu: np.ndarray, tau: np.ndarray,
-                   current_world: Tuple[float, float]) -> Tuple[np.ndarray, np.ndarray]:
-        """Return (pose_dot, nu_dot) for pose (x, y, psi), nu and tau (X, Y, N)."""
-        d = self._derivative(*(float(q) for q in pose), *(float(q) for q in nu),
-                             tuple(float(t) for t in tau), *current_world)
-        return np.array(d[:3]), np.array(d[3:])
 
     def step(self, pose: np.ndarray, nu: np.ndarray, tau: np.ndarray, dt_s: float,
              current_world: Tuple[float, float] = (0.0, 0.0)) -> Tuple[np.ndarray, np.ndarray]:

@@ -22,6 +22,7 @@ from usv_sim.sim import dynamics
 from usv_sim.sim.vessels.actuators import lag
 from usv_sim.sim.vessels.autopilot import Autopilot
 from usv_sim.sim.vessels.catalog import spec_of, VesselSpec
+from usv_sim.sim.vessels.hull import Hull
 
 UNICYCLE = 'unicycle'
 """The paper's vessel model (Eq. 1), the default."""
@@ -47,20 +48,13 @@ class HullVessel:
 
     def __init__(self, spec: VesselSpec, max_step_s: float = 0.01) -> None:
         """Start at rest with the thrusters stopped."""
-        from usv_sim.sim.vessels.hull import Hull
-
         self.spec = spec
         self.name = spec.name
         self.hull = Hull(spec.hull, max_step_s)
         self.autopilot = Autopilot(spec)
         self.nu = np.zeros(3)
         self.actuator = spec.actuators.start()
-        lo, hi = spec.actuators.surge_range_n
-        a = spec.actuators
-        n_max = getattr(a, 'n_max_nm', None)
-        if n_max is None:  # twin propellers: the moment of full ahead against full astern
-            n_max = a.lever_m * (a.thrust(a.n_max) - a.thrust(a.n_min))
-        self._limits = (lo, hi, n_max)
+        self._limits = (*spec.actuators.surge_range_n, spec.actuators.moment_max_nm)
 
     def step(self, state: UsvState, command: Command, limits: UsvLimits, dt_s: float,
              current: Tuple[float, float] = (0.0, 0.0)) -> UsvState:
@@ -96,8 +90,3 @@ def make(name: str):
     if name == UNICYCLE:
         return Unicycle()
     return HullVessel(spec_of(name))
-
-
-def finite_command(command: Command) -> bool:
-    """Return True when both of a command's numbers are finite."""
-    return math.isfinite(command.speed) and math.isfinite(command.yaw_rate)
