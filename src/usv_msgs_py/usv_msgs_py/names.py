@@ -15,6 +15,7 @@ TOPIC_PATH = 'planner/path'
 TOPIC_GOAL_POSE = 'goal_pose'
 TOPIC_OBSTACLES = 'obstacles/odom'
 TOPIC_ODOM = 'odom'
+TOPIC_GROUND_TRUTH = 'ground_truth'
 TOPIC_DETECTIONS = 'detections'
 TOPIC_CMD_VEL = 'cmd_vel'
 TOPIC_POSE = 'pose'
@@ -37,6 +38,11 @@ def usv_namespace(usv_id: int) -> str:
 def base_link_frame(usv_id: int) -> str:
     """Return the body frame id of USV ``usv_id``, ``usv_<i>/base_link``."""
     return f'usv_{int(usv_id)}/base_link'
+
+
+def ground_truth_frame(usv_id: int) -> str:
+    """Return the frame id of USV ``usv_id``'s true pose, ``usv_<i>/ground_truth``."""
+    return f'usv_{int(usv_id)}/ground_truth'
 
 
 def obstacle_frame(obstacle_id: int) -> str:

@@ -217,7 +217,8 @@ def test_the_scenario_keys_vessel_measured_t_r_and_the_current(tmp_path):
             ({'t_r_s': 'soon'}, None, None, 'team.t_r_s'),
             (None, [{'id': 1, 'vessel': 'raft'}], None, 'team.usvs[0].vessel'),
             (None, None, {'current': {'speed_mps': -1.0}}, 'environment.current.speed_mps'),
-            (None, None, {'wind': {}}, 'environment.wind'),
+            (None, None, {'wind': {'gust_mps': 3}}, 'environment.wind.gust_mps'),
+            (None, None, {'wind': {'speed_mps': -2}}, 'environment.wind.speed_mps'),
             (None, None, {'current': {'knots': 2}}, 'environment.current.knots')):
         with pytest.raises(ScenarioError, match=key.replace('[', r'\[').replace(']', r'\]')):
             load_scenario(_scenario(tmp_path, team, usvs, env))
@@ -234,3 +235,74 @@ def test_a_run_with_hulls_and_a_current_is_reproducible_and_drifts(tmp_path):
     drifting = run(replace(sc, current_mps=(0.0, 0.5)), 'eaw')
     assert drifting.trace.positions != a.trace.positions
     assert all(math.isfinite(v) for p in a.trace.positions for xy in p for v in xy)
+
+
+def test_the_wind_coefficients_by_hand():
+    from usv_sim.sim.vessels.wind import RHO_AIR, wind_forces
+
+    p = catalog.spec_of('otter').wind
+    q = 0.5 * RHO_AIR * 10.0 ** 2
+    # A head wind of 10 m/s on a hull at rest heading east (the air moves west).
+    x, y, n = wind_forces(p, 0.0, 0.0, 0.0, (-10.0, 0.0))
+    assert x == pytest.approx(-q * p.cd_l_bow * p.frontal_area_m2)
+    assert y == pytest.approx(0.0, abs=1e-9) and n == pytest.approx(0.0, abs=1e-9)
+    # From astern: pushed ahead by the stern coefficient.
+    x, _, _ = wind_forces(p, 0.0, 0.0, 0.0, (10.0, 0.0))
+    assert x == pytest.approx(q * p.cd_l_stern * p.frontal_area_m2)
+    # On the starboard beam (heading east, the air moving north): to port, by CD_t.
+    s2 = catalog.spec_of('cybership2').wind
+    x, y, n = wind_forces(s2, 0.0, 0.0, 0.0, (0.0, 10.0))
+    assert x == pytest.approx(0.0, abs=1e-9)
+    assert y == pytest.approx(q * s2.cd_t * s2.lateral_area_m2)
+    # The windage ahead of amidships: the bow falls off downwind (to port: counter-clockwise).
+    assert n == pytest.approx(q * s2.cd_t * s2.lateral_area_m2 * s2.centroid_m)
+    # Port beam: the mirror image, exactly.
+    xp, yp, np_ = wind_forces(s2, 0.0, 0.0, 0.0, (0.0, -10.0))
+    assert (xp, yp, np_) == pytest.approx((x, -y, -n), abs=1e-12)
+    # Any quartering angle: the mirror image too (C_N odd in the angle).
+    a = wind_forces(s2, 0.0, 0.0, 0.0, (6.0, 8.0))
+    b = wind_forces(s2, 0.0, 0.0, 0.0, (6.0, -8.0))
+    assert b == pytest.approx((a[0], -a[1], -a[2]), abs=1e-12)
+    # Sailing at the wind's own velocity: no relative wind, no force.
+    assert wind_forces(p, 0.0, 3.0, 0.0, (3.0, 0.0)) == (0.0, 0.0, 0.0)
+    # Froude scaling: areas lambda^2, lengths lambda.
+    big = catalog.spec_of('cybership2_25m').wind
+    lam = 25.0 / 1.255
+    assert big.lateral_area_m2 == pytest.approx(s2.lateral_area_m2 * lam ** 2)
+    assert big.centroid_m == pytest.approx(s2.centroid_m * lam)
+
+
+@pytest.mark.parametrize('name', sorted(catalog.CATALOG))
+def test_a_hull_left_in_a_wind_drifts_downwind(name):
+    v = HullVessel(catalog.spec_of(name))
+    still = HullVessel(catalog.spec_of(name))
+    s = t = UsvState(0.0, 0.0, 0.0)
+    for _ in range(300):  # 30 s, a 10 m/s wind blowing from the south (toward the north)
+        s = v.step(s, Command(0.0, 0.0), LIMITS, 0.1, (0.0, 0.0), (0.0, 10.0))
+        t = still.step(t, Command(0.0, 0.0), LIMITS, 0.1)
+    assert s.y > 0.01 and abs(s.x) < s.y  # downwind, mostly across
+    assert (t.x, t.y) == (0.0, 0.0)
+    # No wind: the same step, bit for bit.
+    a, b = HullVessel(catalog.spec_of(name)), HullVessel(catalog.spec_of(name))
+    u = UsvState(0.0, 0.0, 0.0)
+    w = u
+    for _ in range(50):
+        u = a.step(u, Command(1.0, 0.1), LIMITS, 0.1)
+        w = b.step(w, Command(1.0, 0.1), LIMITS, 0.1, (0.0, 0.0), (0.0, 0.0))
+    assert u == w
+
+
+def test_the_unicycle_drifts_at_its_leeway_and_the_wind_key(tmp_path):
+    from usv_sim.sim.vessels.vessel import LEEWAY
+
+    s = UsvState(10.0, -5.0, 0.3, 2.0, 0.0, 0)
+    c = Command(5.0, 0.4)
+    plain = dynamics.step(s, c, LIMITS, 0.1)
+    blown = Unicycle().step(s, c, LIMITS, 0.1, (0.0, 0.0), (0.0, -10.0))
+    assert blown.x == plain.x and blown.y == plain.y - LEEWAY * 10.0 * 0.1
+    sc = load_scenario(_scenario(tmp_path, environment={
+        'wind': {'speed_mps': 8.0, 'direction_deg': 0.0}}))
+    assert sc.wind_mps == pytest.approx((0.0, -8.0), abs=1e-12)  # from the north: southward
+    sc = load_scenario(_scenario(tmp_path, environment={
+        'wind': {'speed_mps': 8.0, 'direction_deg': 270.0}}))
+    assert sc.wind_mps == pytest.approx((8.0, 0.0), abs=1e-12)  # a westerly blows east

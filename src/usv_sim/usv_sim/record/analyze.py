@@ -89,6 +89,7 @@ def load_run(path: str) -> Run:
         raise BagError(f'{path}: no such bag')
     status, path_msg = None, None
     odom: Dict[int, Dict[int, tuple]] = {}
+    truth: Dict[int, Dict[int, tuple]] = {}  # with navigation noise: odom is the estimate
     obstacles: Dict[int, Dict[int, tuple]] = {}
     diags: Dict[int, Dict[int, dict]] = {}
     predictions: List[tuple] = []
@@ -101,11 +102,12 @@ def load_run(path: str) -> Run:
                 status = json.loads(m.msg.data)
             elif m.topic == '/planner/path' and path_msg is None:
                 path_msg = m.msg
-            elif m.topic.startswith('/usv_') and m.topic.endswith('/odom'):
+            elif m.topic.startswith('/usv_') and m.topic.endswith(('/odom', '/ground_truth')):
                 uid = int(m.topic.split('/')[1][4:])
                 st = m.msg.header.stamp
                 q = m.msg.pose.pose.orientation
-                odom.setdefault(uid, {})[st.sec * 1_000_000_000 + st.nanosec] = (
+                into = odom if m.topic.endswith('/odom') else truth
+                into.setdefault(uid, {})[st.sec * 1_000_000_000 + st.nanosec] = (
                     m.msg.pose.pose.position.x, m.msg.pose.pose.position.y,
                     quaternion_to_yaw(q.x, q.y, q.z, q.w), m.msg.twist.twist.linear.x)
             elif m.topic == '/obstacles/odom':
@@ -167,6 +169,11 @@ def load_run(path: str) -> Run:
     # start_time existed start at 0).
     start_ns = int(status.get('start_ns', stamps[0]))
     predictions = [((t - start_ns) * 1e-9, *rest) for t, *rest in predictions]
+    if truth:  # navigation noise: the metrics are of the true states, as the batch's are
+        if sorted(truth) != ids:
+            raise BagError(f'{path}: ground truth of only usv {sorted(truth)}')
+        stamps = [s for s in stamps if all(s in truth[i] for i in ids)]
+        odom = truth
     arrays = {
         'times_s': np.array([(s - start_ns) * 1e-9 for s in stamps]),
         'positions': np.array([[odom[i][s][:2] for i in ids] for s in stamps]),

@@ -141,7 +141,7 @@ class RunTrace:
         """Append the sample of one tick (plain tuples; arrays are built in :meth:`arrays`)."""
         ids = self.usv_ids
         self.times_s.append(obs.time_s)
-        team = obs.team
+        team = obs.true_team if obs.true_team is not None else obs.team  # the truth
         self.positions.append([(team[i].x, team[i].y) for i in ids])
         self.yaws.append([team[i].yaw for i in ids])
         self.speeds.append([team[i].speed for i in ids])

@@ -11,6 +11,9 @@ inside that USV's FOV, with ids and stamps), ``/usv_<i>/safety`` (JointState of
 :data:`usv_msgs_py.ros.convert.SAFETY_NAMES`: true distance to the nearest obstacle and team
 mate, and the collision distance, for a plot that means something over the whole run),
 ``/obstacles/odom`` (ground truth, one Odometry per obstacle, child ``obstacle_<k>``),
+with navigation noise (scenario key ``navigation``) ``/usv_<i>/ground_truth`` (the true state,
+child ``usv_<i>/ground_truth``: ``odom`` then carries what the USV's navigation reports, as a
+vessel's odometry does; pose, trail and safety stay the truth),
 ``/obstacles/markers`` and, after stepping, ``/usv_<i>/cmd_applied`` (the command it actually
 applied, failsafe included). It subscribes ``/usv_<i>/cmd_vel`` (TwistStamped).
 
@@ -97,6 +100,8 @@ class TickPublisher:
         self.applied = per_usv(TwistStamped, names.TOPIC_CMD_APPLIED)
         self.trails = per_usv(MarkerArray, names.TOPIC_TRAIL)
         self.safety = per_usv(JointState, names.TOPIC_SAFETY)
+        self.truth = (per_usv(Odometry, names.TOPIC_GROUND_TRUTH)
+                      if scenario.navigation.enabled else {})
 
     def applied_commands(self, applied: Dict[int, Command]) -> None:
         """Publish the commands about to be applied (failsafe included)."""
@@ -105,11 +110,16 @@ class TickPublisher:
 
     def inputs(self, obs: Observation) -> None:
         """Publish what the guidance nodes take: every USV's odometry and its detections."""
+        states = obs.estimates if obs.estimates is not None else obs.truth
         for i in self.ids:
-            # The true state: its subscribers read back exactly obs.team (the wire yaw).
-            self.odom[i].publish(convert.state_to_odometry(obs.truth[i], i))
+            # What its navigation reports: its subscribers read back exactly obs.team.
+            self.odom[i].publish(convert.state_to_odometry(states[i], i))
             self.detections[i].publish(convert.detections_to_cloud(obs.detections[i],
                                                                    obs.stamp_ns))
+            if self.truth:
+                msg = convert.state_to_odometry(obs.truth[i], i)
+                msg.child_frame_id = names.ground_truth_frame(i)
+                self.truth[i].publish(msg)
 
     def tick(self, obs: Observation, tick: int, last: bool) -> None:
         """Publish a tick: clock, inputs, poses, safety, trails (now and then), obstacles."""

@@ -5,8 +5,16 @@ The simulated world of one run: the team, the moving obstacles, sensing and the 
 ``observe()`` gives what every USV sees at tick k, ``step(commands)`` advances to tick k + 1.
 The team's states reach observers with :func:`usv_msgs_py.geometry.wire_yaw` applied, the
 very value a ROS subscriber reads back from the Odometry quaternion, so the two agree exactly.
+
+With navigation noise (``scenario.navigation``) the guidance sees each USV where its GNSS and
+compass put it (:class:`usv_sim.sim.sensing.NavigationErrors`, a stream of its own), and its
+radar's detections relative to that; metrics, traces and the viewer keep the truth. With a
+detection latency the detections within d of tick k are delivered at tick k + n (n the
+latency in ticks), stamped at tick k. ``observe()`` is the same within a tick, however often
+it is called.
 """
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from typing import Dict, List, Mapping, Optional, Tuple
@@ -18,7 +26,7 @@ from usv_msgs_py.geometry import wire_yaw
 from usv_sim.sim import dynamics
 from usv_sim.sim.obstacle import MovingObstacle, ObstacleConfig
 from usv_sim.sim.scenario import Family, Region, Scenario
-from usv_sim.sim.sensing import detect
+from usv_sim.sim.sensing import detect, detect_sources, NavigationErrors
 from usv_sim.sim.vessels import vessel as vessels
 
 FAILSAFE = Command(speed=0.0, yaw_rate=0.0)
@@ -31,11 +39,16 @@ class Observation:
     What the world shows at one tick.
 
     :ivar stamp_ns: the tick's stamp [ns since the epoch] (start_time + tick dt).
-    :ivar team: every USV's state as observers read it (wire yaw), by id.
-    :ivar truth: every USV's true state, by id: what a publisher puts in its Odometry (whose
-        subscribers then read exactly ``team``).
+    :ivar team: every USV's state as the guidance reads it (wire yaw), by id: its
+        navigation's estimate (the truth without navigation noise).
+    :ivar truth: every USV's true state, by id.
     :ivar detections: each USV's detections (inside its FOV), by id.
     :ivar obstacles: ground truth of every moving obstacle, (id, state).
+    :ivar estimates: what each USV's navigation reports, by id: what a publisher puts in its
+        Odometry (whose subscribers then read exactly ``team``); ``truth`` itself without
+        navigation noise.
+    :ivar true_team: the true states with the wire yaw (what metrics and traces use, and a
+        subscriber of the ground-truth topic reads); ``team`` itself without navigation noise.
     """
 
     stamp_ns: int
@@ -45,6 +58,13 @@ class Observation:
     obstacles: Tuple[Tuple[int, UsvState], ...]
     time_s: float = 0.0
     """Simulation time since tick 0 [s] (what metrics and figures use)."""
+    estimates: Optional[Dict[int, UsvState]] = None
+    true_team: Optional[Dict[int, UsvState]] = None
+
+    @property
+    def noisy_navigation(self) -> bool:
+        """Return True when the guidance's states are estimates, not the truth."""
+        return self.estimates is not None and self.estimates is not self.truth
 
 
 def sample_region(region: Region, rng: np.random.Generator) -> Tuple[float, float]:
@@ -147,6 +167,15 @@ class World:
         # Sensing noise draws from its own stream, so turning it on leaves the obstacle
         # starts of a trial unchanged.
         self._sense_rng = np.random.default_rng([self.seed, trial, 1])
+        self._nav: Optional[NavigationErrors] = None
+        if scenario.navigation.enabled:
+            self._nav = NavigationErrors(scenario.navigation, scenario.usv_ids, self.dt_s,
+                                         np.random.default_rng([self.seed, trial, 2]))
+        # Detections within d, kept until their latency has passed (oldest first).
+        self._nav_tick = 0
+        self._latency_ticks = int(round(scenario.sensing.latency_s / scenario.dt_s))
+        self._delayed: deque = deque()
+        self._observed: Optional[Observation] = None
         self._goal = WaypointTracker(path, scenario.guidance.acceptance_radius_m)
         self.tick = 0
         self.goal_time_s: Optional[float] = None
@@ -177,26 +206,59 @@ class World:
         return self.goal_reached or self.timed_out
 
     def observe(self) -> Observation:
-        """Return what every USV sees at the current tick."""
-        team = {i: UsvState(s.x, s.y, wire_yaw(s.yaw), s.speed, s.yaw_rate, s.stamp_ns)
-                for i, s in self.states.items()}
+        """Return what every USV sees at the current tick (the same object within a tick)."""
+        if self._observed is not None and self._observed.stamp_ns == self.stamp_ns:
+            return self._observed
+        truth = dict(self.states)
+        true_team = {i: UsvState(s.x, s.y, wire_yaw(s.yaw), s.speed, s.yaw_rate, s.stamp_ns)
+                     for i, s in truth.items()}
+        estimates, team, errors = truth, true_team, {}
+        if self._nav is not None:
+            while self._nav_tick < self.tick:  # one step per tick, observed or not
+                self._nav.advance()
+                self._nav_tick += 1
+            errors = self._nav.errors
+            estimates = {i: self._nav.estimate(i, s) for i, s in truth.items()}
+            team = {i: UsvState(s.x, s.y, wire_yaw(s.yaw), s.speed, s.yaw_rate, s.stamp_ns)
+                    for i, s in estimates.items()}
         ob_states = [o.state for o in self.obstacles]
         ob_ids = [o.obstacle_id for o in self.obstacles]
         fov = self.scenario.guidance.fov_radius_m
-        detections = {i: detect(s, ob_states, ob_ids, fov, self.scenario.sensing,
-                                self._sense_rng) for i, s in self.states.items()}
-        return Observation(self.stamp_ns, team, dict(self.states), detections,
-                           tuple(zip(ob_ids, ob_states)), self.time_s)
+        if self._latency_ticks > 0:
+            detections = self._delayed_detections(truth, ob_states, ob_ids, fov, errors)
+        else:
+            detections = {i: detect(s, ob_states, ob_ids, fov, self.scenario.sensing,
+                                    self._sense_rng, errors.get(i)) for i, s in truth.items()}
+        self._observed = Observation(self.stamp_ns, team, truth, detections,
+                                     tuple(zip(ob_ids, ob_states)), self.time_s, estimates,
+                                     true_team)
+        return self._observed
+
+    def _delayed_detections(self, truth: Dict[int, UsvState], ob_states: List[UsvState],
+                            ob_ids: List[int], fov: float,
+                            errors: Mapping[int, tuple]) -> Dict[int, List[ObstacleObservation]]:
+        """Detect now; deliver the radar's detections of ``latency`` ticks ago, AIS's now."""
+        now, radar = {}, {}
+        for i, s in truth.items():
+            got = detect_sources(s, ob_states, ob_ids, fov, self.scenario.sensing,
+                                 self._sense_rng, errors.get(i))
+            radar[i] = [d for is_radar, d in got if is_radar]
+            now[i] = [d for is_radar, d in got if not is_radar]
+        self._delayed.append(radar)
+        if len(self._delayed) > self._latency_ticks:
+            for i, ds in self._delayed.popleft().items():
+                now[i] = ds + now[i]
+        return now
 
     def step(self, commands: Mapping[int, Command]) -> None:
         """Advance one tick; a USV without a command gets :data:`FAILSAFE`."""
         usvs = list(self.states.values())
         for o in self.obstacles:
             o.step(usvs, self.dt_s, self.dt_ns)
-        current = self.scenario.current_mps
+        current, wind = self.scenario.current_mps, self.scenario.wind_mps
         self.states = {
             i: self.vessels[i].step(s, commands.get(i, FAILSAFE), self.scenario.limits(i),
-                                    self.dt_s, current)
+                                    self.dt_s, current, wind)
             for i, s in self.states.items()}
         self.tick += 1
         leader = self.states[self.scenario.leader_id]

@@ -15,7 +15,7 @@ from usv_sim.sim.scenario.schema import (DEFAULT_START_TIME, Family, FORMATIONS,
                                          read_yaml, Region, Scenario, ScenarioError,
                                          TURN_DIRECTIONS, UsvSpec)
 from usv_sim.sim.scenario.start_time import parse_start_time
-from usv_sim.sim.sensing import SensingConfig
+from usv_sim.sim.sensing import NavigationConfig, SensingConfig
 from usv_sim.sim.vessels.catalog import CATALOG
 from usv_sim.sim.vessels.maneuvers import measured_t_r
 from usv_sim.sim.vessels.vessel import UNICYCLE
@@ -112,7 +112,7 @@ def _t_r(reader: '_Reader', vessel: str) -> float:
 VESSELS = (UNICYCLE,) + tuple(sorted(CATALOG))
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
-        'guard_params', 'start_time', 'params', 'encounter', 'environment')
+        'guard_params', 'start_time', 'params', 'encounter', 'environment', 'navigation')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m',
          'vessel')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m', 'vessel')
@@ -277,9 +277,15 @@ def load_scenario(name_or_path: str) -> Scenario:
         hulls[uid] = u.number('hull_radius_m', hulls[uid], lo=0.0)
     usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i], hulls[i], vessels[i])
                  for i in ids)
-    current = top.sub('environment', ('current',)).sub('current', ('speed_mps', 'direction_deg'))
+    environment = top.sub('environment', ('current', 'wind'))
+    current = environment.sub('current', ('speed_mps', 'direction_deg'))
     c_speed = current.number('speed_mps', 0.0, lo=0.0, hi=20.0)
     c_dir = math.radians(current.number('direction_deg', 0.0, lo=-360.0, hi=360.0))
+    wind = environment.sub('wind', ('speed_mps', 'direction_deg'))
+    w_speed = wind.number('speed_mps', 0.0, lo=0.0, hi=60.0)
+    w_from = math.radians(wind.number('direction_deg', 0.0, lo=-360.0, hi=360.0))
+    nav = top.sub('navigation', ('position_noise_std_m', 'heading_noise_std_rad',
+                                 'correlation_time_s'))
 
     obstacles = []
     items = top.raw('obstacles', [])
@@ -314,7 +320,8 @@ def load_scenario(name_or_path: str) -> Scenario:
     if len(set(oids)) != len(oids):
         raise top.error('obstacles', f'obstacle ids must be unique, got {oids}')
     sensing = top.sub('sensing', ('noise_std_m', 'drop_probability', 'ais_range_m',
-                                  'ais_noise_std_m', 'ais_drop_probability', 'ais_latency_s'))
+                                  'ais_noise_std_m', 'ais_drop_probability', 'ais_latency_s',
+                                  'latency_s'))
     path_file = top.raw('path_file')
     if path_file is not None:
         path_file = top.string('path_file')
@@ -348,9 +355,16 @@ def load_scenario(name_or_path: str) -> Scenario:
             ais_noise_std_m=sensing.number('ais_noise_std_m', 0.0, lo=0.0),
             ais_drop_probability=sensing.number('ais_drop_probability', 0.0, lo=0.0,
                                                 hi=0.999),
-            ais_latency_s=sensing.number('ais_latency_s', 0.0, lo=0.0, hi=60.0)),
+            ais_latency_s=sensing.number('ais_latency_s', 0.0, lo=0.0, hi=60.0),
+            latency_s=sensing.number('latency_s', 0.0, lo=0.0, hi=60.0)),
+        navigation=NavigationConfig(
+            position_noise_std_m=nav.number('position_noise_std_m', 0.0, lo=0.0, hi=1000.0),
+            heading_noise_std_rad=nav.number('heading_noise_std_rad', 0.0, lo=0.0, hi=math.pi),
+            correlation_time_s=nav.number('correlation_time_s', 0.0, lo=0.0)),
         source=os.path.abspath(path), guard=guard, guard_params=guard_params,
-        current_mps=(c_speed * math.sin(c_dir), c_speed * math.cos(c_dir)))
+        current_mps=(c_speed * math.sin(c_dir), c_speed * math.cos(c_dir)),
+        # The wind blows from w_from (clockwise from north): the air moves the other way.
+        wind_mps=(-w_speed * math.sin(w_from), -w_speed * math.cos(w_from)))
     params_file = top.raw('params')
     if params_file is not None:
         params_file = top.string('params')

@@ -48,11 +48,19 @@ Schema (defaults in brackets)::
     guard_params: {any field of usv_guidance.guard.GuardParams}
     sensing: {noise_std_m [0], drop_probability [0],     the radar-like detection within d
               ais_range_m [0: off], ais_noise_std_m [0], ais_drop_probability [0],
-              ais_latency_s [0]}      AIS reports beyond d (usv_sim.sim.sensing)
+              ais_latency_s [0], latency_s [0]}   AIS reports beyond d; latency_s delays
+                                   the detections within d (usv_sim.sim.sensing)
+    navigation: {position_noise_std_m [0], heading_noise_std_rad [0],
+                 correlation_time_s [0: white]}   own GNSS and compass errors, a
+                                   Gauss-Markov process per USV (usv_sim.sim.sensing)
     environment:
       current: {speed_mps [0], direction_deg [0]}   a uniform current, flowing toward
                                    direction_deg (clockwise from north): it carries every
                                    vessel (the hulls through their relative velocity)
+      wind: {speed_mps [0], direction_deg [0]}   a uniform wind, blowing from direction_deg
+                                   (clockwise from north): on the hulls by their wind
+                                   coefficients (usv_sim.sim.vessels.wind); the unicycle,
+                                   which has no hull, does not feel it
     encounter: {...}               metadata of a scenario imported by usv-encounters (the
                                    situation file, encounter types, planned CPAs): not read
                                    here, read by its scorecard
@@ -81,7 +89,7 @@ from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.obstacle import ObstacleConfig
-from usv_sim.sim.sensing import SensingConfig
+from usv_sim.sim.sensing import NavigationConfig, SensingConfig
 import yaml
 
 FORMATIONS = ('wedge', 'line', 'column')
@@ -184,6 +192,11 @@ class Scenario:
     guard_params: GuardParams = GuardParams()
     start_ns: int = 0
     current_mps: Tuple[float, float] = (0.0, 0.0)
+    """The water's velocity (east, north) [m/s] (environment.current)."""
+    wind_mps: Tuple[float, float] = (0.0, 0.0)
+    """The air's velocity (east, north) [m/s] (environment.wind: it blows *from* its
+    direction_deg, so the air moves the other way)."""
+    navigation: NavigationConfig = NavigationConfig()
 
     @property
     def usv_ids(self) -> Tuple[int, ...]:

@@ -23,16 +23,20 @@ The published vessels the simulator can sail: their hulls, thrusters and autopil
 
 Choices of ours (no source gives them): the surge controller's bandwidth, the thrusters'
 time constant of CyberShip II (0.3 s at model scale) and the share of full thrust the
-speed reference accelerates at; documented in :class:`AutopilotGains` and below.
+speed reference accelerates at; documented in :class:`AutopilotGains` and below. The wind
+areas too (:mod:`usv_sim.sim.vessels.wind`): neither source gives the above-water shape, so
+they are estimated from the vessels' dimensions and pictures, with the row of Blendermann's
+table nearest each vessel (:func:`otter`, :func:`cybership2`).
 """
 
 from dataclasses import dataclass, replace
 import math
-from typing import Callable, Dict, Tuple, Union
+from typing import Callable, Dict, Optional, Tuple, Union
 
 import numpy as np
 from usv_sim.sim.vessels.actuators import GeneralizedForces, TwinPropellers
 from usv_sim.sim.vessels.hull import HullParams, RHO
+from usv_sim.sim.vessels.wind import WindParams
 
 G = 9.81
 """Gravity [m/s^2] (as the Otter model uses it)."""
@@ -76,6 +80,8 @@ class VesselSpec:
     hull: HullParams
     actuators: Union[TwinPropellers, GeneralizedForces]
     gains: AutopilotGains
+    wind: Optional[WindParams] = None
+    """The hull's windage (None: the wind does not act on it)."""
 
 
 def _skew(a):
@@ -119,8 +125,13 @@ def otter() -> VesselSpec:
                            time_constant_s=1.0)
     gains = AutopilotGains(heading_wn=1.2, heading_zeta=0.8, surge_wn=0.5, surge_zeta=1.0,
                            r_max=math.radians(10.0))
+    # Windage (ours): the two pontoons and the deck box, about 0.35 m above the water over the
+    # length and 0.4 m over the beam; centroid amidships; Blendermann's speed boat row.
+    wind = WindParams(frontal_area_m2=0.4 * beam, lateral_area_m2=0.35 * length,
+                      length_m=length, centroid_m=0.0, cd_t=0.90, cd_l_bow=0.55,
+                      cd_l_stern=0.60, delta=0.60, kind='speed boat (Blendermann 1994)')
     return VesselSpec('otter', 'Otter USV (Maritime Robotics), L = 2.0 m, twin propellers',
-                      length, beam, u_max, hull, props, gains)
+                      length, beam, u_max, hull, props, gains, wind)
 
 
 CS2_DAMPING = {
@@ -161,8 +172,16 @@ def cybership2() -> VesselSpec:
     # falls through zero in the turn.
     gains = AutopilotGains(heading_wn=1.0, heading_zeta=0.9, surge_wn=0.5, surge_zeta=1.0,
                            r_max=0.2)
+    # Windage (ours): a supply ship of 88 m at 1:70, with a freeboard and forward
+    # accommodation of about 9 m over the length and 14 m over its 20 m beam (A_Lw 790 m^2,
+    # A_Fw 270 m^2 at full scale), the centroid a tenth of the length ahead of amidships;
+    # Blendermann's offshore supply vessel row.
+    wind = WindParams(frontal_area_m2=270.0 / 70.0 ** 2, lateral_area_m2=790.0 / 70.0 ** 2,
+                      length_m=1.255, centroid_m=0.1255, cd_t=0.90, cd_l_bow=0.55,
+                      cd_l_stern=0.80, delta=0.55,
+                      kind='offshore supply vessel (Blendermann 1994)')
     return VesselSpec('cybership2', 'CyberShip II (NTNU), 1:70 supply ship model, L = 1.255 m',
-                      1.255, 0.29, _top_speed(hull, 2.0), hull, forces, gains)
+                      1.255, 0.29, _top_speed(hull, 2.0), hull, forces, gains, wind)
 
 
 def froude_scaled(spec: VesselSpec, length_m: float, name: str) -> VesselSpec:
@@ -198,7 +217,8 @@ def froude_scaled(spec: VesselSpec, length_m: float, name: str) -> VesselSpec:
     gains = replace(g, heading_wn=g.heading_wn / sq, surge_wn=g.surge_wn / sq,
                     r_max=g.r_max / sq)
     return VesselSpec(name, f'{spec.title.split(",")[0]} Froude-scaled to L = {length_m:g} m',
-                      length_m, spec.beam_m * lam, spec.v_max_mps * sq, hull, forces, gains)
+                      length_m, spec.beam_m * lam, spec.v_max_mps * sq, hull, forces, gains,
+                      None if spec.wind is None else spec.wind.scaled(lam))
 
 
 CATALOG: Dict[str, Callable[[], VesselSpec]] = {

@@ -10,6 +10,11 @@ through the water u_r = u - u_c as ``speed`` and r as ``yaw_rate`` (the sway spe
 hull's own, :attr:`HullVessel.nu`). The commanded speed is a speed through the water for
 both models, as the unicycle's is (its current only drifts it): the autopilot's surge loop
 holds u_r, as one on a log's speed would; a vessel told to stop drifts with the water.
+
+Wind (the air's velocity over ground, east and north): on a hull its Blendermann forces
+(:mod:`usv_sim.sim.vessels.wind`), evaluated at the start of each step and held over it as
+the thrust is; the unicycle, which has no hull, drifts downwind at :data:`LEEWAY` of the wind
+speed, as a small craft's leeway goes.
 """
 
 import math
@@ -23,9 +28,16 @@ from usv_sim.sim.vessels.actuators import lag
 from usv_sim.sim.vessels.autopilot import Autopilot
 from usv_sim.sim.vessels.catalog import spec_of, VesselSpec
 from usv_sim.sim.vessels.hull import Hull
+from usv_sim.sim.vessels.wind import wind_forces
 
 UNICYCLE = 'unicycle'
 """The paper's vessel model (Eq. 1), the default."""
+
+LEEWAY = 0.03
+"""The unicycle's downwind drift as a share of the wind speed (a choice of ours: the leeway
+of small craft in search-and-rescue practice is a few per cent of the wind speed)."""
+
+Vector = Tuple[float, float]
 
 
 class Unicycle:
@@ -34,12 +46,14 @@ class Unicycle:
     name = UNICYCLE
 
     def step(self, state: UsvState, command: Command, limits: UsvLimits, dt_s: float,
-             current: Tuple[float, float] = (0.0, 0.0)) -> UsvState:
+             current: Vector = (0.0, 0.0), wind: Vector = (0.0, 0.0)) -> UsvState:
         """Return the state ``dt_s`` later (:func:`dynamics.step`, then the drift)."""
         nxt = dynamics.step(state, command, limits, dt_s)
-        if current == (0.0, 0.0):
+        if current == (0.0, 0.0) and wind == (0.0, 0.0):
             return nxt
-        return UsvState(nxt.x + current[0] * dt_s, nxt.y + current[1] * dt_s, nxt.yaw,
+        drift_x = current[0] + LEEWAY * wind[0]
+        drift_y = current[1] + LEEWAY * wind[1]
+        return UsvState(nxt.x + drift_x * dt_s, nxt.y + drift_y * dt_s, nxt.yaw,
                         nxt.speed, nxt.yaw_rate, nxt.stamp_ns)
 
 
@@ -57,9 +71,9 @@ class HullVessel:
         self._limits = (*spec.actuators.surge_range_n, spec.actuators.moment_max_nm)
 
     def step(self, state: UsvState, command: Command, limits: UsvLimits, dt_s: float,
-             current: Tuple[float, float] = (0.0, 0.0)) -> UsvState:
+             current: Vector = (0.0, 0.0), wind: Vector = (0.0, 0.0)) -> UsvState:
         """
-        Return the state ``dt_s`` later: autopilot, thrusters, then the hull's equations.
+        Return the state ``dt_s`` later: autopilot, thrusters, wind, then the hull's equations.
 
         ``limits`` (the paper's t_r limits) are the guidance's business, not the hull's: the
         hull does what its thrusters allow.
@@ -77,6 +91,9 @@ class HullVessel:
         before = self.actuator
         self.actuator = lag(before, target, a.time_constant_s, dt_s)
         tau = 0.5 * (a.forces(before) + a.forces(self.actuator))
+        if self.spec.wind is not None and wind != (0.0, 0.0):
+            tau = tau + np.array(wind_forces(self.spec.wind, state.yaw, float(self.nu[0]),
+                                             float(self.nu[1]), wind))
         pose = np.array([state.x, state.y, state.yaw])
         pose, self.nu = self.hull.step(pose, self.nu, tau, dt_s, current)
         u_c = current[0] * math.cos(pose[2]) + current[1] * math.sin(pose[2])
