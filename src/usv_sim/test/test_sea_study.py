@@ -1,0 +1,64 @@
+"""usv-sea: how a paper scenario becomes a vessel's, the summary, and bad input."""
+
+import math
+
+import pytest
+from usv_sim.lab.experiments import sea
+from usv_sim.sim.scenario import load_scenario
+from usv_sim.sim.vessels.catalog import spec_of
+from usv_sim.sim.vessels.maneuvers import measured_t_r
+
+
+def test_a_paper_scenario_sailed_by_a_hull_in_a_cross_current_with_noise():
+    base = load_scenario('s1_n3')
+    sc = sea.sea_scenario(base, 'otter', 0.5, 'cross', True)
+    v_max = sea.CRUISE_SHARE * spec_of('otter').v_max_mps
+    assert {u.vessel for u in sc.usvs} == {'otter'}
+    limits = type(base.usvs[0].limits)(measured_t_r('otter'), v_max)
+    assert {u.limits for u in sc.usvs} == {limits}
+    assert sc.duration_s > base.duration_s  # the slower hull is given longer
+    # The current flows at 0.5 m/s toward the route's starboard side (bearing + 90 deg).
+    bearing = math.radians(sea.route_bearing_deg(base))
+    starboard = (math.sin(bearing + math.pi / 2), math.cos(bearing + math.pi / 2))
+    assert math.hypot(*sc.current_mps) == pytest.approx(0.5)
+    assert sc.current_mps[0] * starboard[0] + sc.current_mps[1] * starboard[1] == \
+        pytest.approx(0.5)
+    assert sc.navigation == sea.NOISE['navigation'] and sc.sensing.latency_s == 0.3
+    assert sc.sensing.noise_std_m == 2.0 and sc.sensing.drop_probability == 0.05
+    # The unicycle keeps the paper's limits and duration; no current, no noise: the paper's.
+    ref = sea.sea_scenario(base, 'unicycle', 0.0, 'cross', False)
+    assert ref.usvs == base.usvs and ref.duration_s == base.duration_s
+    assert ref.current_mps == (0.0, 0.0) and ref.navigation == base.navigation
+    head = sea.sea_scenario(base, 'unicycle', 1.0, 'head', False)
+    assert head.current_mps[0] * math.sin(bearing) + head.current_mps[1] * math.cos(bearing) \
+        == pytest.approx(-1.0)
+
+
+def test_the_summary_of_a_condition():
+    row = {'base': 's1_n3', 'vessel': 'otter', 'current_mps': 0.5, 'side': 'cross',
+           'noise': True, 'method': 'eaw', 'guard': True, 'collided': False,
+           'min_obstacle_distance_m': 30.0, 'min_inter_usv_distance_m': 40.0,
+           'mean_cross_track_m': 10.0, 'max_heading_change_rad': 1.0,
+           'total_heading_change_rad': 20.0, 'time_to_goal_s': 600.0, 'reached_goal': True}
+    rows = [row, dict(row, collided=True, min_obstacle_distance_m=5.0, reached_goal=False,
+                      time_to_goal_s=math.inf, max_heading_change_rad=2.0)]
+    (s,) = sea.summarize(rows)
+    assert (s['runs'], s['collisions'], s['closest_m'], s['reached']) == (2, 1, 5.0, 1)
+    assert s['effort_rad'] == 1.5 and s['time_to_goal_s'] == 600.0
+    assert '1 collisions' in sea.line_of(s) and '| 1/2 |' in sea.markdown([s])
+
+
+@pytest.mark.parametrize('argv, what', [
+    (['--vessels', 'titanic'], 'unknown vessel titanic'),
+    (['--methods', 'mpc'], 'unknown method mpc'),
+    (['--sides', 'port'], 'unknown side port'),
+    (['--noise', 'maybe'], 'unknown --noise maybe'),
+    (['--currents', '9'], '--currents'),
+    (['--trials', '0'], '--trials'),
+    (['--scenarios', 'nowhere'], 'nowhere'),
+])
+def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
+    assert sea.main(argv + ['--out', str(tmp_path / 'out')]) == 2
+    err = capsys.readouterr().err
+    assert what in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / 'out').exists()

@@ -1,0 +1,246 @@
+"""
+``usv-sea``: the paper's scenarios sailed by the vessel models, in currents, with noise.
+
+    usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
+            [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
+            [--trials 8] [--seed 918] [--jobs N] [--out out/sea] [--json]
+
+Every combination of the lists is a condition; each runs ``--trials`` held-out trials
+(trial t >= 1 draws the obstacles' starts from their lambda regions with seed S + t, as
+``usv-batch`` does). The defaults are issue 26's test: each hull, a 0.5 m/s cross current,
+noise on, EAW with the guard. How a paper scenario becomes a scenario of a vessel
+(:func:`sea_scenario`, choices of ours):
+
+- every USV sails the vessel, with its measured t_r (``usv-characterize``) and a top speed
+  of :data:`CRUISE_SHARE` of the hull's calm-water top speed, the paper's v_max if lower
+  (the autopilot keeps some thrust to steer with); the unicycle keeps the paper's t_r and
+  v_max, as the reference;
+- a hull's run lasts the paper's duration, or :data:`DURATION_FACTOR` times the path's
+  length over that speed if longer (a slow hull needs longer to arrive);
+- the current's direction is taken from the route's bearing, start to goal: ``cross``
+  flows toward its starboard side (bearing + 90 deg), ``head`` against it, ``follow``
+  along it;
+- noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
+  of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
+  detections with 2 m of noise, 5 % dropped and 0.3 s late.
+
+Prints one line per condition (runs, collisions, closest approach to an obstacle and within
+the team, mean cross-track error, effort as docs/RESULTS.md has it: the largest heading swing
+off the path's course, the heading turned in all, time to goal, goals reached) and writes
+``rows.jsonl`` and ``summary.md`` to ``--out``. Unknown names or values are one line and exit 2.
+"""
+
+import argparse
+from dataclasses import replace
+import json
+import math
+import os
+import sys
+from typing import Dict, List, Optional, Sequence, Tuple
+
+from usv_msgs_py.domain import UsvLimits
+from usv_sim.lab.cluster.executors import make_executor
+from usv_sim.lab.cluster.runs import make_payload, RunSpec
+from usv_sim.lab.progress import Progress
+from usv_sim.sim.runner import scenario_path
+from usv_sim.sim.scenario import load_scenario, Scenario, ScenarioError
+from usv_sim.sim.sensing import NavigationConfig
+from usv_sim.sim.vessels.catalog import CATALOG, spec_of
+from usv_sim.sim.vessels.maneuvers import measured_t_r
+from usv_sim.sim.vessels.vessel import UNICYCLE
+
+CRUISE_SHARE = 0.9
+"""A hull's top speed in the guidance (v_max): this share of its calm-water top speed."""
+DURATION_FACTOR = 2.5
+"""A run lasts at least this many times the path's length over v_max."""
+SIDES = {'cross': 90.0, 'head': 180.0, 'follow': 0.0}
+"""The current's direction from the route's bearing [deg, clockwise]."""
+NOISE = {'navigation': NavigationConfig(position_noise_std_m=1.5, heading_noise_std_rad=0.02,
+                                        correlation_time_s=20.0),
+         'noise_std_m': 2.0, 'drop_probability': 0.05, 'latency_s': 0.3}
+"""The errors of ``--noise on`` (see the module docstring)."""
+METHODS = ('unweighted', 'aw', 'eaw')
+SEED = 918
+"""The held-out trials' seed (used by no tuning or calibration of this project)."""
+
+
+def route_bearing_deg(scenario: Scenario) -> float:
+    """Return the bearing of goal from start [deg, clockwise from north]."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return math.degrees(math.atan2(x1 - x0, y1 - y0))
+
+
+def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
+                 noise: bool) -> Scenario:
+    """Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise."""
+    usvs, duration = base.usvs, base.duration_s
+    if vessel != UNICYCLE:
+        v_max = min(max(u.limits.v_max_mps for u in usvs),
+                    CRUISE_SHARE * spec_of(vessel).v_max_mps)
+        t_r = measured_t_r(vessel)
+        usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max)) for u in usvs)
+        points = scenario_path(base).points
+        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:]))
+        duration = max(duration, DURATION_FACTOR * length / v_max)
+    direction = math.radians(route_bearing_deg(base) + SIDES[side])
+    current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
+    sensing, navigation = base.sensing, base.navigation
+    if noise:
+        navigation = NOISE['navigation']
+        sensing = replace(sensing, noise_std_m=NOISE['noise_std_m'],
+                          drop_probability=NOISE['drop_probability'],
+                          latency_s=NOISE['latency_s'])
+    name = f'{base.name}-{vessel}-{current_mps:g}{side if current_mps else ""}' \
+           f'-{"noise" if noise else "exact"}'
+    return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
+                   sensing=sensing, navigation=navigation)
+
+
+def _names(text: str, known: Sequence[str], what: str) -> List[str]:
+    out = [t.strip() for t in text.split(',') if t.strip()]
+    bad = [t for t in out if t not in known]
+    if bad or not out:
+        raise ValueError(f'unknown {what} {", ".join(bad) or "(none given)"}; known: '
+                         + ', '.join(known))
+    return out
+
+
+def _switch(text: str, what: str) -> List[bool]:
+    return [t == 'on' for t in _names(text, ('off', 'on'), what)]
+
+
+def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
+    """Return one line per condition: its runs' collisions, closest approach, XTE, effort."""
+    groups: Dict[Tuple, List[Dict[str, object]]] = {}
+    for r in rows:
+        key = (r['base'], r['vessel'], r['current_mps'], r['side'], r['noise'], r['method'],
+               r['guard'])
+        groups.setdefault(key, []).append(r)
+    out = []
+    for key, rs in groups.items():
+        finite = [float(r['time_to_goal_s']) for r in rs
+                  if r['time_to_goal_s'] is not None and math.isfinite(float(r['time_to_goal_s']))]
+        out.append(dict(zip(('base', 'vessel', 'current_mps', 'side', 'noise', 'method',
+                             'guard'), key),
+                        runs=len(rs), collisions=sum(bool(r['collided']) for r in rs),
+                        closest_m=min(float(r['min_obstacle_distance_m']) for r in rs),
+                        closest_team_m=min(float(r['min_inter_usv_distance_m']) for r in rs),
+                        mean_xte_m=sum(float(r['mean_cross_track_m']) for r in rs) / len(rs),
+                        effort_rad=sum(float(r['max_heading_change_rad']) for r in rs) / len(rs),
+                        turned_rad=sum(float(r['total_heading_change_rad']) for r in rs)
+                        / len(rs),
+                        time_to_goal_s=sum(finite) / len(finite) if finite else math.nan,
+                        reached=sum(bool(r['reached_goal']) for r in rs)))
+    return out
+
+
+def line_of(s: Dict[str, object]) -> str:
+    """Return a condition's summary as one printed line."""
+    current = f"{s['current_mps']:g} m/s {s['side']}" if s['current_mps'] else 'still'
+    return (f"{s['base']} {s['vessel']} {current} noise {'on' if s['noise'] else 'off'} "
+            f"{s['method']}{'+guard' if s['guard'] else ''}: {s['runs']} runs, "
+            f"{s['collisions']} collisions, closest {s['closest_m']:.1f} m (team "
+            f"{s['closest_team_m']:.1f} m), XTE {s['mean_xte_m']:.1f} m, effort "
+            f"{s['effort_rad']:.2f} rad (turned {s['turned_rad']:.0f} rad), time to goal "
+            f"{s['time_to_goal_s']:.0f} s, "
+            f"goal {s['reached']}/{s['runs']}")
+
+
+def markdown(summary: Sequence[Dict[str, object]]) -> str:
+    """Return the summary as a markdown table."""
+    head = ('| scenario | vessel | current | noise | method | runs | collisions | closest [m] '
+            '| team closest [m] | mean XTE [m] | effort [rad] | turned [rad] | time to goal [s] '
+            '| goal |\n'
+            '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n')
+    body = ''
+    for s in summary:
+        current = f"{s['current_mps']:g} m/s {s['side']}" if s['current_mps'] else '0'
+        body += (f"| {s['base']} | {s['vessel']} | {current} | "
+                 f"{'on' if s['noise'] else 'off'} | {s['method']}"
+                 f"{' + guard' if s['guard'] else ''} | {s['runs']} | {s['collisions']} | "
+                 f"{s['closest_m']:.1f} | {s['closest_team_m']:.1f} | {s['mean_xte_m']:.1f} | "
+                 f"{s['effort_rad']:.2f} | {s['turned_rad']:.0f} | {s['time_to_goal_s']:.0f} | "
+                 f"{s['reached']}/{s['runs']} |\n")
+    return head + body
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the conditions; print and write their summary; exit 2 on bad input."""
+    p = argparse.ArgumentParser(prog='usv-sea', description=__doc__.split('\n')[1])
+    p.add_argument('--vessels', default=','.join(sorted(CATALOG)),
+                   help='vessel models, comma-separated (unicycle too)')
+    p.add_argument('--scenarios', default='s1_n3,s2_n3', help='paper scenarios (or files)')
+    p.add_argument('--currents', default='0.5', help='current speeds [m/s], comma-separated')
+    p.add_argument('--sides', default='cross', help='cross, head, follow (comma-separated)')
+    p.add_argument('--noise', default='on', help='off, on or off,on')
+    p.add_argument('--methods', default='eaw', help='unweighted, aw, eaw (comma-separated)')
+    p.add_argument('--guard', default='on', help='off, on or off,on')
+    p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
+    p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
+    p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
+    p.add_argument('--out', default='out/sea', help='output folder')
+    p.add_argument('--json', action='store_true', help='print the summary as JSON')
+    args = p.parse_args(argv)
+    try:
+        vessels = _names(args.vessels, [UNICYCLE] + sorted(CATALOG), 'vessel')
+        methods = _names(args.methods, METHODS, 'method')
+        sides = _names(args.sides, tuple(SIDES), 'side')
+        noises, guards = _switch(args.noise, '--noise'), _switch(args.guard, '--guard')
+        currents = [float(c) for c in args.currents.split(',')]
+        if any(not 0.0 <= c <= 5.0 for c in currents):
+            raise ValueError(f'--currents: each in [0, 5] m/s, got {args.currents}')
+        if args.trials < 1:
+            raise ValueError(f'--trials: at least 1, got {args.trials}')
+        bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
+    except (ValueError, ScenarioError) as exc:
+        print(f'usv-sea: {exc}', file=sys.stderr)
+        return 2
+    conditions, payloads = [], []
+    for base in bases:
+        for vessel in vessels:
+            for c in currents:
+                for side in (sides if c else sides[:1]):
+                    for noise in noises:
+                        payloads.append(make_payload(sea_scenario(base, vessel, c, side,
+                                                                  noise)))
+                        conditions.append((base.name, vessel, c, side if c else '', noise))
+    specs, keys = [], []
+    for k in range(len(payloads)):
+        for method in methods:
+            for guard in guards:
+                for trial in range(1, args.trials + 1):
+                    specs.append(RunSpec(k, method, trial, args.seed, guard=guard))
+                    keys.append((k, method, guard))
+    executor = make_executor(args.jobs, None)
+    print(f'usv-sea: {len(payloads)} conditions x {len(methods) * len(guards)} methods, '
+          f'{len(specs)} runs on {executor.describe()}', file=sys.stderr)
+    progress, rows = Progress(len(specs)), []
+    for i, row, _ in executor.run(payloads, specs):
+        k, method, guard = keys[i]
+        base, vessel, c, side, noise = conditions[k]
+        rows.append(dict(row, base=base, vessel=vessel, current_mps=c, side=side, noise=noise,
+                         method=method, guard=guard))
+        progress.tick()
+    progress.close()
+    executor.close()
+    order = {key: n for n, key in enumerate(conditions)}
+    rows.sort(key=lambda r: (order[(r['base'], r['vessel'], r['current_mps'], r['side'],
+                                    r['noise'])], METHODS.index(r['method']), r['guard'],
+                             r['trial']))
+    summary = summarize(rows)
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, 'rows.jsonl'), 'w', encoding='utf-8') as f:
+        for r in rows:
+            f.write(json.dumps(r) + '\n')
+    with open(os.path.join(args.out, 'summary.md'), 'w', encoding='utf-8') as f:
+        f.write(markdown(summary))
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        for s in summary:
+            print(line_of(s))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
