@@ -108,7 +108,10 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
 
 
 def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
-    scenario = short_scenario(tmp_path, duration_s=200.0)
+    # 1001 ticks: killed at tick 100, the restart measured 95-107 ticks of failsafe (2-5 s of
+    # wall time at 20-40 ticks/s); the 15 s it may take at most leaves 300 ticks and more
+    # after the rejoin. (It ran 2001 ticks, half of them after every check had its answer.)
+    scenario = short_scenario(tmp_path, duration_s=100.0)
     proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'respawn', {'USV_RESPAWN': '1'})
     victim = node_pid(logs, 'guidance_2')
     wait_for_ticks(logs, 100)
@@ -117,7 +120,7 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     assert proc.returncode == 0, err[-2000:]
     assert 'guidance_2 restarted' in err
     status, applied = bag_summary(bag)
-    assert status['state'] == 'done' and status['ticks'] == 2001
+    assert status['state'] == 'done' and status['ticks'] == 1001
     # Failsafe only while it was down and starting again: one block of ticks, and from the
     # rejoin to the end of the run every tick applies exactly the command the restarted node
     # sent for it (re-admitted to lockstep, not failsafed nor run past). Lockstep does not wait

@@ -8,7 +8,8 @@ from usv_sim.lab.batch import main as batch_main
 from usv_sim.lab.tuning import scoring
 from usv_sim.lab.tuning.cli import main
 from usv_sim.lab.tuning.spec import load_spec, SpecError
-from usv_sim.sim.scenario import load_params_file
+from usv_sim.sim.scenario import load_params_file, load_scenario, resolve_scenario
+import yaml
 
 TINY = """\
 parameters:
@@ -22,8 +23,20 @@ evaluate: {trials: 1, family_trials: 1, seed: 5000, family_seed: 6000}
 
 @pytest.fixture
 def space(tmp_path):
+    """
+    Write TINY on S1 cut at 120 s (past the encounter).
+
+    What these tests ask of a study, being reproducible, resumable and the same on Dask, does
+    not need the runs to the goal.
+    """
+    with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    doc.update(duration_s=120.0, map=load_scenario('s1_n3').map_yaml)
+    short = tmp_path / 's1_n3_120s.yaml'
+    short.write_text(yaml.safe_dump(doc))
     f = tmp_path / 'tiny.yaml'
-    f.write_text(TINY)
+    f.write_text(TINY.replace('[s1_n3]', f'[{short}]')
+                 + 'constraints: {all_at_goal: false}\n')  # none reaches it in 120 s
     return f
 
 
