@@ -126,3 +126,21 @@ def test_the_scenario_keys(tmp_path):
                      ({'sensing': {'latency_s': -0.1}}, 'sensing.latency_s')):
         with pytest.raises(ScenarioError, match=key.replace('.', r'\.')):
             load(**bad)
+
+
+def test_the_tracker_key_is_the_prediction_model(tmp_path):
+    with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    doc['map'] = load_scenario('s1_n3').map_yaml
+
+    def load(guidance):
+        path = tmp_path / 't.yaml'
+        path.write_text(yaml.safe_dump({**doc, 'guidance': guidance}))
+        return load_scenario(str(path))
+    for name in ('cubic', 'kf', 'imm'):
+        assert load({'tracker': name}).guidance.prediction_model == name
+    assert load({'tracker': 'kf', 'prediction_model': 'kf'}).guidance.prediction_model == 'kf'
+    with pytest.raises(ScenarioError, match=r"'guidance\.tracker'.*give one of them"):
+        load({'tracker': 'kf', 'prediction_model': 'imm'})
+    with pytest.raises(ScenarioError, match=r"'guidance\.tracker'"):
+        load({'tracker': 'kalman'})

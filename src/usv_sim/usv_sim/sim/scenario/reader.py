@@ -172,10 +172,24 @@ def _formation(kind: str, n_followers: int, spacing: float) -> List[Tuple[float,
     return out
 
 
-def _params(path: str, reader: _Reader, key: str, cls: type) -> Any:
+GUIDANCE_ALIASES = {'tracker': 'prediction_model'}
+"""Other names of guidance keys: ``tracker: cubic | kf | imm`` is ``prediction_model``."""
+
+
+def _params(path: str, reader: _Reader, key: str, cls: type,
+            aliases: Optional[Dict[str, str]] = None) -> Any:
     """Read the mapping ``key`` into the frozen dataclass ``cls`` (its fields, typed)."""
-    g = reader.sub(key, [f.name for f in fields(cls)])
+    aliases = aliases or {}
+    g = reader.sub(key, [f.name for f in fields(cls)] + list(aliases))
     values: Dict[str, Any] = {}
+    used: Dict[str, str] = {}
+    for alias, name in aliases.items():
+        if g.has(alias):
+            used[name] = alias
+            if g.has(name) and g.raw(name) != g.raw(alias):
+                raise g.error(alias, f'{alias} is another name of {name}, which says '
+                              f'{g.raw(name)!r}: give one of them')
+            values[name] = g.string(alias)
     for f in fields(cls):
         if g.has(f.name):
             if f.type in ('int', int):
@@ -192,6 +206,7 @@ def _params(path: str, reader: _Reader, key: str, cls: type) -> Any:
         return cls(**values)
     except ValueError as exc:
         field = str(exc).split(' ', 1)[0]
+        field = used.get(field, field)
         raise ScenarioError(f"{path}: key '{key}.{field}': {exc}") from None
 
 
@@ -231,7 +246,7 @@ def load_scenario(name_or_path: str) -> Scenario:
     path = resolve_scenario(name_or_path)
     doc = read_yaml(path)
     top = _Reader(path, doc, '', _TOP)
-    guidance = _params(path, top, 'guidance', GuidanceParams)
+    guidance = _params(path, top, 'guidance', GuidanceParams, GUIDANCE_ALIASES)
     guard_params = _params(path, top, 'guard_params', GuardParams)
     guard = top.raw('guard', False)
     if not isinstance(guard, bool):

@@ -41,7 +41,9 @@ Schema (defaults in brackets)::
           trigger_range_m: [lo, hi]  turn_rad: [lo, hi] (magnitude, >= 0)  hold_s: [lo, hi]
           turn_direction: port | starboard | either [either]
           lane_offset_m: [lo, hi] [0, 0]   start and goal shifted to port (+) of the course
-    guidance: {any field of usv_guidance.params.GuidanceParams}
+    guidance: {any field of usv_guidance.params.GuidanceParams}   ``tracker: cubic | kf | imm``
+                                   is another name of ``prediction_model`` (EAW's prediction
+                                   and the guard's: the paper's cubic fit or a tracker)
     params: str [none]             a parameter file (below, e.g. usv-tune's) applied over
                                    ``guidance`` and ``guard_params``; relative to the folder
     guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
