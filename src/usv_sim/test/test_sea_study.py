@@ -62,3 +62,25 @@ def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
     err = capsys.readouterr().err
     assert what in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / 'out').exists()
+
+
+def test_the_claims_per_vessel_from_the_nominal_and_held_out_runs():
+    def row(method, trial, xte, swing, closest, **kw):
+        return dict({'base': 's1_n3', 'vessel': 'otter', 'current_mps': 0.0, 'side': '',
+                     'noise': False, 'guard': False, 'method': method, 'trial': trial,
+                     'max_cross_track_m': xte, 'max_heading_change_rad': swing,
+                     'min_obstacle_distance_m': closest, 'collided': closest < 10.0,
+                     'reached_goal': True}, **kw)
+    rows = [row('unweighted', 0, 80.0, 3.1, 40.0), row('aw', 0, 50.0, 3.0, 25.0),
+            row('eaw', 0, 45.0, 2.0, 9.0), row('eaw', 1, 45.0, 2.0, 30.0),
+            row('eaw', 2, 45.0, 2.0, 31.0, reached_goal=False),
+            row('eaw', 1, 1.0, 0.1, 1.0, guard=True)]  # not the paper's setting: ignored
+    got = {c['claim']: c for c in sea.claims(rows)}
+    assert got['nominal: XTE EAW < AW < unweighted']['holds']
+    assert got['nominal: EAW needs the least effort']['holds']
+    assert not got['nominal: AW and EAW keep 10 m']['holds']  # EAW came to 9 m
+    held = got['held-out trials: EAW never within 10 m, at the goal']
+    assert not held['holds'] and held['measured'].startswith('0 of 2 within 10 m')
+    assert '1 of 2 at the goal' in held['measured']
+    assert 'held-out trials: AW never within 10 m, at the goal' not in got  # no AW trials
+    assert '| **no** |' in sea.claims_markdown(sea.claims(rows))

@@ -3,13 +3,13 @@
 
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
-            [--trials 8] [--seed 918] [--jobs N] [--out out/sea] [--json]
+            [--trials 8] [--nominal] [--seed 918] [--jobs N] [--out out/sea] [--json]
 
 Every combination of the lists is a condition; each runs ``--trials`` held-out trials
 (trial t >= 1 draws the obstacles' starts from their lambda regions with seed S + t, as
-``usv-batch`` does). The defaults are issue 26's test: each hull, a 0.5 m/s cross current,
-noise on, EAW with the guard. How a paper scenario becomes a scenario of a vessel
-(:func:`sea_scenario`, choices of ours):
+``usv-batch`` does), and with ``--nominal`` the paper's nominal trial 0 too. The defaults
+are issue 26's test: each hull, a 0.5 m/s cross current, noise on, EAW with the guard. How
+a paper scenario becomes a scenario of a vessel (:func:`sea_scenario`, choices of ours):
 
 - every USV sails the vessel, with its measured t_r (``usv-characterize``) and a top speed
   of :data:`CRUISE_SHARE` of the hull's calm-water top speed, the paper's v_max if lower
@@ -27,7 +27,9 @@ noise on, EAW with the guard. How a paper scenario becomes a scenario of a vesse
 Prints one line per condition (runs, collisions, closest approach to an obstacle and within
 the team, mean cross-track error, effort as docs/RESULTS.md has it: the largest heading swing
 off the path's course, the heading turned in all, time to goal, goals reached) and writes
-``rows.jsonl`` and ``summary.md`` to ``--out``. Unknown names or values are one line and exit 2.
+``rows.jsonl`` and ``summary.md`` to ``--out``, and ``claims.md``, the paper's claims per
+vessel (:func:`claims`) where the runs include the paper's setting. Unknown names or values
+are one line and exit 2.
 """
 
 import argparse
@@ -164,6 +166,57 @@ def markdown(summary: Sequence[Dict[str, object]]) -> str:
     return head + body
 
 
+def claims(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
+    """
+    Return the paper's claims per scenario and vessel, where the rows allow them.
+
+    From the runs in the paper's setting (still water, no noise, no guard): the nominal trial
+    (0, ``--nominal``) of all three methods for the orderings of XTE (Figs. 6d, 7d: the worst
+    vessel's largest) and effort (the largest swing) and AW's and EAW's 10 m; the held-out
+    trials for collisions and goals.
+    """
+    plain = [r for r in rows if not r['guard'] and not r['current_mps'] and not r['noise']]
+    out = []
+
+    def claim(base, vessel, what, measured, holds):
+        out.append({'base': base, 'vessel': vessel, 'claim': what, 'measured': measured,
+                    'holds': bool(holds)})
+    for base, vessel in dict.fromkeys((r['base'], r['vessel']) for r in plain):
+        mine = [r for r in plain if (r['base'], r['vessel']) == (base, vessel)]
+        nominal = {r['method']: r for r in mine if r['trial'] == 0}
+        if set(nominal) == set(METHODS):
+            x = {m: float(nominal[m]['max_cross_track_m']) for m in METHODS}
+            claim(base, vessel, 'nominal: XTE EAW < AW < unweighted',
+                  f"{x['eaw']:.1f} / {x['aw']:.1f} / {x['unweighted']:.1f} m",
+                  x['eaw'] < x['aw'] < x['unweighted'])
+            e = {m: float(nominal[m]['max_heading_change_rad']) for m in METHODS}
+            claim(base, vessel, 'nominal: EAW needs the least effort',
+                  f"unweighted / AW / EAW {e['unweighted']:.2f} / {e['aw']:.2f} / "
+                  f"{e['eaw']:.2f} rad", e['eaw'] < min(e['aw'], e['unweighted']))
+            d = {m: float(nominal[m]['min_obstacle_distance_m']) for m in METHODS}
+            claim(base, vessel, 'nominal: AW and EAW keep 10 m',
+                  f"closest unweighted / AW / EAW {d['unweighted']:.1f} / {d['aw']:.1f} / "
+                  f"{d['eaw']:.1f} m", min(d['aw'], d['eaw']) >= 10.0)
+        for method in ('aw', 'eaw'):
+            held = [r for r in mine if r['method'] == method and r['trial'] >= 1]
+            if held:
+                hit = sum(bool(r['collided']) for r in held)
+                at = sum(bool(r['reached_goal']) for r in held)
+                closest = min(float(r['min_obstacle_distance_m']) for r in held)
+                claim(base, vessel, f'held-out trials: {method.upper()} never within 10 m, '
+                      'at the goal', f'{hit} of {len(held)} within 10 m (closest '
+                      f'{closest:.1f} m), {at} of {len(held)} at the goal',
+                      hit == 0 and at == len(held))
+    return out
+
+
+def claims_markdown(table: Sequence[Dict[str, object]]) -> str:
+    """Return the claims as a markdown table."""
+    return ('| scenario | vessel | claim (paper) | measured | holds |\n|---|---|---|---|---|\n'
+            + ''.join(f"| {c['base']} | {c['vessel']} | {c['claim']} | {c['measured']} | "
+                      f"{'yes' if c['holds'] else '**no**'} |\n" for c in table))
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the conditions; print and write their summary; exit 2 on bad input."""
     p = argparse.ArgumentParser(prog='usv-sea', description=__doc__.split('\n')[1])
@@ -176,6 +229,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--methods', default='eaw', help='unweighted, aw, eaw (comma-separated)')
     p.add_argument('--guard', default='on', help='off, on or off,on')
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
+    p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
     p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
     p.add_argument('--out', default='out/sea', help='output folder')
@@ -208,7 +262,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     for k in range(len(payloads)):
         for method in methods:
             for guard in guards:
-                for trial in range(1, args.trials + 1):
+                for trial in range(0 if args.nominal else 1, args.trials + 1):
                     specs.append(RunSpec(k, method, trial, args.seed, guard=guard))
                     keys.append((k, method, guard))
     executor = make_executor(args.jobs, None)
@@ -234,6 +288,10 @@ def main(argv: Optional[List[str]] = None) -> int:
             f.write(json.dumps(r) + '\n')
     with open(os.path.join(args.out, 'summary.md'), 'w', encoding='utf-8') as f:
         f.write(markdown(summary))
+    table = claims(rows)
+    if table:
+        with open(os.path.join(args.out, 'claims.md'), 'w', encoding='utf-8') as f:
+            f.write(claims_markdown(table))
     if args.json:
         print(json.dumps(summary, indent=1))
     else:
