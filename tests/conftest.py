@@ -227,9 +227,11 @@ def wait_for_tick0(logs, proc, timeout_s=120.0):
     pytest.fail(f'the run did not start: {proc.poll()}')
 
 
-LONG_FIRST = ('test_links', 'test_faults', 'test_safety', 'test_cluster', 'test_paper_results',
+LONG_FIRST = ('test_cluster', 'test_links', 'test_faults', 'test_safety', 'test_paper_results',
               'test_node_faults', 'test_encounters')
-"""Modules whose tests take longest (measured: pytest --durations), handed out first."""
+"""Modules whose tests take longest (measured: pytest --durations), handed out first; the
+cluster tests first: one unit of about 250 s of wall time on one worker (ONE_WORKER), the
+longest of the stage, which must not start behind other tests."""
 
 
 ONE_WORKER = ('test_safety', 'test_cluster', 'test_paper_results', 'test_foxglove_decode',
@@ -278,7 +280,11 @@ CPU_LOG = os.environ.get('USV_TEST_CPU')
 
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item, nextitem):
-    """With USV_TEST_CPU set, record a test's CPU time (its own and its waited-for children's)."""
+    """
+    With USV_TEST_CPU set, record a test's CPU time (its own and its waited-for children's).
+
+    With its wall time, its start (epoch seconds) and its xdist worker: the stage's timeline.
+    """
     if not CPU_LOG:
         yield
         return
@@ -293,6 +299,8 @@ def pytest_runtest_protocol(item, nextitem):
     (own1, kids1), t1 = cpu(), time.monotonic()
     with open(CPU_LOG, 'a', encoding='utf-8') as f:
         f.write(json.dumps({'test': item.nodeid, 'wall_s': round(t1 - t0, 1),
+                            'start': round(time.time() - (t1 - t0), 1),
+                            'worker': os.environ.get('PYTEST_XDIST_WORKER', ''),
                             'cpu_s': round(own1 - own0 + kids1 - kids0, 1),
                             'children_s': round(kids1 - kids0, 1)}) + '\n')
 
