@@ -28,9 +28,13 @@ trap 'kill $demo_pid ${niced_pid:-} 2>/dev/null || true; rm -rf "$USV_SHARED_DIR
 # real-viewer tests that follow: Chromium's software WebGL takes both cores, and the viewer
 # driver gives a screenshot 30 s (one timed out with the planner's tests beside it).
 colcon_test() {
-  colcon --log-base "log/test-$1" test --base-paths src --event-handlers console_cohesion- \
+  nice -n 5 colcon --log-base "log/test-$1" test --base-paths src --event-handlers console_cohesion- \
     summary+ status- --return-code-on-test-failure "${@:2}"
 }
+# The colcon tests run at nice 5 beside the fresh demo: pure computation, they fill the cores
+# the demo's lockstep leaves idle, and the demo, which the real-viewer replay waits for, is not
+# slowed by them (on a slow machine it finished 87 s after them at the same priority, and the
+# replay waited; 2026-12-18).
 echo "== colcon test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID) [${SECONDS} s]"
 colcon_test sim --packages-select usv_sim > log/colcon-test-sim.log 2>&1 &
 sim_pid=$!
@@ -38,6 +42,7 @@ colcon_test others --packages-skip usv_sim || colcon_rc=$?
 wait $sim_pid || colcon_rc=$?
 cat log/colcon-test-sim.log
 echo "== colcon test-result [${SECONDS} s]"
+[ -e "$USV_SHARED_DIR/fresh_demo.json" ] || echo "   (the fresh demo is not done yet)"
 colcon test-result --test-result-base build --verbose || result_rc=$?
 # The system tests in parallel processes (pytest-xdist): most of a system test's time is
 # waiting (nodes starting, DDS discovery, paced runs, emulated radio delays), so more processes
