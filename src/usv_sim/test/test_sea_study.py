@@ -84,3 +84,41 @@ def test_the_claims_per_vessel_from_the_nominal_and_held_out_runs():
     assert '1 of 2 at the goal' in held['measured']
     assert 'held-out trials: AW never within 10 m, at the goal' not in got  # no AW trials
     assert '| **no** |' in sea.claims_markdown(sea.claims(rows))
+
+
+def test_s1_and_s2_on_a_hull_are_one_scenario_run_once(capsys, tmp_path, monkeypatch):
+    runs = []
+
+    class Recording:
+        def __init__(self, jobs, scheduler):
+            pass
+
+        def describe(self):
+            return 'a recording executor'
+
+        def run(self, payloads, specs):
+            for i, spec in enumerate(specs):
+                runs.append((payloads[spec.scenario].scenario.name, spec.trial))
+                row = {'scenario': payloads[spec.scenario].scenario.name, 'trial': spec.trial,
+                       'collided': False, 'min_obstacle_distance_m': 30.0,
+                       'min_inter_usv_distance_m': 40.0, 'mean_cross_track_m': 10.0,
+                       'max_heading_change_rad': 1.0, 'total_heading_change_rad': 5.0,
+                       'time_to_goal_s': 600.0, 'reached_goal': True}
+                yield i, row, None
+
+        def close(self):
+            pass
+    monkeypatch.setattr(sea, 'make_executor', Recording)
+    assert sea.main(['--vessels', 'otter,unicycle', '--scenarios', 's1_n3,s2_n3',
+                     '--trials', '2', '--out', str(tmp_path)]) == 0
+    # The Otter's S2 is its S1 (t_r and v_max are the hull's): run once, reported under both;
+    # the unicycle's S1 and S2 differ (t_r 6 and 10 s).
+    assert sorted(runs) == sorted([('s1_n3-otter-0.5cross-noise', 1),
+                                   ('s1_n3-otter-0.5cross-noise', 2),
+                                   ('s1_n3-unicycle-0.5cross-noise', 1),
+                                   ('s1_n3-unicycle-0.5cross-noise', 2),
+                                   ('s2_n3-unicycle-0.5cross-noise', 1),
+                                   ('s2_n3-unicycle-0.5cross-noise', 2)])
+    out, err = capsys.readouterr()
+    assert 's2_n3-otter-0.5cross-noise is s1_n3-otter-0.5cross-noise' in err
+    assert len(out.strip().splitlines()) == 4  # every condition has its line

@@ -98,6 +98,17 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                    sensing=sensing, navigation=navigation)
 
 
+def _same_as(scenario: Scenario, seen: Sequence[Tuple[Scenario, int]]) -> Optional[int]:
+    """
+    Return the payload index of a scenario equal to ``scenario`` but for its name, or None.
+
+    On a hull the paper's S1 and S2 are one scenario: they differ only in t_r and v_max.
+    """
+    plain = replace(scenario, name='', description='', source='')
+    return next((j for other, j in seen
+                 if replace(other, name='', description='', source='') == plain), None)
+
+
 def _names(text: str, known: Sequence[str], what: str) -> List[str]:
     out = [t.strip() for t in text.split(',') if t.strip()]
     bad = [t for t in out if t not in known]
@@ -249,15 +260,23 @@ def main(argv: Optional[List[str]] = None) -> int:
     except (ValueError, ScenarioError) as exc:
         print(f'usv-sea: {exc}', file=sys.stderr)
         return 2
-    conditions, payloads = [], []
+    conditions, payloads, seen = [], [], []
     for base in bases:
         for vessel in vessels:
             for c in currents:
                 for side in (sides if c else sides[:1]):
                     for noise in noises:
-                        payloads.append(make_payload(sea_scenario(base, vessel, c, side,
-                                                                  noise)))
-                        conditions.append((base.name, vessel, c, side if c else '', noise))
+                        sc = sea_scenario(base, vessel, c, side, noise)
+                        j = _same_as(sc, seen)
+                        if j is None:
+                            j = len(payloads)
+                            payloads.append(make_payload(sc))
+                            seen.append((sc, j))
+                        else:
+                            print(f'usv-sea: {sc.name} is {payloads[j].scenario.name} (the '
+                                  'scenarios differ only in what the vessel sets): its runs '
+                                  'are run once', file=sys.stderr)
+                        conditions.append(((base.name, vessel, c, side if c else '', noise), j))
     specs, keys = [], []
     for k in range(len(payloads)):
         for method in methods:
@@ -266,17 +285,19 @@ def main(argv: Optional[List[str]] = None) -> int:
                     specs.append(RunSpec(k, method, trial, args.seed, guard=guard))
                     keys.append((k, method, guard))
     executor = make_executor(args.jobs, None)
-    print(f'usv-sea: {len(payloads)} conditions x {len(methods) * len(guards)} methods, '
+    print(f'usv-sea: {len(conditions)} conditions x {len(methods) * len(guards)} methods, '
           f'{len(specs)} runs on {executor.describe()}', file=sys.stderr)
     progress, rows = Progress(len(specs)), []
     for i, row, _ in executor.run(payloads, specs):
         k, method, guard = keys[i]
-        base, vessel, c, side, noise = conditions[k]
-        rows.append(dict(row, base=base, vessel=vessel, current_mps=c, side=side, noise=noise,
-                         method=method, guard=guard))
+        for (base, vessel, c, side, noise), j in conditions:
+            if j == k:
+                rows.append(dict(row, base=base, vessel=vessel, current_mps=c, side=side,
+                                 noise=noise, method=method, guard=guard))
         progress.tick()
     progress.close()
     executor.close()
+    conditions = [key for key, _ in conditions]
     order = {key: n for n, key in enumerate(conditions)}
     rows.sort(key=lambda r: (order[(r['base'], r['vessel'], r['current_mps'], r['side'],
                                     r['noise'])], METHODS.index(r['method']), r['guard'],
