@@ -17,6 +17,7 @@ def test_a_paper_scenario_sailed_by_a_hull_in_a_cross_current_with_noise():
     limits = type(base.usvs[0].limits)(measured_t_r('otter'), v_max)
     assert {u.limits for u in sc.usvs} == {limits}
     assert sc.duration_s > base.duration_s  # the slower hull is given longer
+    assert {u.hull_radius_m for u in sc.usvs} == {0.5 * spec_of('otter').length_m}
     # The current flows at 0.5 m/s toward the route's starboard side (bearing + 90 deg).
     bearing = math.radians(sea.route_bearing_deg(base))
     starboard = (math.sin(bearing + math.pi / 2), math.cos(bearing + math.pi / 2))
@@ -42,10 +43,13 @@ def test_the_summary_of_a_condition():
            'total_heading_change_rad': 20.0, 'time_to_goal_s': 600.0, 'reached_goal': True}
     rows = [row, dict(row, collided=True, min_obstacle_distance_m=5.0, reached_goal=False,
                       time_to_goal_s=math.inf, max_heading_change_rad=2.0)]
+    rows.append(dict(row, min_inter_usv_distance_m=1.5))  # the Otters' circles overlap
     (s,) = sea.summarize(rows)
-    assert (s['runs'], s['collisions'], s['closest_m'], s['reached']) == (2, 1, 5.0, 1)
-    assert s['effort_rad'] == 1.5 and s['time_to_goal_s'] == 600.0
-    assert '1 collisions' in sea.line_of(s) and '| 1/2 |' in sea.markdown([s])
+    assert (s['runs'], s['collisions'], s['closest_m'], s['reached']) == (3, 1, 5.0, 2)
+    assert s['team_gap_m'] == pytest.approx(-0.5) and s['team_contacts'] == 1
+    assert s['effort_rad'] == pytest.approx(4.0 / 3.0) and s['time_to_goal_s'] == 600.0
+    assert '1 collisions' in sea.line_of(s) and '| 2/3 |' in sea.markdown([s])
+    assert 'hulls touching in 1' in sea.line_of(s)
 
 
 @pytest.mark.parametrize('argv, what', [

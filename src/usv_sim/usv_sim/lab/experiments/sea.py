@@ -11,10 +11,11 @@ Every combination of the lists is a condition; each runs ``--trials`` held-out t
 are issue 26's test: each hull, a 0.5 m/s cross current, noise on, EAW with the guard. How
 a paper scenario becomes a scenario of a vessel (:func:`sea_scenario`, choices of ours):
 
-- every USV sails the vessel, with its measured t_r (``usv-characterize``) and a top speed
-  of :data:`CRUISE_SHARE` of the hull's calm-water top speed, the paper's v_max if lower
-  (the autopilot keeps some thrust to steer with); the unicycle keeps the paper's t_r and
-  v_max, as the reference;
+- every USV sails the vessel, with its measured t_r (``usv-characterize``), a top speed of
+  :data:`CRUISE_SHARE` of the hull's calm-water top speed, the paper's v_max if lower (the
+  autopilot keeps some thrust to steer with), and a hull circle of half its length
+  (distances to obstacles count between the circles; the paper's obstacle stays a point);
+  the unicycle keeps the paper's t_r, v_max and points, as the reference;
 - a hull's run lasts the paper's duration, or :data:`DURATION_FACTOR` times the path's
   length over that speed if longer (a slow hull needs longer to arrive);
 - the current's direction is taken from the route's bearing, start to goal: ``cross``
@@ -24,9 +25,10 @@ a paper scenario becomes a scenario of a vessel (:func:`sea_scenario`, choices o
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
 
-Prints one line per condition (runs, collisions, closest approach to an obstacle and within
-the team, mean cross-track error, effort as docs/RESULTS.md has it: the largest heading swing
-off the path's course, the heading turned in all, time to goal, goals reached) and writes
+Prints one line per condition (runs, collisions, closest approach to an obstacle, the team's
+closest gap between hull circles and the runs in which two touched, mean cross-track error,
+effort as docs/RESULTS.md has it: the largest heading swing off the path's course, the
+heading turned in all, time to goal, goals reached) and writes
 ``rows.jsonl`` and ``summary.md`` to ``--out``, and ``claims.md``, the paper's claims per
 vessel (:func:`claims`) where the runs include the paper's setting. Unknown names or values
 are one line and exit 2.
@@ -66,6 +68,11 @@ SEED = 918
 """The held-out trials' seed (used by no tuning or calibration of this project)."""
 
 
+def hull_radius_m(vessel: str) -> float:
+    """Return the radius of the circle a vessel's hull sweeps: half its length (0: unicycle)."""
+    return 0.0 if vessel == UNICYCLE else 0.5 * spec_of(vessel).length_m
+
+
 def route_bearing_deg(scenario: Scenario) -> float:
     """Return the bearing of goal from start [deg, clockwise from north]."""
     (x0, y0), (x1, y1) = scenario.start, scenario.goal
@@ -80,7 +87,9 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         v_max = min(max(u.limits.v_max_mps for u in usvs),
                     CRUISE_SHARE * spec_of(vessel).v_max_mps)
         t_r = measured_t_r(vessel)
-        usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max)) for u in usvs)
+        radius = hull_radius_m(vessel)
+        usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max),
+                             hull_radius_m=max(u.hull_radius_m, radius)) for u in usvs)
         points = scenario_path(base).points
         length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:]))
         duration = max(duration, DURATION_FACTOR * length / v_max)
@@ -122,6 +131,11 @@ def _switch(text: str, what: str) -> List[bool]:
     return [t == 'on' for t in _names(text, ('off', 'on'), what)]
 
 
+def _team_gap(row: Dict[str, object]) -> float:
+    """Return the closest gap between two team mates' hull circles in a run [m]."""
+    return float(row['min_inter_usv_distance_m']) - 2.0 * hull_radius_m(str(row['vessel']))
+
+
 def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
     """Return one line per condition: its runs' collisions, closest approach, XTE, effort."""
     groups: Dict[Tuple, List[Dict[str, object]]] = {}
@@ -137,7 +151,8 @@ def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
                              'guard'), key),
                         runs=len(rs), collisions=sum(bool(r['collided']) for r in rs),
                         closest_m=min(float(r['min_obstacle_distance_m']) for r in rs),
-                        closest_team_m=min(float(r['min_inter_usv_distance_m']) for r in rs),
+                        team_gap_m=min(_team_gap(r) for r in rs),
+                        team_contacts=sum(_team_gap(r) < 0.0 for r in rs),
                         mean_xte_m=sum(float(r['mean_cross_track_m']) for r in rs) / len(rs),
                         effort_rad=sum(float(r['max_heading_change_rad']) for r in rs) / len(rs),
                         turned_rad=sum(float(r['total_heading_change_rad']) for r in rs)
@@ -152,8 +167,9 @@ def line_of(s: Dict[str, object]) -> str:
     current = f"{s['current_mps']:g} m/s {s['side']}" if s['current_mps'] else 'still'
     return (f"{s['base']} {s['vessel']} {current} noise {'on' if s['noise'] else 'off'} "
             f"{s['method']}{'+guard' if s['guard'] else ''}: {s['runs']} runs, "
-            f"{s['collisions']} collisions, closest {s['closest_m']:.1f} m (team "
-            f"{s['closest_team_m']:.1f} m), XTE {s['mean_xte_m']:.1f} m, effort "
+            f"{s['collisions']} collisions, closest {s['closest_m']:.1f} m (team gap "
+            f"{s['team_gap_m']:.1f} m, hulls touching in {s['team_contacts']}), XTE "
+            f"{s['mean_xte_m']:.1f} m, effort "
             f"{s['effort_rad']:.2f} rad (turned {s['turned_rad']:.0f} rad), time to goal "
             f"{s['time_to_goal_s']:.0f} s, "
             f"goal {s['reached']}/{s['runs']}")
@@ -162,8 +178,8 @@ def line_of(s: Dict[str, object]) -> str:
 def markdown(summary: Sequence[Dict[str, object]]) -> str:
     """Return the summary as a markdown table."""
     head = ('| scenario | vessel | current | noise | method | runs | collisions | closest [m] '
-            '| team closest [m] | mean XTE [m] | effort [rad] | turned [rad] | time to goal [s] '
-            '| goal |\n'
+            '| team: closest gap [m], runs touching | mean XTE [m] | effort [rad] | turned [rad] '
+            '| time to goal [s] | goal |\n'
             '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n')
     body = ''
     for s in summary:
@@ -171,7 +187,8 @@ def markdown(summary: Sequence[Dict[str, object]]) -> str:
         body += (f"| {s['base']} | {s['vessel']} | {current} | "
                  f"{'on' if s['noise'] else 'off'} | {s['method']}"
                  f"{' + guard' if s['guard'] else ''} | {s['runs']} | {s['collisions']} | "
-                 f"{s['closest_m']:.1f} | {s['closest_team_m']:.1f} | {s['mean_xte_m']:.1f} | "
+                 f"{s['closest_m']:.1f} | {s['team_gap_m']:.1f}, {s['team_contacts']} | "
+                 f"{s['mean_xte_m']:.1f} | "
                  f"{s['effort_rad']:.2f} | {s['turned_rad']:.0f} | {s['time_to_goal_s']:.0f} | "
                  f"{s['reached']}/{s['runs']} |\n")
     return head + body
