@@ -1,10 +1,10 @@
 """A scenario file read and validated: shipped-name lookup, the YAML reader, path files."""
 
-from dataclasses import fields, replace
+from dataclasses import replace
 import json
 import math
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, List, Optional, Sequence, Tuple
 
 from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams, METHODS
@@ -15,6 +15,7 @@ from usv_sim.sim.scenario.schema import (DEFAULT_START_TIME, Family, FORMATIONS,
                                          read_yaml, Region, Scenario, ScenarioError,
                                          TURN_DIRECTIONS, UsvSpec)
 from usv_sim.sim.scenario.start_time import parse_start_time
+from usv_sim.sim.scenario.typed import GUIDANCE_ALIASES, read_params as _params
 from usv_sim.sim.sensing import NavigationConfig, SensingConfig
 from usv_sim.sim.vessels.catalog import CATALOG
 from usv_sim.sim.vessels.maneuvers import measured_t_r
@@ -170,44 +171,6 @@ def _formation(kind: str, n_followers: int, spacing: float) -> List[Tuple[float,
             out.append((-spacing * rank * math.cos(math.radians(30.0)),
                         side * spacing * rank * 0.5))
     return out
-
-
-GUIDANCE_ALIASES = {'tracker': 'prediction_model'}
-"""Other names of guidance keys: ``tracker: cubic | kf | imm`` is ``prediction_model``."""
-
-
-def _params(path: str, reader: _Reader, key: str, cls: type,
-            aliases: Optional[Dict[str, str]] = None) -> Any:
-    """Read the mapping ``key`` into the frozen dataclass ``cls`` (its fields, typed)."""
-    aliases = aliases or {}
-    g = reader.sub(key, [f.name for f in fields(cls)] + list(aliases))
-    values: Dict[str, Any] = {}
-    used: Dict[str, str] = {}
-    for alias, name in aliases.items():
-        if g.has(alias):
-            used[name] = alias
-            if g.has(name) and g.raw(name) != g.raw(alias):
-                raise g.error(alias, f'{alias} is another name of {name}, which says '
-                              f'{g.raw(name)!r}: give one of them')
-            values[name] = g.string(alias)
-    for f in fields(cls):
-        if g.has(f.name):
-            if f.type in ('int', int):
-                values[f.name] = g.integer(f.name)
-            elif f.type in ('str', str):
-                values[f.name] = g.string(f.name)
-            elif f.type in ('bool', bool):
-                values[f.name] = g.raw(f.name)
-                if not isinstance(values[f.name], bool):
-                    raise g.error(f.name, f'expected true or false, got {values[f.name]!r}')
-            else:
-                values[f.name] = g.number(f.name)
-    try:
-        return cls(**values)
-    except ValueError as exc:
-        field = str(exc).split(' ', 1)[0]
-        field = used.get(field, field)
-        raise ScenarioError(f"{path}: key '{key}.{field}': {exc}") from None
 
 
 def _range(reader: _Reader, name: str, default: Any = None, lo: float = -math.inf,
