@@ -69,6 +69,7 @@ import numpy as np
 from usv_guidance import potentials
 from usv_guidance.guard import GuardParams, SafetyGuard
 from usv_guidance.land import LandField
+from usv_guidance.methods.avoid import Avoider, AVOIDERS
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_guidance.path_geometry import PolylineDistance
 from usv_guidance.prediction import ObstacleTrack
@@ -184,6 +185,7 @@ class UsvGuidance:
         if params.colregs:
             cap = limits.v_max_mps * (params.leader_speed_ratio if self.is_leader else 1.0)
             self.rules = RuleMode(mode or ModeParams(), limits.t_r_s, cap, self.is_leader)
+        self.avoider = Avoider(method) if method in AVOIDERS else None
         self.set_path(path)
 
     @property
@@ -234,7 +236,7 @@ class UsvGuidance:
                 d_k = max(d_k - c, 0.0)  # between the hulls
             w_k = adaptive_weight(d_k, self.limits.t_r_s, p.k_w)
             points, weights = m[None, :], np.array([w_k])
-            if self.method == 'unweighted':
+            if self.method == 'unweighted' or self.avoider is not None:
                 weights = np.ones(len(points))
             elif self.method == 'eaw':
                 predicted = self._tracks[oid].predict(self._reach(x, y, oid, p.delta_s_m),
@@ -285,7 +287,7 @@ class UsvGuidance:
         # (In the rule-aware mode only the terms at close quarters weigh the others.)
         w_s = max((t.w_s for t in terms if self.rules is None or t.distance_m < repel),
                   default=0.0)
-        outer = 1.0 if self.method == 'unweighted' else 1.0 - w_s
+        outer = 1.0 if self.method == 'unweighted' or self.avoider else 1.0 - w_s
 
         gi = gw = cons = (0.0, 0.0)
         if self.is_leader:
@@ -329,10 +331,20 @@ class UsvGuidance:
         f_cons = (outer * cons[0], outer * cons[1])
         f_moving = (-gmx, -gmy)
         f_static = (-gs[0], -gs[1])
+        if self.avoider is not None:
+            f_moving = (0.0, 0.0)  # the method avoids them (usv_guidance.methods.avoid)
         total = (f_inter[0] + f_wp[0] + f_cons[0] + f_moving[0] + f_static[0],
                  f_inter[1] + f_wp[1] + f_cons[1] + f_moving[1] + f_static[1])
         free = gs != (0.0, 0.0) or any(t.distance_m < repel for t in terms)
         nominal, error = self._command(me, total, course, free)
+        if self.avoider is not None and me.is_finite():
+            cap = self.limits.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
+            targets = targets_of({k: tr.motion() for k, tr in self._tracks.items()},
+                                 self._clearance)
+            nominal, dpsi = self.avoider.command(me, total, nominal, now_s, targets,
+                                                 self.limits, cap, p.k_heading, self.dt_s,
+                                                 self.land.distance if self.land else None)
+            error = error if dpsi is None else dpsi
         command, state = nominal, 'off'
         if self.guard is not None and me.is_finite():
             # (A state of its own that is not finite has the gentle stop already; the guard

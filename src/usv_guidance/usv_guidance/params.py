@@ -16,7 +16,10 @@ import math
 from usv_guidance.prediction import PREDICTION_MODELS
 from usv_guidance.tracking import TRACKERS
 
-METHODS = ('unweighted', 'aw', 'eaw')
+PAPER_METHODS = ('unweighted', 'aw', 'eaw')
+"""The paper's methods: the default set of every tool."""
+METHODS = PAPER_METHODS + ('sbmpc', 'vo')
+"""Every method: the paper's, and the field's standard two (usv_guidance.methods)."""
 COMMAND_LAWS = ('paper', 'velocity')
 _CHOICES = {'command_law': COMMAND_LAWS, 'prediction_model': PREDICTION_MODELS + TRACKERS}
 

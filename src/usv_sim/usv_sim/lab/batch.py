@@ -45,7 +45,7 @@ import sys
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from usv_guidance.metrics import ROW_FIELDS
-from usv_guidance.params import METHODS
+from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_planner.map_io import MapError
 from usv_planner.planner import PlanningError
 from usv_sim.lab.cluster.executors import ClusterError, LocalExecutor, make_executor
@@ -266,7 +266,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             return _fail(error)
     elif not args.scenario:
         return _fail('the following arguments are required: --scenario (or --resume DIR)')
-    methods = [m.strip() for m in (args.methods or ','.join(METHODS)).split(',') if m.strip()]
+    methods = [m.strip() for m in (args.methods or ','.join(PAPER_METHODS)).split(',')
+               if m.strip()]
     bad = [m for m in methods if m not in METHODS]
     if bad or not methods:
         return _fail(f'unknown method {bad[0] if bad else "(none)"!r} '

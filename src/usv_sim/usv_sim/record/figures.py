@@ -13,7 +13,7 @@ from typing import Dict, List, Mapping, Optional
 import numpy as np
 
 COLORS = ('tab:blue', 'tab:orange', 'tab:green', 'tab:purple', 'tab:brown', 'tab:pink')
-STYLES = {'unweighted': '-', 'aw': '--', 'eaw': '-.'}
+STYLES = {'unweighted': '-', 'aw': '--', 'eaw': '-.', 'sbmpc': ':', 'vo': (0, (5, 1, 1, 1))}
 
 SERIES = (
     ('w_s', 'w_s', 'adaptive weight w_s (Fig. 5)'),
@@ -67,7 +67,7 @@ def write_figures(out_dir: str, title: str, runs: Mapping[str, Mapping[str, np.n
             t = arrays['times_s'][::step]
             values = _series(arrays, key)[::step]
             for j, uid in enumerate(usv_ids):
-                ax.plot(t, values[:, j], STYLES.get(method, '-'),
+                ax.plot(t, values[:, j], linestyle=STYLES.get(method, '-'),
                         color=COLORS[j % len(COLORS)], lw=1.1,
                         label=f'{method} usv_{uid}')
         ax.set_xlabel('time [s]')

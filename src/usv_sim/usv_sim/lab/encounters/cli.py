@@ -8,7 +8,7 @@ import os
 import sys
 from typing import Any, Dict, List, Optional
 
-from usv_guidance.params import METHODS
+from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_sim.lab.cluster.executors import ClusterError, make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
 from usv_sim.lab.encounters.build import TeamOptions, write_scenario
@@ -56,7 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('input', help='a trafficgen situation file, or a folder of them (or, for '
                    'run, of imported scenarios)')
     p.add_argument('--out', required=True, help='output folder')
-    p.add_argument('--methods', default=','.join(METHODS))
+    p.add_argument('--methods', default=','.join(PAPER_METHODS))
     p.add_argument('--guard', action='store_true', help='the safety guard on for every method')
     p.add_argument('--colregs', action='store_true',
                    help='the rule-aware mode on for every method (guidance.colregs)')

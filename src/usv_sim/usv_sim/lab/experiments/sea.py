@@ -42,6 +42,7 @@ import os
 import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
@@ -63,7 +64,6 @@ NOISE = {'navigation': NavigationConfig(position_noise_std_m=1.5, heading_noise_
                                         correlation_time_s=20.0),
          'noise_std_m': 2.0, 'drop_probability': 0.05, 'latency_s': 0.3}
 """The errors of ``--noise on`` (see the module docstring)."""
-METHODS = ('unweighted', 'aw', 'eaw')
 SEED = 918
 """The held-out trials' seed (used by no tuning or calibration of this project)."""
 
@@ -212,16 +212,16 @@ def claims(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
     for base, vessel in dict.fromkeys((r['base'], r['vessel']) for r in plain):
         mine = [r for r in plain if (r['base'], r['vessel']) == (base, vessel)]
         nominal = {r['method']: r for r in mine if r['trial'] == 0}
-        if set(nominal) == set(METHODS):
-            x = {m: float(nominal[m]['max_cross_track_m']) for m in METHODS}
+        if set(PAPER_METHODS) <= set(nominal):
+            x = {m: float(nominal[m]['max_cross_track_m']) for m in PAPER_METHODS}
             claim(base, vessel, 'nominal: XTE EAW < AW < unweighted',
                   f"{x['eaw']:.1f} / {x['aw']:.1f} / {x['unweighted']:.1f} m",
                   x['eaw'] < x['aw'] < x['unweighted'])
-            e = {m: float(nominal[m]['max_heading_change_rad']) for m in METHODS}
+            e = {m: float(nominal[m]['max_heading_change_rad']) for m in PAPER_METHODS}
             claim(base, vessel, 'nominal: EAW needs the least effort',
                   f"unweighted / AW / EAW {e['unweighted']:.2f} / {e['aw']:.2f} / "
                   f"{e['eaw']:.2f} rad", e['eaw'] < min(e['aw'], e['unweighted']))
-            d = {m: float(nominal[m]['min_obstacle_distance_m']) for m in METHODS}
+            d = {m: float(nominal[m]['min_obstacle_distance_m']) for m in PAPER_METHODS}
             claim(base, vessel, 'nominal: AW and EAW keep 10 m',
                   f"closest unweighted / AW / EAW {d['unweighted']:.1f} / {d['aw']:.1f} / "
                   f"{d['eaw']:.1f} m", min(d['aw'], d['eaw']) >= 10.0)
@@ -254,7 +254,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--currents', default='0.5', help='current speeds [m/s], comma-separated')
     p.add_argument('--sides', default='cross', help='cross, head, follow (comma-separated)')
     p.add_argument('--noise', default='on', help='off, on or off,on')
-    p.add_argument('--methods', default='eaw', help='unweighted, aw, eaw (comma-separated)')
+    p.add_argument('--methods', default='eaw',
+                   help='unweighted, aw, eaw, sbmpc, vo (comma-separated)')
     p.add_argument('--guard', default='on', help='off, on or off,on')
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
