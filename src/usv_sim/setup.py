@@ -31,6 +31,7 @@ setup(
             'usv-prediction-study = usv_sim.lab.experiments.prediction_study:main',
             'usv-characterize = usv_sim.lab.experiments.characterize:main',
             'usv-sea = usv_sim.lab.experiments.sea:main',
+            'usv-leaderboard = usv_sim.lab.experiments.leaderboard:main',
             'usv-tune = usv_sim.lab.tuning.cli:main',
             'usv-encounters = usv_sim.lab.encounters.cli:main',
             'sim_node = usv_sim.sim.sim_node:main',

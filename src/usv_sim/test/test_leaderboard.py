@@ -1,0 +1,42 @@
+"""usv-leaderboard's lines and page; the field's methods run wherever the paper's do."""
+
+from dataclasses import replace
+import math
+
+import pytest
+from usv_sim.lab.experiments import leaderboard
+from usv_sim.sim.runner import run
+from usv_sim.sim.scenario import load_scenario
+
+
+def _row(method, collided=False, closest=30.0, swing=1.0, xte=20.0, **kw):
+    return dict({'method': method, 'collided': collided, 'min_obstacle_distance_m': closest,
+                 'max_heading_change_rad': swing, 'max_cross_track_m': xte,
+                 'time_to_goal_s': 250.0, 'reached_goal': True, 'time_lost_s': 12.0}, **kw)
+
+
+def test_a_line_and_the_page():
+    rows = [_row('vo'), _row('vo', collided=True, closest=5.0), _row('vo', swing=2.0)]
+    line = leaderboard.entry('harbor', 'vo', True, rows, (), 42.0)
+    assert (line['runs'], line['collisions'], line['at_goal']) == (3, 1, '3/3')
+    assert 0.33 < line['collision_rate_upper_95'] < 1.0
+    assert line['swing_rad']['mean'] == pytest.approx(4.0 / 3.0)
+    cards = [{'gave_way': True, 'stood_on': None}, {'gave_way': False, 'stood_on': None},
+             {'gave_way': None, 'stood_on': True}]
+    dnv = leaderboard.entry('dnv', 'vo', False, rows, cards, 42.0)
+    assert (dnv['give_way_kept'], dnv['stand_on_kept']) == ('1/2', '1/1')
+    page = leaderboard.markdown([line, dnv], 'usv-leaderboard --trials 1')
+    assert '## harbor' in page and '## dnv' in page and '| vo | on | 3 | 1 (' in page
+    assert leaderboard.main(['--methods', 'apf']) == 2
+    assert leaderboard.main(['--sets', 'ocean']) == 2
+    assert leaderboard.dnv_folder().endswith('situations')
+
+
+@pytest.mark.parametrize('method', ['sbmpc', 'vo'])
+def test_the_fields_methods_run_the_paper_scenario_and_keep_clear_of_the_obstacle(method):
+    sc = replace(load_scenario('s1_n3'), duration_s=160.0)  # past the encounter
+    a = run(sc, method)
+    assert a.trace.positions == run(sc, method).trace.positions  # reproducible
+    m = a.metrics
+    assert all(math.isfinite(v) for p in a.trace.positions for xy in p for v in xy)
+    assert m['min_obstacle_distance_m'] > 10.0, m['min_obstacle_distance_m']

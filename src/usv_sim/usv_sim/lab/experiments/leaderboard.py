@@ -1,0 +1,198 @@
+"""
+``usv-leaderboard``: every method, with and without the guard, on the standard sets; one page.
+
+    usv-leaderboard [--methods unweighted,aw,eaw,sbmpc,vo] [--sets harbor,dnv] [--trials 5]
+                    [--seed 918] [--jobs N] [--out out/leaderboard] [--doc FILE]
+
+The sets: ``harbor``, the paper's S1 and S2 (n = 3) on their held-out trials 1..N, drawn from
+lambda and from the erratic family (``usv-batch``'s runs, seed S); ``dnv``, DNV's 55 baseline
+situations (``usv-encounters run`` on ``data/encounters/dnv_baseline/situations``, its
+scorecard). Per set, method and guard: runs, collisions (hulls within the 10 m margin) with
+the 95 % upper bound of their rate (one-sided Clopper-Pearson), the closest approach's 1st
+and 10th percentiles over the runs, COLREGs kept (DNV: give-way and stand-on verdicts of the
+scorecard), the largest heading swing and the largest XTE (means with 95 % Student t
+intervals), time to goal (harbor) or time lost (DNV), and the compute of one guidance step
+(the median over a nominal S1 run in this process). Writes ``leaderboard.json`` and
+``LEADERBOARD.md`` to ``--out`` (and to ``--doc``), prints the table.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from typing import Dict, List, Optional, Sequence
+
+from usv_guidance.params import METHODS
+from usv_sim.lab.batch import run_batch
+from usv_sim.lab.encounters.cli import main as encounters_main
+from usv_sim.lab.experiments.stats import collision_upper_bound, mean_interval, percentiles
+from usv_sim.sim.runner import cached_map, make_guidance, scenario_path
+from usv_sim.sim.scenario import load_scenario, resolve_scenario
+from usv_sim.sim.world import World
+
+SETS = ('harbor', 'dnv')
+HARBOR = ('s1_n3', 's2_n3')
+SEED = 918
+"""Held-out: no tuning or calibration of this project used it."""
+
+
+def dnv_folder() -> str:
+    """Return the committed DNV baseline set (the repository's data/encounters/...)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    for up in range(2, 9):
+        root = os.path.join(here, *(['..'] * up))
+        folder = os.path.join(root, 'data', 'encounters', 'dnv_baseline', 'situations')
+        if os.path.isdir(folder):
+            return os.path.normpath(folder)
+    raise FileNotFoundError('data/encounters/dnv_baseline/situations: not found above '
+                            f'{here} (run from a checkout)')
+
+
+def step_cost_us(method: str, seconds: float = 120.0) -> float:
+    """Return the median cost of one guidance step [us] over a nominal S1 run's first ticks."""
+    sc = load_scenario('s1_n3')
+    path = scenario_path(sc)
+    world = World(sc, path)
+    guidance = make_guidance(sc, method, path, cached_map(sc.map_yaml)[1], guard=False)
+    costs = []
+    for _ in range(int(seconds / sc.dt_s)):
+        obs = world.observe()
+        commands = {}
+        for i, g in guidance.items():
+            t0 = time.perf_counter()
+            commands[i] = g.step(obs.team, obs.detections[i]).command
+            costs.append(time.perf_counter() - t0)
+        world.step(commands)
+    return statistics.median(costs) * 1e6
+
+
+def harbor_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
+                jobs: int) -> List[Dict[str, object]]:
+    """Return the harbor set's rows: lambda and family trials 1..trials of S1 and S2."""
+    paths = [resolve_scenario(s) for s in HARBOR]
+    rows = []
+    for family in (False, True):
+        got, _ = run_batch(paths, methods, trials, seed, jobs, False, family=family,
+                           guard=guard, first_trial=1)
+        rows += got
+    return rows
+
+
+def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str):
+    """Return the DNV set's (runs, scorecard) rows, run by usv-encounters into ``out``."""
+    argv = ['run', dnv_folder(), '--methods', ','.join(methods), '--out', out,
+            '--no-figures', '--jobs', str(jobs)] + (['--guard'] if guard else [])
+    if encounters_main(argv) != 0:
+        raise RuntimeError(f'usv-encounters {" ".join(argv)} failed')
+    with open(os.path.join(out, 'runs.json'), encoding='utf-8') as f:
+        runs = json.load(f)
+    with open(os.path.join(out, 'scorecard.json'), encoding='utf-8') as f:
+        cards = json.load(f)
+    return runs, cards
+
+
+def entry(set_name: str, method: str, guard: bool, rows: Sequence[Dict[str, object]],
+          cards: Sequence[Dict[str, object]] = (), step_us: float = float('nan')) -> dict:
+    """Return one line of the leaderboard from a set's rows of one method and guard."""
+    n = len(rows)
+    hits = sum(bool(r['collided']) for r in rows)
+    closest = percentiles([float(r['min_obstacle_distance_m']) for r in rows], (1, 10))
+    out = {'set': set_name, 'method': method, 'guard': guard, 'runs': n, 'collisions': hits,
+           'collision_rate_upper_95': collision_upper_bound(hits, n) if n else float('nan'),
+           'closest_p1_m': closest['p1'], 'closest_p10_m': closest['p10'],
+           'swing_rad': mean_interval([float(r['max_heading_change_rad']) for r in rows]),
+           'xte_m': mean_interval([float(r['max_cross_track_m']) for r in rows]),
+           'step_us': step_us}
+    if set_name == 'dnv':
+        give = [c['gave_way'] for c in cards if c.get('gave_way') is not None]
+        stand = [c['stood_on'] for c in cards if c.get('stood_on') is not None]
+        out.update(give_way_kept=f'{sum(map(bool, give))}/{len(give)}',
+                   stand_on_kept=f'{sum(map(bool, stand))}/{len(stand)}',
+                   time_lost_s=mean_interval([float(r['time_lost_s']) for r in rows]))
+    else:
+        at = [float(r['time_to_goal_s']) for r in rows if r['reached_goal']]
+        out.update(give_way_kept='-', stand_on_kept='-', time_to_goal_s=mean_interval(at),
+                   at_goal=f'{len(at)}/{n}')
+    return out
+
+
+def _ci(d: dict, nd: int = 1) -> str:
+    return f"{d['mean']:.{nd}f} [{d['lo']:.{nd}f}, {d['hi']:.{nd}f}]"
+
+
+def markdown(table: Sequence[dict], command: str) -> str:
+    """Return the leaderboard page."""
+    lines = ['# Leaderboard', '', '(Part of the [usv_ngc documentation](../README.md#'
+             'documentation).) Generated by `' + command + '`; see '
+             '`usv_sim/lab/experiments/leaderboard.py` for what each column is.', '']
+    for set_name in SETS:
+        rows = [t for t in table if t['set'] == set_name]
+        if not rows:
+            continue
+        last = 'time lost [s]' if set_name == 'dnv' else 'time to goal [s] (at goal)'
+        lines += [f'## {set_name}', '',
+                  '| method | guard | runs | collisions (95 % upper rate) | closest p1 / p10 '
+                  '[m] | give-way kept | stand-on kept | largest swing [rad] | largest XTE '
+                  f'[m] | {last} | step [us] |', '|' + '---|' * 11]
+        for t in rows:
+            end = (_ci(t['time_lost_s']) if set_name == 'dnv'
+                   else f"{_ci(t['time_to_goal_s'], 0)} ({t['at_goal']})")
+            lines.append(
+                f"| {t['method']} | {'on' if t['guard'] else 'off'} | {t['runs']} | "
+                f"{t['collisions']} ({100 * t['collision_rate_upper_95']:.0f} %) | "
+                f"{t['closest_p1_m']:.1f} / {t['closest_p10_m']:.1f} | {t['give_way_kept']} | "
+                f"{t['stand_on_kept']} | {_ci(t['swing_rad'], 2)} | {_ci(t['xte_m'])} | {end} | "
+                f"{t['step_us']:.0f} |")
+        lines.append('')
+    return '\n'.join(lines)
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the sets; print and write the leaderboard; exit 2 on bad input."""
+    p = argparse.ArgumentParser(prog='usv-leaderboard', description=__doc__.split('\n')[1])
+    p.add_argument('--methods', default=','.join(METHODS))
+    p.add_argument('--sets', default=','.join(SETS))
+    p.add_argument('--trials', type=int, default=5, help='held-out trials per kind (harbor)')
+    p.add_argument('--seed', type=int, default=SEED)
+    p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
+    p.add_argument('--out', default='out/leaderboard')
+    p.add_argument('--doc', default=None, help='also write the page here')
+    args = p.parse_args(argv)
+    methods = [m for m in args.methods.split(',') if m]
+    sets = [s for s in args.sets.split(',') if s]
+    bad = [m for m in methods if m not in METHODS] + [s for s in sets if s not in SETS]
+    if bad or not methods or not sets or args.trials < 1:
+        what = ', '.join(bad) or 'methods, sets or trials'
+        print(f'usv-leaderboard: unknown or missing: {what}; methods {", ".join(METHODS)}; '
+              f'sets {", ".join(SETS)}; trials >= 1', file=sys.stderr)
+        return 2
+    costs = {m: step_cost_us(m) for m in methods}
+    table = []
+    for set_name in sets:
+        for guard in (False, True):
+            print(f'usv-leaderboard: {set_name}, guard {"on" if guard else "off"}',
+                  file=sys.stderr)
+            if set_name == 'harbor':
+                rows, cards = harbor_rows(methods, guard, args.trials, args.seed, args.jobs), []
+            else:
+                rows, cards = dnv_rows(methods, guard, args.jobs, os.path.join(
+                    args.out, f'dnv{"-guard" if guard else ""}'))
+            for m in methods:
+                table.append(entry(set_name, m, guard, [r for r in rows if r['method'] == m],
+                                   [c for c in cards if c['method'] == m], costs[m]))
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, 'leaderboard.json'), 'w', encoding='utf-8') as f:
+        json.dump(table, f, indent=1)
+    command = 'usv-leaderboard ' + ' '.join(argv if argv is not None else sys.argv[1:])
+    page = markdown(table, command.strip())
+    for path in [os.path.join(args.out, 'LEADERBOARD.md')] + ([args.doc] if args.doc else []):
+        with open(path, 'w', encoding='utf-8') as f:
+            f.write(page)
+    print(page)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
