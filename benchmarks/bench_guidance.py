@@ -6,8 +6,9 @@ Times :meth:`usv_guidance.guidance.UsvGuidance.step` of a follower (the costlier
 the inter-USV terms over the whole team) for team sizes 3, 6, 50, 200 and 1, 5, 20 detected
 obstacles, with EAW and a full track (so the cubic prediction runs for every obstacle), and
 prints a table of medians; then the safety guard's cost (n = 6, one obstacle): the check alone
-(the command passes) and the full search (an obstacle on a collision course). Not a test: it
-measures and prints.
+(the command passes) and the full search (an obstacle on a collision course); then every
+method's step beside EAW's in the same run (n = 6, 1 and 5 obstacles, median and mean: SB-MPC
+decides every 5 s, so its cost shows in the mean). Not a test: it measures and prints.
 Last line: ``guidance_step_us_n6_o1=<median>``.
 """
 
@@ -27,10 +28,11 @@ from usv_planner.maps import DEFAULT_MAP
 REPEATS = 400
 
 
-def one_case(n: int, obstacles: int, land: LandField, guard: bool = False) -> float:
+def one_case(n: int, obstacles: int, land: LandField, guard: bool = False,
+             method: str = 'eaw', stat=statistics.median) -> float:
     rng = np.random.default_rng(n * 100 + obstacles)
     path = WaypointPath.from_points([(1961.0, 2490.0), (1812.5, 3174.5), (1664.0, 3859.0)])
-    g = UsvGuidance(2, 1, UsvLimits(6.0, 7.0), 'eaw', GuidanceParams(), path, 0.1, land,
+    g = UsvGuidance(2, 1, UsvLimits(6.0, 7.0), method, GuidanceParams(), path, 0.1, land,
                     GuardParams() if guard else None)
     base = np.array([1900.0, 2800.0])
     times = []
@@ -48,7 +50,7 @@ def one_case(n: int, obstacles: int, land: LandField, guard: bool = False) -> fl
         dt = time.perf_counter() - t0
         if k >= 30:  # tracks full, prediction on
             times.append(dt)
-    return statistics.median(times) * 1e6
+    return stat(times) * 1e6
 
 
 def guard_case(collision: bool, land: LandField) -> tuple:
@@ -93,6 +95,14 @@ def main() -> None:
           f'leader, obstacle abeam: {passing:.1f} us (searched in {100 * p_share:.0f} %); '
           f'head-on: {search:.1f} us (searched in {100 * s_share:.0f} %)')
     print(f'guard_step_us_search={search:.1f} guard_step_us_check={checked:.1f}')
+    # The other methods beside EAW, the same case, in this run: median and mean (SB-MPC
+    # decides every 5 s or on a new target, so its decisions show in the mean).
+    for method in ('eaw', 'unweighted', 'aw', 'sbmpc', 'vo'):
+        for o in (1, 5):
+            med = one_case(6, o, land, method=method)
+            mean = one_case(6, o, land, method=method, stat=statistics.mean)
+            print(f'method {method}: n=6, {o} obstacle(s): median {med:.1f} us/step, '
+                  f'mean {mean:.1f}')
     print(f'goal: n=6, 1 obstacle <= 100 us: {results[(6, 1)]:.1f} us; '
           f'n=200, 20 obstacles <= 5000 us: {results[(200, 20)]:.1f} us')
     print(f'guidance_step_us_n6_o1={results[(6, 1)]:.1f}')
