@@ -4,7 +4,8 @@ overtaking situation (trafficgen 0.9.1 files, committed) imported and run with e
 and the safety guard: every method keeps the hulls clear of every target ship, and the
 outputs (rows, scorecard, summary, figures) are written. The same three with the rule-aware
 mode on and the guard off: every rule kept, no hull within 10 m, no swing over 90 degrees.
-Bad input: one line and exit 2.
+The same three with the field's standard methods (sbmpc, vo), no guard: clear, and the
+head-on and crossing give-way alterations to starboard. Bad input: one line and exit 2.
 """
 
 import csv
@@ -85,3 +86,16 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.count('\n') == 1 and str(f) in proc.stderr and 'ownShip' in proc.stderr
     assert not (tmp_path / 'o').exists()
+
+
+def test_the_fields_methods_on_the_three_end_to_end(tmp_path):
+    """SB-MPC and the COLREGs velocity obstacle, no guard: run, scored, clear, to starboard."""
+    proc, out = run_picked(tmp_path, '--methods', 'sbmpc,vo', '--no-figures')
+    assert proc.returncode == 0, proc.stderr
+    cards = json.load(open(out / 'scorecard.json'))
+    assert sorted({c['method'] for c in cards}) == ['sbmpc', 'vo'] and len(cards) == 3 * 2
+    for c in cards:
+        assert c['clear'] and c['cpa_m'] >= 10.0, c
+        if c['type'] in ('head-on', 'crossing-give-way'):
+            assert c['onset_s'] is not None and c['alteration_deg'] < 0.0, c  # to starboard
+    assert '| head-on | sbmpc | 1 | 0 |' in (out / 'summary.md').read_text()

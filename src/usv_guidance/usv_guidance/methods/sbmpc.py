@@ -4,8 +4,8 @@ Scenario-based MPC (Johansen, Perez and Cristofaro, IEEE TCST 24(6), 2016): pick
 A finite set of control behaviours, each a course offset chi and a speed factor P applied on
 top of the path-following command, is simulated over a horizon against every tracked
 target's predicted track (constant velocity); the behaviour of least cost is applied until
-the next decision, ``period_s`` later (or sooner, when a new target appears). The cost of behaviour k (the paper's Eqs. (6)-(10), in
-its notation):
+the next decision, ``period_s`` later (or sooner, when a new target appears). The cost of
+behaviour k (the paper's hazard and control costs, in its notation):
 
     H(k) = max_i max_t [ C_i(t) R_i(t) + kappa mu_i ] + f(P, chi) + dP(P) + dchi(chi)
 
@@ -104,8 +104,10 @@ class Sbmpc:
                   land_distance: Optional[Callable[[float, float], float]] = None
                   ) -> Behaviour:
         """
-        Return the behaviour to apply now (the last one until ``period_s`` has passed, or a
-        target not seen at the last decision appears).
+        Return the behaviour to apply now.
+
+        (The last one until ``period_s`` has passed, or a target not seen at the last
+        decision appears.)
 
         :param course_d: the path-following course [rad]; :param speed_d: its speed [m/s].
         :param w_max: the turn-rate limit [rad/s]; :param a_max: the acceleration limit.
