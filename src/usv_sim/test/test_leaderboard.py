@@ -40,3 +40,21 @@ def test_the_fields_methods_run_the_paper_scenario_and_keep_clear_of_the_obstacl
     m = a.metrics
     assert all(math.isfinite(v) for p in a.trace.positions for xy in p for v in xy)
     assert m['min_obstacle_distance_m'] > 10.0, m['min_obstacle_distance_m']
+
+
+def test_where_eaw_is_ahead_or_behind(tmp_path):
+    base = {'set': 'harbor', 'guard': False, 'runs': 4, 'collisions': 0,
+            'collision_rate_upper_95': 0.5, 'closest_p1_m': 20.0, 'closest_p10_m': 25.0,
+            'give_way_kept': '-', 'stand_on_kept': '-', 'step_us': 100.0, 'at_goal': '4/4',
+            'time_to_goal_s': {'mean': 250.0, 'lo': 240.0, 'hi': 260.0}}
+    eaw = dict(base, method='eaw', swing_rad={'mean': 1.0, 'lo': 0.9, 'hi': 1.1},
+               xte_m={'mean': 30.0, 'lo': 20.0, 'hi': 40.0})
+    vo = dict(base, method='vo', swing_rad={'mean': 2.0, 'lo': 1.8, 'hi': 2.2},
+              xte_m={'mean': 35.0, 'lo': 25.0, 'hi': 45.0})
+    (line,) = leaderboard.verdicts([eaw, vo])
+    assert 'swing' in line and 'rad: ahead' in line and 'm: level (intervals overlap)' in line
+    import json
+    (tmp_path / 'leaderboard.json').write_text(json.dumps([eaw, vo]))
+    assert leaderboard.main(['--reuse', '--out', str(tmp_path)]) == 0
+    assert '## EAW against the standard methods' in (tmp_path / 'LEADERBOARD.md').read_text()
+    assert leaderboard.main(['--reuse', '--out', str(tmp_path / 'none')]) == 2

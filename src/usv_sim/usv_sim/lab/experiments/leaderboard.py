@@ -2,7 +2,7 @@
 ``usv-leaderboard``: every method, with and without the guard, on the standard sets; one page.
 
     usv-leaderboard [--methods unweighted,aw,eaw,sbmpc,vo] [--sets harbor,dnv] [--trials 5]
-                    [--seed 918] [--jobs N] [--out out/leaderboard] [--doc FILE]
+                    [--seed 918] [--jobs N] [--out out/leaderboard] [--doc FILE] [--reuse]
 
 The sets: ``harbor``, the paper's S1 and S2 (n = 3) on their held-out trials 1..N, drawn from
 lambda and from the erratic family (``usv-batch``'s runs, seed S); ``dnv``, DNV's 55 baseline
@@ -13,7 +13,9 @@ and 10th percentiles over the runs, COLREGs kept (DNV: give-way and stand-on ver
 scorecard), the largest heading swing and the largest XTE (means with 95 % Student t
 intervals), time to goal (harbor) or time lost (DNV), and the compute of one guidance step
 (the median over a nominal S1 run in this process). Writes ``leaderboard.json`` and
-``LEADERBOARD.md`` to ``--out`` (and to ``--doc``), prints the table.
+``LEADERBOARD.md`` to ``--out`` (and to ``--doc``), prints the page, which ends with where
+EAW is ahead of SB-MPC and VO and where behind (only where the 95 % intervals are apart);
+``--reuse`` writes the page again from ``--out``'s ``leaderboard.json``.
 """
 
 import argparse
@@ -122,6 +124,39 @@ def _ci(d: dict, nd: int = 1) -> str:
     return f"{d['mean']:.{nd}f} [{d['lo']:.{nd}f}, {d['hi']:.{nd}f}]"
 
 
+def _compare(ours: dict, theirs: dict, lower_better: bool = True) -> str:
+    """Return ahead, behind or level: ahead/behind only when the 95 % intervals are apart."""
+    if not (ours['hi'] == ours['hi'] and theirs['hi'] == theirs['hi']):
+        return 'level (no interval)'
+    if ours['hi'] < theirs['lo']:
+        return 'ahead' if lower_better else 'behind'
+    if ours['lo'] > theirs['hi']:
+        return 'behind' if lower_better else 'ahead'
+    return 'level (intervals overlap)'
+
+
+def verdicts(table: Sequence[dict], ours: str = 'eaw') -> List[str]:
+    """Return, per set and guard, where ``ours`` is ahead of or behind sbmpc and vo."""
+    out = []
+    for t in table:
+        if t['method'] not in ('sbmpc', 'vo'):
+            continue
+        mine = next((u for u in table if u['method'] == ours and u['set'] == t['set']
+                     and u['guard'] == t['guard']), None)
+        if mine is None:
+            continue
+        hits = (f"collisions {mine['collisions']}/{mine['runs']} against "
+                f"{t['collisions']}/{t['runs']}")
+        out.append(
+            f"- {t['set']}, guard {'on' if t['guard'] else 'off'}, {ours.upper()} against "
+            f"{t['method']}: {hits}; largest swing {_ci(mine['swing_rad'], 2)} against "
+            f"{_ci(t['swing_rad'], 2)} rad: {_compare(mine['swing_rad'], t['swing_rad'])}; "
+            f"largest XTE {_ci(mine['xte_m'])} against {_ci(t['xte_m'])} m: "
+            f"{_compare(mine['xte_m'], t['xte_m'])}; closest p1 {mine['closest_p1_m']:.1f} "
+            f"against {t['closest_p1_m']:.1f} m")
+    return out
+
+
 def markdown(table: Sequence[dict], command: str) -> str:
     """Return the leaderboard page."""
     lines = ['# Leaderboard', '', '(Part of the [usv_ngc documentation](../README.md#'
@@ -146,6 +181,12 @@ def markdown(table: Sequence[dict], command: str) -> str:
                 f"{t['stand_on_kept']} | {_ci(t['swing_rad'], 2)} | {_ci(t['xte_m'])} | {end} | "
                 f"{t['step_us']:.0f} |")
         lines.append('')
+    found = verdicts(table)
+    if found:
+        lines += ['## EAW against the standard methods', '',
+                  'Ahead or behind only where the 95 % intervals are apart (lower is better '
+                  'for swing and XTE); collisions as counts, with the upper bounds of their '
+                  'rates in the tables.', ''] + found + ['']
     return '\n'.join(lines)
 
 
@@ -159,6 +200,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--jobs', type=int, default=max(1, os.cpu_count() or 1))
     p.add_argument('--out', default='out/leaderboard')
     p.add_argument('--doc', default=None, help='also write the page here')
+    p.add_argument('--reuse', action='store_true',
+                   help="write the page again from --out's leaderboard.json, running nothing")
     args = p.parse_args(argv)
     methods = [m for m in args.methods.split(',') if m]
     sets = [s for s in args.sets.split(',') if s]
@@ -168,8 +211,16 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'usv-leaderboard: unknown or missing: {what}; methods {", ".join(METHODS)}; '
               f'sets {", ".join(SETS)}; trials >= 1', file=sys.stderr)
         return 2
-    costs = {m: step_cost_us(m) for m in methods}
     table = []
+    saved = os.path.join(args.out, 'leaderboard.json')
+    if args.reuse:
+        if not os.path.isfile(saved):
+            print(f'usv-leaderboard: --reuse: no {saved}', file=sys.stderr)
+            return 2
+        with open(saved, encoding='utf-8') as f:
+            table = json.load(f)
+        sets = []
+    costs = {m: step_cost_us(m) for m in methods} if sets else {}
     for set_name in sets:
         for guard in (False, True):
             print(f'usv-leaderboard: {set_name}, guard {"on" if guard else "off"}',
@@ -183,8 +234,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                 table.append(entry(set_name, m, guard, [r for r in rows if r['method'] == m],
                                    [c for c in cards if c['method'] == m], costs[m]))
     os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, 'leaderboard.json'), 'w', encoding='utf-8') as f:
-        json.dump(table, f, indent=1)
+    if not args.reuse:
+        with open(saved, 'w', encoding='utf-8') as f:
+            json.dump(table, f, indent=1)
     command = 'usv-leaderboard ' + ' '.join(argv if argv is not None else sys.argv[1:])
     page = markdown(table, command.strip())
     for path in [os.path.join(args.out, 'LEADERBOARD.md')] + ([args.doc] if args.doc else []):
