@@ -23,8 +23,10 @@ def test_a_line_and_the_page():
     assert line['swing_rad']['mean'] == pytest.approx(4.0 / 3.0)
     cards = [{'gave_way': True, 'stood_on': None}, {'gave_way': False, 'stood_on': None},
              {'gave_way': None, 'stood_on': True}]
-    dnv = leaderboard.entry('dnv', 'vo', False, rows, cards, 42.0)
+    dnv = leaderboard.entry('dnv', 'vo', False, rows + [_row('vo', time_lost_s=None)], cards,
+                            42.0)
     assert (dnv['give_way_kept'], dnv['stand_on_kept']) == ('1/2', '1/1')
+    assert dnv['time_lost_s']['n'] == 3  # a run not at the goal has no time lost
     page = leaderboard.markdown([line, dnv], 'usv-leaderboard --trials 1')
     assert '## harbor' in page and '## dnv' in page and '| vo | on | 3 | 1 (' in page
     assert leaderboard.main(['--methods', 'apf']) == 2

@@ -83,11 +83,24 @@ def harbor_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
 
 
 def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str):
-    """Return the DNV set's (runs, scorecard) rows, run by usv-encounters into ``out``."""
-    argv = ['run', dnv_folder(), '--methods', ','.join(methods), '--out', out,
-            '--no-figures', '--jobs', str(jobs)] + (['--guard'] if guard else [])
-    if encounters_main(argv) != 0:
-        raise RuntimeError(f'usv-encounters {" ".join(argv)} failed')
+    """
+    Return the DNV set's (runs, scorecard) rows, run by usv-encounters into ``out``.
+
+    A folder ``out`` that already holds both files with every method asked for (an earlier
+    run's) is read, not run again: delete it to run the set again.
+    """
+    runs_file = os.path.join(out, 'runs.json')
+    done = set()
+    if os.path.isfile(runs_file) and os.path.isfile(os.path.join(out, 'scorecard.json')):
+        with open(runs_file, encoding='utf-8') as f:
+            done = {r['method'] for r in json.load(f) if bool(r['guard']) == guard}
+    if not set(methods) <= done:
+        argv = ['run', dnv_folder(), '--methods', ','.join(methods), '--out', out,
+                '--no-figures', '--jobs', str(jobs)] + (['--guard'] if guard else [])
+        if encounters_main(argv) != 0:
+            raise RuntimeError(f'usv-encounters {" ".join(argv)} failed')
+    else:
+        print(f'usv-leaderboard: {out}: read, not run again', file=sys.stderr)
     with open(os.path.join(out, 'runs.json'), encoding='utf-8') as f:
         runs = json.load(f)
     with open(os.path.join(out, 'scorecard.json'), encoding='utf-8') as f:
@@ -112,7 +125,8 @@ def entry(set_name: str, method: str, guard: bool, rows: Sequence[Dict[str, obje
         stand = [c['stood_on'] for c in cards if c.get('stood_on') is not None]
         out.update(give_way_kept=f'{sum(map(bool, give))}/{len(give)}',
                    stand_on_kept=f'{sum(map(bool, stand))}/{len(stand)}',
-                   time_lost_s=mean_interval([float(r['time_lost_s']) for r in rows]))
+                   time_lost_s=mean_interval([float(r['time_lost_s']) for r in rows
+                                              if r.get('time_lost_s') is not None]))
     else:
         at = [float(r['time_to_goal_s']) for r in rows if r['reached_goal']]
         out.update(give_way_kept='-', stand_on_kept='-', time_to_goal_s=mean_interval(at),
