@@ -151,7 +151,13 @@ def outage(name, at_s=OUTAGE_AT_S, length_s=OUTAGE_S):
 
 
 LOSSY = {
-    'loss 5 %, delay 50 ms': (dict(loss=0.05, delay_s=0.05), DURATION_S, ()),
+    # The property is lockstep's (every tick waits for its commands, re-sent as needed), not
+    # the failsafe's: a command timeout that a loaded machine's lost round trips do not reach
+    # (a fresh-clone run at real-time factor 0.47 saw one vessel silent 1.0 s at tick 135:
+    # two round trips lost 0.5 s apart and the delays; the default 1 s is the failsafe's,
+    # tested in test_faults.py and below).
+    'loss 5 %, delay 50 ms': (dict(loss=0.05, delay_s=0.05), DURATION_S,
+                              ('-p', 'command_timeout_s:=5.0')),
     # 200 ms each way and a repair per lost frame make a tick take about 1 s here: a shorter run,
     # and a command timeout that allows it (with the default 1 s the vessels are failsafed).
     'loss 20 %, delay 200 +- 50 ms': (dict(loss=0.20, delay_s=0.20, jitter_s=0.05), 8.0,
