@@ -16,6 +16,7 @@ import socket
 import subprocess
 import time
 
+import numpy as np
 import pytest
 import yaml
 
@@ -77,6 +78,63 @@ def short_scenario(tmp_path, base='s1_n3', **changes):
     path = tmp_path / f'{base}_test.yaml'
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     return str(path)
+
+
+def encounter_scenario(tmp_path, duration_s, share=0.75, **changes):
+    """
+    Write s1_n3 with the obstacle started ``share`` down its lane (0.75: the encounter within
+    25 s) and other top-level keys ``changes``; return its path.
+    """
+    import yaml
+    from usv_sim.sim.scenario import resolve_scenario
+
+    with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
+        obstacle = yaml.safe_load(f)['obstacles'][0]
+    start = np.array(obstacle['start']) + share * (np.array(obstacle['goal'])
+                                                   - np.array(obstacle['start']))
+    start = [round(float(x), 1) for x in start]
+    obstacle = dict(obstacle, start=start, region=dict(obstacle['region'], center=start))
+    return short_scenario(tmp_path, duration_s=duration_s, obstacles=[obstacle], **changes)
+
+
+def trace_of(bag, ids, pose_topic='/odom'):
+    """
+    Return each USV's (x, y) per tick and its answer (speed, yaw rate) per tick, the first one
+    recorded for each stamp, as the simulator applies it (a tick sent again is answered again;
+    a guidance node's own stop, stamped STOP_STAMP_NS, answers no tick). The positions are of
+    ``pose_topic`` (``/ground_truth``: the truth, with navigation noise).
+    """
+    from usv_msgs_py.domain import STOP_STAMP_NS
+    from usv_sim.record.bag import read_bag
+
+    pos, cmd = {i: {} for i in ids}, {i: {} for i in ids}
+    for m in read_bag(bag):
+        if not m.topic.startswith('/usv_'):
+            continue
+        i = int(m.topic.split('/')[1][4:])
+        st = m.msg.header.stamp if hasattr(m.msg, 'header') else None
+        stamp = None if st is None else st.sec * 10 ** 9 + st.nanosec
+        if m.topic.endswith(pose_topic):
+            pos[i].setdefault(stamp, (m.msg.pose.pose.position.x, m.msg.pose.pose.position.y))
+        elif m.topic.endswith('/cmd_vel') and stamp != STOP_STAMP_NS:
+            cmd[i].setdefault(stamp, (m.msg.twist.linear.x, m.msg.twist.angular.z))
+    return ({i: [p[s] for s in sorted(p)] for i, p in pos.items()},
+            {i: [c[s] for s in sorted(c)] for i, c in cmd.items()})
+
+
+def assert_bit_identical(bag, scenario, ids, method='eaw', pose_topic='/odom'):
+    """Every pose and every command of the bag equal the in-process run's, exactly."""
+    from usv_sim.sim.runner import run
+    from usv_sim.sim.scenario import load_scenario
+
+    trace = run(load_scenario(scenario), method).trace.arrays()
+    pos, cmd = trace_of(bag, ids, pose_topic)
+    ticks = len(trace['times_s']) - 1
+    for k, i in enumerate(ids):
+        assert np.array_equal(np.array(pos[i]), trace['positions'][:, k, :]), i
+        assert np.array_equal(np.array(cmd[i][:ticks]),
+                              np.stack([trace['cmd_speed'][:ticks, k],
+                                        trace['cmd_yaw_rate'][:ticks, k]], axis=1)), i
 
 
 def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=240,

@@ -14,30 +14,16 @@ encounter (closest approach at 17.7 s) falls inside a 25 s run.
 
 import os
 
-import numpy as np
 import pytest
 
-from conftest import analyze_json, batch_row, record_measurement, ROOT, short_scenario
+from conftest import (analyze_json, assert_bit_identical, batch_row, encounter_scenario,
+                      record_measurement, ROOT)
 from hosts import Hosts, netns_available, network_env, run_team, sh
 
 DURATION_S = 25.0
 OUTAGE_AT_S = 12.0   # the erratic vessel is detected at about 10 s, closest at 17.7 s
 OUTAGE_S = 3.0
 RADIO = os.path.join(ROOT, 'config', 'fastdds_radio.xml')
-
-
-def encounter_scenario(tmp_path, duration_s=DURATION_S):
-    """s1_n3 with the obstacle started 75 % down its lane: the encounter within 25 s."""
-    import yaml
-    from usv_sim.sim.scenario import resolve_scenario
-
-    with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
-        obstacle = yaml.safe_load(f)['obstacles'][0]
-    start = np.array(obstacle['start']) + 0.75 * (np.array(obstacle['goal'])
-                                                  - np.array(obstacle['start']))
-    start = [round(float(x), 1) for x in start]
-    obstacle = dict(obstacle, start=start, region=dict(obstacle['region'], center=start))
-    return short_scenario(tmp_path, duration_s=duration_s, obstacles=[obstacle])
 
 
 def record_link(case, **values):
@@ -68,45 +54,6 @@ def bag_losses(bag, ticks, ids, commands_of=None):
         if commands_of is None or i in commands_of:
             missing += max(0, ticks - 1 - counts.get(f'/usv_{i}/cmd_vel', 0))
     return missing
-
-
-def trace_of(bag, ids):
-    """
-    Return each USV's (x, y) per tick and its answer (speed, yaw rate) per tick, the first one
-    recorded for each stamp, as the simulator applies it (a tick sent again is answered again;
-    a guidance node's own stop, stamped STOP_STAMP_NS, answers no tick).
-    """
-    from usv_msgs_py.domain import STOP_STAMP_NS
-    from usv_sim.record.bag import read_bag
-
-    pos, cmd = {i: {} for i in ids}, {i: {} for i in ids}
-    for m in read_bag(bag):
-        if not m.topic.startswith('/usv_'):
-            continue
-        i = int(m.topic.split('/')[1][4:])
-        st = m.msg.header.stamp if hasattr(m.msg, 'header') else None
-        stamp = None if st is None else st.sec * 10 ** 9 + st.nanosec
-        if m.topic.endswith('/odom'):
-            pos[i].setdefault(stamp, (m.msg.pose.pose.position.x, m.msg.pose.pose.position.y))
-        elif m.topic.endswith('/cmd_vel') and stamp != STOP_STAMP_NS:
-            cmd[i].setdefault(stamp, (m.msg.twist.linear.x, m.msg.twist.angular.z))
-    return ({i: [p[s] for s in sorted(p)] for i, p in pos.items()},
-            {i: [c[s] for s in sorted(c)] for i, c in cmd.items()})
-
-
-def assert_bit_identical(bag, scenario, ids):
-    """Every pose and every command of the bag equal the in-process run's, exactly."""
-    from usv_sim.sim.runner import run
-    from usv_sim.sim.scenario import load_scenario
-
-    trace = run(load_scenario(scenario), 'eaw').trace.arrays()
-    pos, cmd = trace_of(bag, ids)
-    ticks = len(trace['times_s']) - 1
-    for k, i in enumerate(ids):
-        assert np.array_equal(np.array(pos[i]), trace['positions'][:, k, :]), i
-        assert np.array_equal(np.array(cmd[i][:ticks]),
-                              np.stack([trace['cmd_speed'][:ticks, k],
-                                        trace['cmd_yaw_rate'][:ticks, k]], axis=1)), i
 
 
 class Team:
