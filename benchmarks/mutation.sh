@@ -27,6 +27,10 @@ cd "$ROOT"
 bash scripts/setup.sh
 set +u; source scripts/env.sh; set -u
 python -m pip install --quiet --disable-pip-version-check -r benchmarks/requirements-dev.txt
+# No distance-transform cache (usv_planner.distance): a mutant of the cache's code would write
+# wrong transforms under the mask's key, to be read by later mutants (a verdict would depend on
+# the order) and by the user's own runs after this one.
+export USV_CACHE_DIR=off
 WORK=${MUTATION_DIR:-$ROOT/out/mutation}
 rm -rf "$WORK"
 mkdir -p "$WORK/src" "$WORK/tests"
