@@ -1,6 +1,7 @@
 # Source me from a script: picks a ROS_DOMAIN_ID of this process's own (unless the user set
 # one) and holds a lock on it for the script's lifetime, so scripts and tests that run at once
-# never share a domain. Also sets localhost-only discovery unless the user chose otherwise.
+# never share a domain. Also sets the loopback-only transport unless the user chose otherwise
+# (scripts/transport.sh).
 if [ -z "${ROS_DOMAIN_ID:-}" ]; then
   _usv_start=$(( (RANDOM % 100) + 1 ))
   for _usv_k in $(seq 0 99); do
@@ -15,4 +16,4 @@ if [ -z "${ROS_DOMAIN_ID:-}" ]; then
   unset _usv_start _usv_k _usv_id
   [ -n "${ROS_DOMAIN_ID:-}" ] || { echo "no free ROS domain id in 1..100" >&2; exit 2; }
 fi
-export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+source "$(dirname "${BASH_SOURCE[0]}")/transport.sh"

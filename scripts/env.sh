@@ -3,8 +3,10 @@
 # guidance_node, planner_node, recorder_node). Run scripts/setup.sh first (the other scripts
 # do it for you).
 #
-# It sets ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST unless you set it, so nothing leaks onto a
-# network by default, and leaves ROS_DOMAIN_ID alone (scripts and tests pick their own).
+# Unless you set ROS_AUTOMATIC_DISCOVERY_RANGE or FASTRTPS_DEFAULT_PROFILES_FILE, DDS runs over
+# UDP on the loopback only, so nothing leaks onto a network, and without shared memory
+# (scripts/transport.sh says why). It leaves ROS_DOMAIN_ID alone (scripts and tests pick their
+# own).
 _usv_root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 if [ -f /opt/ros/jazzy/setup.bash ] && [ -z "${USV_IGNORE_SYSTEM_ROS:-}" ]; then
   source /opt/ros/jazzy/setup.bash
@@ -26,6 +28,6 @@ else
   echo "scripts/env.sh: no install/ yet; run scripts/setup.sh" >&2
 fi
 export RMW_IMPLEMENTATION=${RMW_IMPLEMENTATION:-rmw_fastrtps_cpp}
-export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+source "$_usv_root/scripts/transport.sh"
 export USV_ROOT="$_usv_root"
 unset _usv_root _usv_bin

@@ -41,6 +41,19 @@ def _need_workspace():
 os.environ.setdefault('USV_FIGURES', '0')
 
 
+def loopback_transport():
+    """
+    Return the DDS settings scripts/transport.sh gives a graph (UDP on the loopback, no shared
+    memory), or the environment's own if it chose a discovery range or a Fast DDS profile.
+    """
+    keys = ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'FASTRTPS_DEFAULT_PROFILES_FILE')
+    if any(os.environ.get(k) for k in keys):
+        return {k: os.environ[k] for k in keys if k in os.environ}
+    return dict(ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT',
+                FASTRTPS_DEFAULT_PROFILES_FILE=os.path.join(ROOT, 'config',
+                                                            'fastdds_localhost.xml'))
+
+
 def acquire_domain():
     """Return (environment with a free ROS domain of its own, lock handle to close after)."""
     _need_workspace()
@@ -53,8 +66,7 @@ def acquire_domain():
         except OSError:
             handle.close()
             continue
-        return dict(os.environ, ROS_DOMAIN_ID=str(domain),
-                    ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST'), handle
+        return dict(os.environ, ROS_DOMAIN_ID=str(domain), **loopback_transport()), handle
     pytest.fail('no free ROS domain id')
 
 
@@ -143,7 +155,7 @@ def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=2
     bag = str(tmp_path / f'bag-{tag}')
     logs = str(tmp_path / f'logs-{tag}')
     e = dict(env, USV_BAG=bag, USV_LOG_DIR=logs, **(extra_env or {}))
-    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, method],
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'config', 'demo.sh'), scenario, method],
                           env=e, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
     return proc, bag, logs
 
@@ -268,7 +280,7 @@ def start_live_demo(env, tmp_path, scenario, rtf, port, tag='live'):
     bag, logs = str(tmp_path / f'bag-{tag}'), str(tmp_path / f'logs-{tag}')
     e = dict(env, USV_LIVE='1', USV_LIVE_PORT=str(port), USV_RTF=str(rtf), USV_BAG=bag,
              USV_LOG_DIR=logs)
-    proc = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
+    proc = subprocess.Popen(['bash', os.path.join(ROOT, 'config', 'demo.sh'), scenario, 'eaw'],
                             env=e, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     return proc, bag, logs

@@ -106,6 +106,7 @@ def network_env(env):
     """Return ``env`` with DDS discovery over the test network (UDP, the subnet, no peers)."""
     env = dict(env, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET', FASTDDS_BUILTIN_TRANSPORTS='UDPv4')
     env.pop('ROS_STATIC_PEERS', None)
+    env.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)  # the loopback-only profile of transport.sh
     return env
 
 

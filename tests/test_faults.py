@@ -169,6 +169,11 @@ def test_a_frozen_guidance_node_pauses_the_run_or_gets_the_failsafe(ros_env, tmp
                                  {'USV_ON_MISSING': mode})
     victim = node_pid(logs, 'guidance_2')
     wait_for_ticks(logs, 100)
+    # No shared-memory transport between the nodes (config/fastdds_localhost.xml): a reader
+    # stopped while holding a port's interprocess mutex would block the simulator's publishes
+    # for the whole freeze, so that no silence is seen (docs/FAILURES.md).
+    with open(f'/proc/{node_pid(logs, "sim")}/maps') as maps:
+        assert not [line for line in maps if '/dev/shm/fastrtps' in line]
     os.kill(victim, signal.SIGSTOP)
     time.sleep(3.0)
     os.kill(victim, signal.SIGCONT)
