@@ -155,7 +155,7 @@ def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=2
     bag = str(tmp_path / f'bag-{tag}')
     logs = str(tmp_path / f'logs-{tag}')
     e = dict(env, USV_BAG=bag, USV_LOG_DIR=logs, **(extra_env or {}))
-    proc = subprocess.run(['bash', os.path.join(ROOT, 'config', 'demo.sh'), scenario, method],
+    proc = subprocess.run(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, method],
                           env=e, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
     return proc, bag, logs
 
@@ -280,7 +280,7 @@ def start_live_demo(env, tmp_path, scenario, rtf, port, tag='live'):
     bag, logs = str(tmp_path / f'bag-{tag}'), str(tmp_path / f'logs-{tag}')
     e = dict(env, USV_LIVE='1', USV_LIVE_PORT=str(port), USV_RTF=str(rtf), USV_BAG=bag,
              USV_LOG_DIR=logs)
-    proc = subprocess.Popen(['bash', os.path.join(ROOT, 'config', 'demo.sh'), scenario, 'eaw'],
+    proc = subprocess.Popen(['bash', os.path.join(ROOT, 'scripts', 'demo.sh'), scenario, 'eaw'],
                             env=e, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     return proc, bag, logs
