@@ -4,9 +4,11 @@ import math
 
 from hypothesis import given, settings, strategies as st
 import pytest
-from usv_guidance.methods.sbmpc import Sbmpc, SbmpcParams
+from usv_guidance.methods.avoid import Avoider, AVOIDERS
+from usv_guidance.methods.sbmpc import Behaviour, Sbmpc, SbmpcParams
 from usv_guidance.methods.vo import choose, conflict_time, VoParams
 from usv_guidance.rules.supervisor import Target
+from usv_msgs_py.domain import Command, UsvLimits, UsvState
 
 W_MAX, A_MAX, V = 0.5, 0.5, 5.0
 
@@ -149,3 +151,119 @@ def test_the_methods_in_the_guidance_head_on_and_clear():
     import pytest as _pytest
     with _pytest.raises(ValueError, match='method must be one of'):
         _guidance('apf')
+
+
+# The avoider on top of the field's command (usv_guidance.methods.avoid), with the method's
+# choice fixed by a stand-in so that the command law's arithmetic is checked by hand.
+T_R = 20.0  # a_max = 1.0 m/s^2, omega_max = 0.5 rad/s
+
+
+class _FixedBehaviour:
+    """Stands in for Sbmpc: returns one behaviour and records what it was asked with."""
+
+    def __init__(self, chi_rad, speed_factor):
+        self.b = Behaviour(chi_rad, speed_factor, 0.0)
+        self.calls = []
+
+    def behaviour(self, *args):
+        self.calls.append(args)
+        return self.b
+
+
+def _avoid(method, me, force=(2.0, 0.0), nominal=Command(5.0, 0.01, 77), targets=(),
+           cap=6.0, land=None, **kw):
+    avoider = kw.pop('avoider', None) or Avoider(method, **kw)
+    return avoider.command(me, force, nominal, 12.5, list(targets), UsvLimits(T_R, 8.0), cap,
+                           0.5, 0.1, land)
+
+
+def test_the_avoider_refuses_an_unknown_method():
+    with pytest.raises(ValueError, match=r"^no avoider 'eaw'; known: sbmpc, vo$"):
+        Avoider('eaw')
+    assert AVOIDERS == ('sbmpc', 'vo') and Avoider('vo').method == 'vo'
+
+
+@pytest.mark.parametrize('chi, factor, speed, want', [
+    # course = 0 + chi; heading error chi - 0.1; yaw rate 0.5 x error (under 0.5 rad/s);
+    # speed: factor x 5 m/s within 4.0 +- 1.0 x 0.1 m/s, at most the 6 m/s cap, at least 0.
+    (0.3, 1.0, 4.0, (4.1, 0.1)),        # faster than a_max allows: +0.1 m/s
+    (0.3, 0.5, 4.0, (3.9, 0.1)),        # slower: -0.1 m/s
+    (-0.4, 0.5, 2.5, (2.5, -0.25)),     # 2.5 m/s reachable: as chosen
+    (1.0, 0.0, 0.05, (0.0, 0.45)),      # a stop, never below 0 m/s
+    (0.2, 1.0, -1.0, (0.1, 0.05)),      # sailing astern counts as 0 m/s
+    (2.0, 1.4, 6.0, (6.0, 0.5)),        # the cap, and omega_max
+])
+def test_the_avoider_steers_to_the_chosen_course_and_speed_within_the_limits(chi, factor, speed,
+                                                                             want):
+    fixed = _FixedBehaviour(chi, factor)
+    avoider = Avoider('sbmpc')
+    avoider.sbmpc = fixed
+    cmd, dpsi = _avoid('sbmpc', UsvState(0.0, 0.0, 0.1, speed), avoider=avoider)
+    assert dpsi == pytest.approx(chi - 0.1, abs=1e-12)
+    assert (cmd.speed, cmd.yaw_rate, cmd.stamp_ns) == pytest.approx((*want, 77), abs=1e-12)
+
+
+def test_the_avoider_asks_sbmpc_with_the_fields_course_the_clock_and_the_land():
+    def land(x, y):
+        return 100.0
+    for force, course in [((2.0, 1.0), math.atan2(1.0, 2.0)), ((0.5, 0.2), math.atan2(0.2, 0.5)),
+                          ((0.0, 0.0), 0.1)]:  # no force: the present heading
+        fixed = _FixedBehaviour(0.0, 1.0)
+        avoider = Avoider('sbmpc')
+        avoider.sbmpc = fixed
+        nominal = Command(5.0, 0.01, 77)
+        cmd, dpsi = _avoid('sbmpc', UsvState(3.0, 4.0, 0.1, 4.0), force=force, nominal=nominal,
+                           targets=[head_on()], land=land, avoider=avoider)
+        assert cmd is nominal and dpsi is None  # course and speed kept: the field's command
+        (now, x, y, yaw, speed, course_d, speed_d, w, a, targets, land_fn), = fixed.calls
+        assert (now, x, y, yaw, speed, speed_d, w, a) == (12.5, 3.0, 4.0, 0.1, 4.0, 5.0, 0.5, 1.0)
+        assert course_d == pytest.approx(course, abs=1e-12)
+        assert targets == [head_on()] and land_fn is land
+    for chi, factor in [(1.0, 1.0), (0.0, 2.0), (0.0, 0.5)]:
+        fixed = _FixedBehaviour(chi, factor)
+        avoider = Avoider('sbmpc')
+        avoider.sbmpc = fixed
+        cmd, dpsi = _avoid('sbmpc', UsvState(0.0, 0.0, 0.0, 5.0), avoider=avoider)
+        assert dpsi == chi and cmd.speed == pytest.approx(5.0 + (0.1 if factor > 1 else
+                                                                 -0.1 if factor < 1 else 0))
+
+
+def test_the_avoider_keeps_the_fields_command_when_vo_keeps_its_velocity(monkeypatch):
+    from usv_guidance.methods import avoid
+    answers, calls = [], []
+
+    def fake_choose(*args):
+        calls.append(args)
+        return answers.pop(0)
+    monkeypatch.setattr(avoid, 'choose', fake_choose)
+    me = UsvState(0.0, 0.0, 0.1, 4.0)
+    params = VoParams(reach_s=2.0)
+    for nominal, answer in [(Command(5.0, 0.01, 7), (0.0, 5.0, True)),
+                            (Command(-1.0, 0.0, 7), (0.0, 0.0, True)),    # speed at least 0
+                            (Command(9.0, 0.0, 7), (0.0, 6.0, True))]:    # at most the cap
+        answers.append(answer)
+        cmd, dpsi = _avoid('vo', me, nominal=nominal, targets=[head_on()], vo=params)
+        assert cmd is nominal and dpsi is None
+        assert calls[-1][:8] == (0.0, 0.0, 0.1, 4.0, 0.0, nominal.speed, 6.0, 0.5)
+        assert calls[-1][8:] == (1.0, [head_on()], params)
+    for answer, want in [((0.3, 5.0, True), (4.1, 0.1)), ((0.0, 3.0, True), (3.9, -0.05))]:
+        answers.append(answer)
+        cmd, dpsi = _avoid('vo', me, targets=[head_on()])
+        assert (cmd.speed, cmd.yaw_rate, cmd.stamp_ns) == pytest.approx((*want, 77), abs=1e-12)
+    # No target: the field's command, and no search at all.
+    n = len(calls)
+    nominal = Command(5.0, 0.01, 7)
+    assert _avoid('vo', me, nominal=nominal) == (nominal, None) and len(calls) == n
+
+
+def test_the_avoider_runs_the_method_it_was_made_for():
+    me, nominal = UsvState(0.0, 0.0, 0.0, 5.0), Command(5.0, 0.0, 3)
+    for method in AVOIDERS:
+        cmd, dpsi = _avoid(method, me, force=(1.0, 0.0), nominal=nominal, targets=[head_on()],
+                           cap=8.0)
+        if method == 'sbmpc':
+            b = Sbmpc().behaviour(12.5, 0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.5, 1.0, [head_on()])
+            course = b.chi_rad
+        else:
+            course, _, _ = choose(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 8.0, 0.5, 1.0, [head_on()])
+        assert course < 0.0 and dpsi == pytest.approx(course, abs=1e-12)  # starboard

@@ -1,6 +1,8 @@
 """The vessel models: the hull's physics, the thrusters, the autopilot, the maneuvers, the keys."""
 
+import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -171,6 +173,24 @@ def test_the_maneuvers_of_the_otter_and_the_t_r_they_give():
     assert maneuvers.measured_t_r('otter') == r['t_r_s']
 
 
+def test_the_maneuvers_docs_vessels_md_prints_are_what_the_models_do(capsys):
+    # docs/VESSELS.md shows usv-characterize's output for every hull: it must stay true.
+    root = os.environ.get('USV_ROOT') or os.path.dirname(os.path.dirname(os.path.dirname(
+        os.path.dirname(os.path.abspath(__file__)))))
+    with open(os.path.join(root, 'docs', 'VESSELS.md'), encoding='utf-8') as f:
+        doc = f.read().split('Its output:\n\n```\n', 1)[1].split('```', 1)[0]
+    printed = ''
+    for name in ('otter', 'cybership2', 'cybership2_25m'):
+        assert characterize_main([name]) == 0
+        printed += capsys.readouterr().out
+    assert printed == doc
+    assert characterize_main(['otter', '--json']) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert set(r['speed_step']) == {'a_max_mps2', 't90_s', 'v_max_mps', 'final_mps'}
+    assert r['t_r_accel_s'] == 20.0 / r['speed_step']['a_max_mps2']
+    assert r['speed_step']['final_mps'] == pytest.approx(3.09, abs=0.005)  # at top speed
+
+
 def test_usv_characterize_lists_prints_and_refuses(capsys):
     assert characterize_main(['--list']) == 0
     assert capsys.readouterr().out.split() == ['unicycle'] + sorted(catalog.CATALOG)
@@ -270,6 +290,40 @@ def test_the_wind_coefficients_by_hand():
     lam = 25.0 / 1.255
     assert big.lateral_area_m2 == pytest.approx(s2.lateral_area_m2 * lam ** 2)
     assert big.centroid_m == pytest.approx(s2.centroid_m * lam)
+
+
+def test_blendermanns_coefficients_at_oblique_angles_by_hand():
+    from usv_sim.sim.vessels.wind import coefficients, WindParams
+
+    # A_Fw 10, A_Lw 40 m^2, L_oa 20 m, s_L 1 m, CD_t 0.9, CD_l,AF 0.55 (bow) / 0.6 (stern),
+    # delta 0.6. At 30 deg: CD_l = 0.55 x 10 / 40 = 0.1375, sin^2(60 deg) = 0.75,
+    # den = 1 - 0.3 (1 - 0.1375 / 0.9) 0.75 = 0.809375, C_X = -0.55 cos 30 / den,
+    # C_Y = 0.9 sin 30 / den, C_N = (1 / 20 - 0.18 (pi / 6 - pi / 2)) C_Y.
+    p = WindParams(10.0, 40.0, 20.0, 1.0, 0.9, 0.55, 0.6, 0.6, 'test')
+    for deg, want in [(30, (-0.588496, 0.555985, 0.132600)),
+                      (70, (-0.210184, 0.944959, 0.106621)),     # still the bow's CD_l,AF
+                      (120, (0.369231, 0.959290, -0.042446)),    # abaft the beam: the stern's
+                      (-150, (0.639526, -0.553846, 0.076705))]:  # port side: C_N odd
+        assert coefficients(p, math.radians(deg)) == pytest.approx(want, abs=1e-6), deg
+    big = p.scaled(2.0)
+    assert (big.frontal_area_m2, big.lateral_area_m2, big.length_m, big.centroid_m) == (
+        40.0, 160.0, 40.0, 2.0)
+    assert (big.cd_t, big.cd_l_bow, big.cd_l_stern, big.delta) == (0.9, 0.55, 0.6, 0.6)
+
+
+def test_the_wind_in_body_axes_on_a_hull_heading_north():
+    from usv_sim.sim.vessels.wind import RHO_AIR, wind_forces, WindParams
+
+    p = WindParams(10.0, 40.0, 20.0, 1.0, 0.9, 0.55, 0.6, 0.6, 'test')
+    # Heading north, the air moving west at 10 m/s: a beam wind from starboard, the air
+    # moving to port in body axes. Sway force q CD_t A_Lw to port (den = 1 at the beam).
+    x, y, n = wind_forces(p, math.pi / 2.0, 0.0, 0.0, (-10.0, 0.0))
+    q = 0.5 * RHO_AIR * 100.0
+    assert x == pytest.approx(0.0, abs=1e-9) and y == pytest.approx(q * 0.9 * 40.0)
+    # C_N = (s_L / L_oa) C_Y at the beam: the bow falls off to port (counter-clockwise).
+    assert n == pytest.approx(q * 0.05 * 0.9 * 40.0 * 20.0)
+    # No wind: no force, however the hull moves (its air drag is in its damping).
+    assert wind_forces(p, 0.3, 5.0, 0.5, (0.0, 0.0)) == (0.0, 0.0, 0.0)
 
 
 @pytest.mark.parametrize('name', sorted(catalog.CATALOG))
