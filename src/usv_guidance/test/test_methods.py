@@ -3,6 +3,7 @@
 import math
 
 from hypothesis import given, settings, strategies as st
+import numpy as np
 import pytest
 from usv_guidance.methods.avoid import Avoider, AVOIDERS
 from usv_guidance.methods.sbmpc import Behaviour, Sbmpc, SbmpcParams
@@ -267,3 +268,117 @@ def test_the_avoider_runs_the_method_it_was_made_for():
         else:
             course, _, _ = choose(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 8.0, 0.5, 1.0, [head_on()])
         assert course < 0.0 and dpsi == pytest.approx(course, abs=1e-12)  # starboard
+
+
+def test_sbmpcs_rule_check_forbids_port_only_against_head_on_and_starboard_crossers():
+    from usv_guidance.methods.sbmpc import rules_broken
+
+    x, y = 100.0, 50.0  # own vessel, heading east
+
+    def t(dx, dy, vx, vy, clearance=0.0):
+        return Target(1, x + dx, y + dy, vx, vy, clearance)
+    head_on_t, starboard = t(200.0, 0.0, -5.0, 0.0), t(200.0, -200.0, 0.0, 5.0)
+    # (A speed along one axis only, either axis; 0.5 m/s is moving.)
+    for target in (head_on_t, starboard, t(200.0, 0.0, -0.5, 0.0)):
+        assert rules_broken(x, y, 0.0, 0.5, [target], 400.0)       # port: broken
+        assert not rules_broken(x, y, 0.0, -0.5, [target], 400.0)  # starboard: kept
+        assert not rules_broken(x, y, 0.0, 0.0, [target], 400.0)   # no turn
+    # Not against a port crosser (stand on), a vessel overtaken, nothing moving, nothing near.
+    for target in (t(200.0, 200.0, 0.0, -5.0), t(100.0, 0.0, 2.0, 0.0),
+                   t(200.0, 0.0, 0.05, 0.0), t(500.0, 0.0, -5.0, 0.0)):
+        assert not rules_broken(x, y, 0.0, 0.5, [target], 400.0)
+    assert not rules_broken(x, y, 0.0, 0.5, [], 400.0)
+    # Near is between the hulls: 450 m off with 60 m of hulls is within 400 m.
+    assert rules_broken(x, y, 0.0, 0.5, [t(450.0, 0.0, -5.0, 0.0, 60.0)], 400.0)
+    assert not rules_broken(x, y, 0.0, 0.5, [t(450.0, 0.0, -5.0, 0.0, 40.0)], 400.0)
+    # Every target is looked at, not only the first.
+    assert rules_broken(x, y, 0.0, 0.5, [t(900.0, 0.0, -5.0, 0.0), t(200.0, 0.0, 0.0, 0.0),
+                                         head_on_t], 400.0)
+
+
+def test_sbmpcs_cost_by_hand():
+    # Two steps of 0.5 s, p = 2, q = 4, d_safe 40 m, k_coll 0.5: own vessel east at 5 m/s from
+    # the origin, the target at (37, 0) with velocity (-1, 2). At t = 0.5 s the gap is
+    # hypot(37 - 0.5 - 2.5, 1) = 34.015 m: 0.5 x |(6, -2)|^2 x (40 / 34.015)^4 / 0.5^2 = 152.99;
+    # at t = 1 s it is 31.064 m and the term 54.98. The hazard is the larger.
+    mpc = Sbmpc(SbmpcParams(horizon_s=1.0, step_s=0.5, p=2.0))
+    target = Target(1, 37.0, 0.0, -1.0, 2.0)
+    far = Target(2, 500.0, 0.0, 0.0, 0.0)
+    assert mpc.cost(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.1, 0.5, [far, target], False) == (
+        pytest.approx(152.99006685098178, rel=1e-12))
+    # A rule broken adds kappa (3) to the hazard.
+    assert mpc.cost(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.1, 0.5, [target], True) == (
+        pytest.approx(155.99006685098178, rel=1e-12))
+    assert mpc.cost(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.1, 0.5, [far], True) == 3.0
+    assert mpc.cost(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.1, 0.5, [far], False) == 0.0
+    # Hulls that overlap count as 1 mm apart: (40 / 0.001)^4 / 0.5^2 x 0.5 x 40.
+    overlap = Target(1, 37.0, 0.0, -1.0, 2.0, 100.0)
+    assert mpc.cost(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.1, 0.5, [overlap], False) == (
+        pytest.approx(20.0 * (40.0 / 1e-3) ** 4 / 0.25, rel=1e-12))
+
+
+def test_sbmpcs_track_turns_and_slows_at_the_limits_and_checks_land_every_fifth_step():
+    # Ten steps of 0.5 s toward course pi/2 at 0.1 rad/s and toward 3 m/s at 0.5 m/s^2 from
+    # 5 m/s east: land is asked for at steps 5 and 10, at the Euler track's positions.
+    calls = []
+
+    def land(x, y):
+        calls.append((x, y))
+        return distance
+
+    mpc = Sbmpc(SbmpcParams(horizon_s=5.0, step_s=0.5))
+    for distance, want in [(50.0, 0.0), (20.0, 0.0), (10.0, 10.0 * 4.0), (0.5, 10.0 * 400.0)]:
+        calls.clear()
+        cost = mpc.cost(0.0, 0.0, 0.0, 5.0, math.pi / 2.0, 3.0, 0.1, 0.5, [], False, land)
+        assert cost == pytest.approx(want, rel=1e-12)  # k_land (20 / max(d, 1))^2 under 20 m
+        assert np.allclose(calls, [(10.488773727317634, 1.5221028311719758),
+                                   (17.73572922903334, 4.552186252480554)], rtol=1e-12, atol=0.0)
+
+
+def test_the_vos_conflict_time_by_hand():
+    # Own vessel at (10, 5) sailing east at 5 m/s; a stationary target, hull circles of 10 m
+    # plus a 40 m margin: they meet when 50 m apart.
+    def tc(tx, ty, vx=5.0, vy=0.0, tvx=0.0, horizon=60.0):
+        return conflict_time(10.0, 5.0, vx, vy, Target(1, tx, ty, tvx, 0.0, 10.0), 40.0,
+                             horizon)
+    assert tc(110.0, 5.0) == pytest.approx(10.0)        # dead ahead: (100 - 50) / 5
+    assert tc(110.0, 45.0) == pytest.approx(14.0)       # 40 m off the track: (500 - 150) / 25
+    assert tc(110.0, 55.0) == pytest.approx(20.0)       # 50 m off: touching at the CPA
+    assert tc(110.0, 65.0) is None                      # 60 m off: passes clear
+    assert tc(40.0, 5.0) == 0.0 and tc(60.0, 5.0) == 0.0  # inside, or on the circle
+    assert tc(10.0 + math.sqrt(2500.5), 5.0) == pytest.approx(0.001, abs=1e-6)  # c = 0.5
+    assert tc(-90.0, 5.0) is None                       # astern, opening
+    assert tc(110.0, 5.0, tvx=5.0) is None              # same velocity: never closer
+    assert tc(1010.0, 5.0) is None                      # 190 s: beyond the horizon
+    assert tc(1010.0, 5.0, horizon=190.0) == pytest.approx(190.0)
+    assert tc(110.0, 5.0, vx=0.5, horizon=200.0) == pytest.approx(100.0)  # slow: a < 1
+
+
+def test_the_vos_give_way_and_side_tests_by_hand():
+    from usv_guidance.methods.vo import give_way_to, wrong_side
+
+    assert give_way_to(10.0, 5.0, 0.0, Target(1, 300.0, 5.0, -0.5, 0.0))      # head-on, slow
+    assert give_way_to(10.0, 5.0, 0.0, Target(1, 300.0, -290.0, 0.0, 5.0))    # from starboard
+    assert not give_way_to(10.0, 5.0, 0.0, Target(1, 300.0, 5.0, 0.0, 0.0))   # not moving
+    assert not give_way_to(10.0, 5.0, 0.0, Target(1, 300.0, 300.0, 0.0, -5.0))  # from port
+    # The target 50 m east and 100 m north of the own vessel; it passes on the starboard side
+    # when the relative velocity points to the right of the line of sight.
+    assert wrong_side(-100.0, 5.0, 1.0, 5.0, Target(1, -50.0, 105.0, 0.0, 0.0))
+    assert not wrong_side(-100.0, -200.0, 5.0, 1.0, Target(1, -50.0, -100.0, 0.0, 0.0))
+    assert not wrong_side(0.0, 0.0, 5.0, 1.0, Target(1, 50.0, 100.0, 3.0, 0.0))
+    assert wrong_side(0.0, 0.0, 5.0, 1.0, Target(1, 50.0, 100.0, 4.8, 0.0))  # nearly abeam
+    assert not wrong_side(0.0, 0.0, 5.0, 0.0, Target(1, 100.0, 0.0, 0.0, 0.0))  # dead ahead
+
+
+def test_the_vos_candidates_are_what_the_limits_reach_by_hand():
+    from usv_guidance.methods.vo import candidates
+
+    p = VoParams(reach_s=2.0, heading_step_deg=10.0, speed_shares=(0.0, 0.5, 1.0))
+    # omega_max 0.35 rad/s for 2 s: 0.7 rad either way, in steps of 10 deg (4 of them) and the
+    # two ends; a_max 0.5 for 2 s: 1 m/s either way of 2 m/s, the shares of 5 m/s within.
+    step = math.radians(10.0)
+    heads = [0.3 + k * step for k in range(-4, 5)] + [0.3 - 0.7, 0.3 + 0.7]
+    got = candidates(0.3, 2.0, 5.0, 0.35, 0.5, p)
+    assert np.allclose(got, [(h, s) for h in heads for s in (1.0, 2.5, 3.0)], atol=1e-12)
+    got = candidates(0.3, 0.4, 5.0, 0.35, 0.5, p)  # slow: from a stop to 1.4 m/s
+    assert np.allclose(got, [(h, s) for h in heads for s in (0.0, 1.4)], atol=1e-12)

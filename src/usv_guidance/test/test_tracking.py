@@ -121,3 +121,57 @@ def test_bad_tracker_parameters_are_refused_by_name():
                 {'track_accel_std': -1.0}):
         with pytest.raises(ValueError, match=next(iter(bad))):
             GuidanceParams(**bad)
+
+
+# The models by themselves: the coordinated turn by geometry, its Jacobian by finite
+# differences, the process noise by hand.
+@pytest.mark.parametrize('w', [0.3, -0.05, 2e-7, 0.0])
+def test_the_coordinated_turn_is_a_circle_and_its_jacobian_the_derivative(w):
+    from usv_guidance.tracking import _ct
+
+    x0 = np.array([10.0, -4.0, 3.0, 1.5, w])
+    dt = 2.0
+    nxt, jac = _ct(x0, dt)
+    speed = math.hypot(3.0, 1.5)
+    # The speed is kept and the velocity turned by w dt; the position stays on the circle of
+    # radius speed / w about its centre (for w != 0), or moves on the chord.
+    assert math.hypot(nxt[2], nxt[3]) == pytest.approx(speed, rel=1e-12)
+    turned = math.atan2(nxt[3], nxt[2]) - math.atan2(1.5, 3.0)
+    assert turned == pytest.approx(w * dt, abs=1e-12) and nxt[4] == w
+    if abs(w) > 1e-3:
+        centre = x0[:2] + np.array([-1.5, 3.0]) / w  # to the left of the velocity for w > 0
+        assert np.linalg.norm(nxt[:2] - centre) == pytest.approx(speed / abs(w), rel=1e-12)
+    else:
+        assert nxt[:2] == pytest.approx(x0[:2] + dt * np.array([3.0, 1.5]), abs=1e-5)
+    # The Jacobian equals central differences of the step (in w with a step of 1e-4 rad/s,
+    # which near w = 0 spans the first-order branch and the exact one).
+    for k in range(5):
+        h = 1e-4 if k == 4 else 1e-5
+        e = np.zeros(5)
+        e[k] = h
+        numeric = (_ct(x0 + e, dt)[0] - _ct(x0 - e, dt)[0]) / (2.0 * h)
+        assert jac[:, k] == pytest.approx(numeric, rel=1e-4, abs=1e-6), k
+
+
+def test_the_cv_model_and_its_process_noise_by_hand():
+    from usv_guidance.tracking import _cv, _q_cv
+
+    f = _cv(2.0)
+    want = np.eye(5)
+    want[0, 2] = want[1, 3] = 2.0
+    want[4, 4] = 0.0
+    assert np.array_equal(f, want)
+    q = _q_cv(2.0, 0.25)
+    # Continuous white acceleration of intensity 0.25: per axis [[dt^3/3, dt^2/2], [dt^2/2, dt]].
+    per_axis = 0.25 * np.array([[8.0 / 3.0, 2.0], [2.0, 2.0]])
+    for i, j in ((0, 2), (1, 3)):
+        assert q[np.ix_([i, j], [i, j])] == pytest.approx(per_axis, rel=1e-12)
+    assert q[0, 1] == q[0, 3] == q[1, 2] == q[2, 3] == 0.0 and not q[4].any()
+
+
+@pytest.mark.parametrize('name, kwargs', [
+    ('meas_std_m', {'meas_std_m': 0.0}), ('accel_std', {'accel_std': -1.0}),
+    ('turn_std', {'turn_std': math.nan}), ('init_speed_std', {'init_speed_std': math.inf})])
+def test_a_tracker_names_the_bad_parameter(name, kwargs):
+    with pytest.raises(ValueError, match=rf'^{name} must be a finite number > 0, got '):
+        KalmanTrack(1, **kwargs)

@@ -116,6 +116,84 @@ def test_a_hull_left_in_a_current_comes_to_drift_with_it(name):
     assert abs(st.speed) < 0.01 * spec.v_max_mps and st.yaw == pytest.approx(0.7, abs=1e-3)
 
 
+@pytest.mark.parametrize('current, wind', [((1.0, 0.0), (0.0, 0.0)), ((0.0, 1.0), (0.0, 0.0)),
+                                           ((0.0, 0.0), (1.0, 0.0)), ((0.0, 0.0), (0.0, 1.0)),
+                                           ((0.3, -0.2), (5.0, 10.0))])
+def test_the_unicycle_drifts_with_the_current_and_at_its_leeway_downwind(current, wind):
+    from usv_sim.sim.vessels.vessel import LEEWAY
+
+    me, cmd = UsvState(1.0, 2.0, 0.4, 3.0, 0.1, 5_000), Command(3.5, 0.2)
+    still = dynamics.step(me, cmd, LIMITS, 0.1)
+    got = Unicycle().step(me, cmd, LIMITS, 0.1, current, wind)
+    assert got.x == pytest.approx(still.x + 0.1 * (current[0] + LEEWAY * wind[0]), abs=1e-12)
+    assert got.y == pytest.approx(still.y + 0.1 * (current[1] + LEEWAY * wind[1]), abs=1e-12)
+    assert (got.yaw, got.speed, got.yaw_rate, got.stamp_ns) == (
+        still.yaw, still.speed, still.yaw_rate, still.stamp_ns)
+
+
+@pytest.mark.parametrize('name, speed', [('otter', 2.0), ('cybership2', 0.5)])
+def test_a_hull_placed_under_way_keeps_its_speed_through_the_water(name, speed):
+    # Heading north in a current of 0.4 m/s to the north (and 0.3 m/s to the east): placed at
+    # `speed` through the water, ordered to hold it. Its thrusters start stopped, so it loses
+    # some speed in the first tick (the Otter 9 %), but it is under way: it has moved north by
+    # about (speed + 0.4) x 0.1 s, and its clock is one tick on.
+    v = HullVessel(catalog.spec_of(name))
+    assert v.name == name
+    me = UsvState(0.0, 0.0, math.pi / 2.0, speed, 0.0, 1_000_000_000)
+    nxt = v.step(me, Command(speed, 0.0), LIMITS, 0.1, (0.3, 0.4))
+    assert 0.85 * speed < nxt.speed <= speed
+    assert 0.9 * (speed + 0.4) * 0.1 < nxt.y < (speed + 0.4) * 0.1
+    assert nxt.stamp_ns == 1_100_000_000
+
+
+@pytest.mark.parametrize('wind', [(1.0, 0.0), (0.0, 1.0)])
+def test_a_hull_feels_even_a_light_wind_and_none_it_sails_with(wind):
+    spec = catalog.spec_of('otter')
+
+    def run(wind, speed=0.0, steps=300):
+        v, s = HullVessel(spec), UsvState(0.0, 0.0, 0.0, speed)
+        for _ in range(steps):
+            s = v.step(s, Command(speed, 0.0), LIMITS, 0.1, (0.0, 0.0), wind)
+        return s
+    calm, windy = run((0.0, 0.0)), run(wind)
+    assert math.hypot(windy.x - calm.x, windy.y - calm.y) > 1e-3  # 1 m/s for 30 s
+    # Sailing east at about 2 m/s with the air moving east at 2 m/s: next to no relative wind,
+    # so next to no effect beside a head wind of the same speed.
+    calm, along, against = (run(w, 2.0, 50) for w in ((0.0, 0.0), (2.0, 0.0), (-2.0, 0.0)))
+    assert abs(along.x - calm.x) < 0.1 * abs(against.x - calm.x)
+
+
+@pytest.mark.parametrize('name', ['otter', 'cybership2'])
+def test_the_autopilots_first_step_by_hand(name):
+    from usv_sim.sim.vessels.autopilot import Autopilot
+
+    spec = catalog.spec_of(name)
+    ap, h, g = Autopilot(spec), spec.hull, spec.gains
+    big = (-1e9, 1e9, 1e9)
+    psi, u, r, v_cmd, r_cmd, dt = 0.2, 0.2, 0.05, 0.5, 0.5 * g.r_max, 0.1
+    tau_x, tau_n = ap.control(psi, u, r, v_cmd, r_cmd, dt, big)
+    # Heading: the reference turns at the ordered rate from the present heading (psi_d =
+    # psi + r_cmd dt, so e = -r_cmd dt), feedforward of the reference's acceleration and
+    # damping, PD on the errors, no integral yet.
+    e = -r_cmd * dt
+    assert tau_n == pytest.approx(ap.m_r * r_cmd / dt + ap.d_r * r_cmd - ap.kp * e
+                                  - ap.kd * (r - r_cmd), rel=1e-9)
+    assert ap.z_psi == pytest.approx(e * dt, rel=1e-9)
+    # Surge: the reference speed moves a_ref dt toward the order (or reaches it); feedforward
+    # of its acceleration and of the hull's damping at that speed, P on the speed error.
+    u_d = min(v_cmd, ap.a_ref * dt)
+    damping = h.x_u * u_d + (h.nonlinear(u_d, 0.0, 0.0)[0] if h.nonlinear else 0.0)
+    want = ap.m_u * u_d / dt - damping + ap.m_u * 2.0 * g.surge_zeta * g.surge_wn * (u_d - u)
+    assert ap.u_d == pytest.approx(u_d) and tau_x == pytest.approx(want, rel=1e-9)
+    assert ap.z_u == pytest.approx((u_d - u) * dt, rel=1e-9)
+    # Orders that are not numbers: no turn, and the present speed.
+    ap2 = Autopilot(spec)
+    ap2.control(psi, u, r, v_cmd, r_cmd, dt, big)
+    ap2.control(psi, u, r, math.nan, math.nan, dt, big)
+    step = min(max(u - u_d, -ap.a_ref * dt), ap.a_ref * dt)  # toward u, at most a_ref dt
+    assert ap2.r_d == 0.0 and ap2.u_d == pytest.approx(u_d + step)
+
+
 def test_twin_propellers_allocate_the_force_and_moment_asked_within_their_limits():
     p = catalog.otter().actuators
     assert isinstance(p, TwinPropellers)
