@@ -382,3 +382,42 @@ def test_the_vos_candidates_are_what_the_limits_reach_by_hand():
     assert np.allclose(got, [(h, s) for h in heads for s in (1.0, 2.5, 3.0)], atol=1e-12)
     got = candidates(0.3, 0.4, 5.0, 0.35, 0.5, p)  # slow: from a stop to 1.4 m/s
     assert np.allclose(got, [(h, s) for h in heads for s in (0.0, 1.4)], atol=1e-12)
+
+
+def test_sbmpcs_cost_by_hand_at_other_exponents_headings_and_turns():
+    # p = 3: the k = 1 term, 20 (40 / 34.015)^4 / 0.5^3 = 305.98, is the larger.
+    mpc = Sbmpc(SbmpcParams(horizon_s=1.0, step_s=0.5, p=3.0))
+    target = Target(1, 37.0, 0.0, -1.0, 2.0)
+    assert mpc.cost(0.0, 0.0, 0.0, 5.0, 0.0, 5.0, 0.1, 0.5, [target], False) == (
+        pytest.approx(305.98013370196355, rel=1e-12))
+    # Heading 0.3 rad from (0, 7) at 5 m/s, a still target 37 m ahead and 3 m to port:
+    # 12.5 (40 / 34.630)^4 / 0.5^2 = 89.000 at t = 0.5 s.
+    mpc = Sbmpc(SbmpcParams(horizon_s=1.0, step_s=0.5, p=2.0))
+    target = Target(1, 34.46088947766341, 20.800257113846385, 0.0, 0.0)
+    assert mpc.cost(0.0, 7.0, 0.3, 5.0, 0.3, 5.0, 0.1, 0.5, [target], False) == (
+        pytest.approx(89.00010425354003, rel=1e-12))
+    # The track: turning to a course 0.1 rad to port at 0.05 rad a step it stops there; to
+    # 0.1 rad to starboard while speeding up from 3 to 5 m/s at 0.25 m/s a step.
+    calls = []
+
+    def land(x, y):
+        calls.append((x, y))
+        return 100.0
+    mpc = Sbmpc(SbmpcParams(horizon_s=5.0, step_s=0.5))
+    mpc.cost(0.0, 0.0, 0.0, 5.0, 0.1, 5.0, 0.1, 0.5, [], False, land)
+    mpc.cost(0.0, 7.0, 0.0, 3.0, -0.1, 5.0, 0.1, 0.5, [], False, land)
+    assert np.allclose(calls, [(12.446917303767673, 1.1232820896449773),
+                               (24.884469369742995, 2.371199797730329),
+                               (9.33425145404652, 6.14507487092223),
+                               (21.398676958042582, 4.934594694079437)], rtol=1e-12, atol=0.0)
+
+
+def test_sbmpc_starts_nominal_and_re_decides_by_its_own_clock():
+    mpc = Sbmpc()
+    assert mpc.last == Behaviour(0.0, 1.0, 0.0)
+    # Nothing to avoid: the nominal behaviour at no cost (no offset, no speed change, no
+    # change from the last choice).
+    assert mpc.behaviour(10.0, 0.0, 0.0, 0.0, V, 0.0, V, W_MAX, A_MAX, []) == Behaviour(
+        0.0, 1.0, 0.0)
+    first = mpc.behaviour(20.0, 0.0, 0.0, 0.0, V, 0.0, V, W_MAX, A_MAX, [head_on()])
+    assert mpc.behaviour(24.9, 0.0, 0.0, 0.0, V, 0.0, V, W_MAX, A_MAX, [head_on()]) is first

@@ -175,3 +175,42 @@ def test_the_cv_model_and_its_process_noise_by_hand():
 def test_a_tracker_names_the_bad_parameter(name, kwargs):
     with pytest.raises(ValueError, match=rf'^{name} must be a finite number > 0, got '):
         KalmanTrack(1, **kwargs)
+
+
+def test_a_new_track_by_hand():
+    t = KalmanTrack(7, model='kf', meas_std_m=2.0, accel_std=0.5, turn_std=0.03,
+                    switch_prob=0.0, init_speed_std=4.0)  # no switching is allowed
+    assert t.obstacle_id == 7 and math.isnan(t.last_nis) and t.estimate() is None
+    assert np.array_equal(t.r, 4.0 * np.eye(2)) and t.q == 0.25
+    assert t.q_w == pytest.approx(0.0009) and t.init_speed_var == 16.0
+    assert KalmanTrack(1).init_speed_var == 100.0  # 10 m/s by default
+    # The first detection: at rest where it was seen, position variance the measurement's,
+    # velocity the initial one's; a CV track has no turn rate to be unsure of (the IMM 0.1).
+    assert t.add(1.0, 30.0, -5.0) and not t.add(1.0, 31.0, -5.0)  # the same instant: refused
+    x, p = t.estimate()
+    assert np.array_equal(x, [30.0, -5.0, 0.0, 0.0, 0.0])
+    assert np.array_equal(p, np.diag([4.0, 4.0, 16.0, 16.0, 0.0]))
+    imm = KalmanTrack(7, model='imm', meas_std_m=2.0, init_speed_std=4.0)
+    imm.add(1.0, 30.0, -5.0)
+    assert np.array_equal(imm.estimate()[1], np.diag([4.0, 4.0, 16.0, 16.0, 0.1]))
+
+
+def test_the_imms_combined_estimate_is_the_mixtures_moments():
+    t = KalmanTrack(1, model='imm')
+    t.add(0.0, 0.0, 0.0)
+    t.mu = np.array([0.25, 0.75])
+    t.x = [np.array([1.0, 0.0, 0.0, 0.0, 0.0]), np.array([3.0, 0.0, 0.0, 0.0, 0.2])]
+    t.p = [np.eye(5), 2.0 * np.eye(5)]
+    x, p = t.estimate()
+    assert x == pytest.approx([2.5, 0.0, 0.0, 0.0, 0.15])
+    # P = sum mu_i (P_i + (x_i - x)(x_i - x)^T): spread added to each model's own.
+    assert p[0, 0] == pytest.approx(0.25 * (1.0 + 2.25) + 0.75 * (2.0 + 0.25))
+    assert p[4, 4] == pytest.approx(0.25 * (1.0 + 0.0225) + 0.75 * (2.0 + 0.0025))
+    assert p[0, 4] == pytest.approx(0.25 * (-1.5 * -0.15) + 0.75 * (0.5 * 0.05))
+    assert p[1, 1] == pytest.approx(0.25 * 1.0 + 0.75 * 2.0)
+    # The turn rate of its motion is the CT model's share of it; a CV track has none.
+    assert t.motion().turn_rate == pytest.approx(0.75 * 0.2)
+    kf = KalmanTrack(1, model='kf')
+    for k in range(5):
+        kf.add(float(k), 3.0 * k, 1.0 * k)
+    assert kf.motion().turn_rate == 0.0

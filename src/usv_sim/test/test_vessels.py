@@ -269,6 +269,16 @@ def test_the_maneuvers_docs_vessels_md_prints_are_what_the_models_do(capsys):
     assert r['speed_step']['final_mps'] == pytest.approx(3.09, abs=0.005)  # at top speed
 
 
+def test_a_zig_zag_cut_short_reports_the_overshoots_it_did_not_reach_as_nan():
+    # The Otter's first overshoot is over within 3 s of the start, its second within 8 s.
+    none = maneuvers.zigzag('otter', duration_s=1.0)
+    one = maneuvers.zigzag('otter', duration_s=5.0)
+    assert math.isnan(none['first_overshoot_deg']) and math.isnan(none['second_overshoot_deg'])
+    assert one['first_overshoot_deg'] > 0.0 and math.isnan(one['second_overshoot_deg'])
+    two = maneuvers.zigzag('otter', duration_s=8.0)
+    assert two['second_overshoot_deg'] > two['first_overshoot_deg'] > 0.0
+
+
 def test_usv_characterize_lists_prints_and_refuses(capsys):
     assert characterize_main(['--list']) == 0
     assert capsys.readouterr().out.split() == ['unicycle'] + sorted(catalog.CATALOG)
