@@ -50,8 +50,24 @@ def test_a_hit_does_not_compute(cache, monkeypatch):
     def boom(*_a, **_k):
         raise AssertionError('computed on a hit')
 
+    rows, cols = distance.nearest_indices(water)
     monkeypatch.setattr(ndimage, 'distance_transform_edt', boom)
     assert np.array_equal(distance.distances(water), first)
+    r, c = distance.nearest_indices(water)  # its (2, H, W) int32 file is a hit too
+    assert np.array_equal(r, rows) and np.array_equal(c, cols)
+
+
+def test_a_cache_folder_is_made_with_its_parents_and_a_mask_at_the_size_limit_cached(
+        tmp_path, monkeypatch):
+    folder = tmp_path / 'a' / 'b' / 'cache'
+    monkeypatch.setenv(distance.CACHE_ENV, str(folder))
+    water = _mask(6, (4, 5))
+    monkeypatch.setattr(distance, 'CACHE_MIN_CELLS', water.size)  # at the limit: cached
+    distance.distances(water)
+    assert [p.name.split('-')[0] for p in folder.iterdir()] == ['edt']
+    monkeypatch.setattr(distance, 'CACHE_MIN_CELLS', water.size + 1)  # below it: not
+    distance.distances(_mask(7, (4, 5)))
+    assert len(list(folder.iterdir())) == 1
 
 
 @pytest.mark.parametrize('damage', ['truncated', 'garbage', 'wrong shape', 'wrong dtype'])
@@ -71,7 +87,7 @@ def test_a_damaged_file_is_computed_again(cache, damage):
     assert np.array_equal(distance.distances(water), ndimage.distance_transform_edt(water))
 
 
-@pytest.mark.parametrize('value', ['off', '', 'OFF', '0'])
+@pytest.mark.parametrize('value', ['off', '', 'OFF', '0', 'none', 'None'])
 def test_off_computes_and_writes_nothing(tmp_path, monkeypatch, value):
     monkeypatch.setenv(distance.CACHE_ENV, value)
     monkeypatch.setattr(distance, 'CACHE_MIN_CELLS', 0)
