@@ -41,19 +41,6 @@ def _need_workspace():
 os.environ.setdefault('USV_FIGURES', '0')
 
 
-def loopback_transport():
-    """
-    Return the DDS settings scripts/transport.sh gives a graph (UDP on the loopback, no shared
-    memory), or the environment's own if it chose a discovery range or a Fast DDS profile.
-    """
-    keys = ('ROS_AUTOMATIC_DISCOVERY_RANGE', 'FASTRTPS_DEFAULT_PROFILES_FILE')
-    if any(os.environ.get(k) for k in keys):
-        return {k: os.environ[k] for k in keys if k in os.environ}
-    return dict(ROS_AUTOMATIC_DISCOVERY_RANGE='SYSTEM_DEFAULT',
-                FASTRTPS_DEFAULT_PROFILES_FILE=os.path.join(ROOT, 'config',
-                                                            'fastdds_localhost.xml'))
-
-
 def acquire_domain():
     """Return (environment with a free ROS domain of its own, lock handle to close after)."""
     _need_workspace()
@@ -66,7 +53,9 @@ def acquire_domain():
         except OSError:
             handle.close()
             continue
-        return dict(os.environ, ROS_DOMAIN_ID=str(domain), **loopback_transport()), handle
+        # The DDS transport is the environment's: scripts/env.sh (required, _need_workspace)
+        # sets the loopback-only one of scripts/transport.sh unless the user chose another.
+        return dict(os.environ, ROS_DOMAIN_ID=str(domain)), handle
     pytest.fail('no free ROS domain id')
 
 
@@ -97,7 +86,6 @@ def encounter_scenario(tmp_path, duration_s, share=0.75, **changes):
     Write s1_n3 with the obstacle started ``share`` down its lane (0.75: the encounter within
     25 s) and other top-level keys ``changes``; return its path.
     """
-    import yaml
     from usv_sim.sim.scenario import resolve_scenario
 
     with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:

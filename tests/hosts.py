@@ -106,7 +106,8 @@ def network_env(env):
     """Return ``env`` with DDS discovery over the test network (UDP, the subnet, no peers)."""
     env = dict(env, ROS_AUTOMATIC_DISCOVERY_RANGE='SUBNET', FASTDDS_BUILTIN_TRANSPORTS='UDPv4')
     env.pop('ROS_STATIC_PEERS', None)
-    env.pop('FASTRTPS_DEFAULT_PROFILES_FILE', None)  # the loopback-only profile of transport.sh
+    for name in ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE'):
+        env.pop(name, None)  # the loopback-only profile of scripts/transport.sh
     return env
 
 

@@ -101,7 +101,7 @@ def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str):
             raise RuntimeError(f'usv-encounters {" ".join(argv)} failed')
     else:
         print(f'usv-leaderboard: {out}: read, not run again', file=sys.stderr)
-    with open(os.path.join(out, 'runs.json'), encoding='utf-8') as f:
+    with open(runs_file, encoding='utf-8') as f:
         runs = json.load(f)
     with open(os.path.join(out, 'scorecard.json'), encoding='utf-8') as f:
         cards = json.load(f)
