@@ -55,11 +55,25 @@ cd "$WORK"
 # The tests import the mutated copy (mutmut puts mutants/src first on sys.path); CLIs the
 # tests start as subprocesses run the installed, unmutated code.
 # Hypothesis draws the same examples on every run (a mutant's verdict must not be luck).
+# A mutant's tests run fastest first: mutmut runs them with -x, in the order of a set, so a
+# mutant that a 0.01 s test kills could first wait for an 8 s one. The durations are those of
+# mutmut's clean run (its state, which the forked test process inherits); empty during that
+# run, when the order stays pytest's.
 cat > tests/conftest.py <<'PY'
 from hypothesis import settings
 
 settings.register_profile('mutation', derandomize=True, database=None, deadline=None)
 settings.load_profile('mutation')
+
+
+def pytest_collection_modifyitems(config, items):
+    try:
+        from mutmut.state import state
+        durations = state().duration_by_test
+    except ImportError:
+        return
+    if durations:
+        items.sort(key=lambda item: durations.get(item.nodeid, float('inf')))
 PY
 set +e
 mutmut run ${MUTATION_CHILDREN:+--max-children "$MUTATION_CHILDREN"} > mutmut.log 2>&1

@@ -34,6 +34,13 @@ def test_a_line_and_the_page():
     assert leaderboard.dnv_folder().endswith('situations')
 
 
+def test_the_dnv_set_is_found_under_usv_root_first(tmp_path, monkeypatch):
+    folder = tmp_path / 'data' / 'encounters' / 'dnv_baseline' / 'situations'
+    folder.mkdir(parents=True)
+    monkeypatch.setenv('USV_ROOT', str(tmp_path))
+    assert leaderboard.dnv_folder() == str(folder)
+
+
 @pytest.mark.parametrize('method', ['sbmpc', 'vo'])
 def test_the_fields_methods_run_the_paper_scenario_and_keep_clear_of_the_obstacle(method):
     sc = replace(load_scenario('s1_n3'), duration_s=160.0)  # past the encounter

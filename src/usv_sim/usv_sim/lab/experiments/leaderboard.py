@@ -41,10 +41,16 @@ SEED = 918
 
 
 def dnv_folder() -> str:
-    """Return the committed DNV baseline set (the repository's data/encounters/...)."""
+    """
+    Return the committed DNV baseline set (the repository's data/encounters/...).
+
+    The repository is USV_ROOT where set (scripts/env.sh sets it; benchmarks/mutation.sh runs
+    a copy of the sources outside the checkout), else the first folder above this module that
+    holds the set.
+    """
     here = os.path.dirname(os.path.abspath(__file__))
-    for up in range(2, 9):
-        root = os.path.join(here, *(['..'] * up))
+    roots = [os.environ['USV_ROOT']] if os.environ.get('USV_ROOT') else []
+    for root in roots + [os.path.join(here, *(['..'] * up)) for up in range(2, 9)]:
         folder = os.path.join(root, 'data', 'encounters', 'dnv_baseline', 'situations')
         if os.path.isdir(folder):
             return os.path.normpath(folder)
