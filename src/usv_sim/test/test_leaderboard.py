@@ -28,9 +28,10 @@ def test_a_line_and_the_page():
     assert (dnv['give_way_kept'], dnv['stand_on_kept']) == ('1/2', '1/1')
     assert dnv['time_lost_s']['n'] == 3  # a run not at the goal has no time lost
     page = leaderboard.markdown([line, dnv], 'usv-leaderboard --trials 1')
-    assert '## harbor' in page and '## dnv' in page and '| vo | on | 3 | 1 (' in page
+    assert '## harbor' in page and '## dnv' in page and '| vo | off | on | 3 | 1 (' in page
     assert leaderboard.main(['--methods', 'apf']) == 2
     assert leaderboard.main(['--sets', 'ocean']) == 2
+    assert leaderboard.main(['--colregs', 'apf']) == 2
     assert leaderboard.dnv_folder().endswith('situations')
 
 
@@ -67,3 +68,41 @@ def test_where_eaw_is_ahead_or_behind(tmp_path):
     assert leaderboard.main(['--reuse', '--out', str(tmp_path)]) == 0
     assert '## EAW against the standard methods' in (tmp_path / 'LEADERBOARD.md').read_text()
     assert leaderboard.main(['--reuse', '--out', str(tmp_path / 'none')]) == 2
+
+
+def test_every_set_runs_each_method_plain_and_the_rule_aware_ones_again(tmp_path, monkeypatch):
+    calls = []
+
+    def rows_of(set_name):
+        def rows(methods, guard, trials, seed, jobs, colregs=False):
+            calls.append((set_name, tuple(methods), guard, colregs, trials, seed))
+            return [_row(m, swing=2.0 if colregs else 1.0) for m in methods]
+        return rows
+
+    monkeypatch.setattr(leaderboard, 'harbor_rows', rows_of('harbor'))
+    monkeypatch.setattr(leaderboard, 'otter_rows', rows_of('otter'))
+    monkeypatch.setattr(leaderboard, 'step_cost_us', lambda m, colregs=False: 1.0)
+    argv = ['--sets', 'harbor,otter', '--methods', 'eaw,vo', '--trials', '2', '--out',
+            str(tmp_path)]
+    assert leaderboard.main(argv) == 0
+    assert calls == [(s, ms, g, c, 2, leaderboard.SEED) for s in ('harbor', 'otter')
+                     for g in (False, True) for ms, c in ((('eaw', 'vo'), False),
+                                                          (('eaw',), True))]
+    page = (tmp_path / 'LEADERBOARD.md').read_text()
+    assert '## otter' in page and '| eaw | on | off | 1 |' in page
+    assert '| vo | on |' not in page  # vo is not in --colregs
+    assert page.count('EAW + rules against vo') == 4  # two sets, guard off and on
+    assert page.count('EAW against vo') == 4
+    calls.clear()
+    assert leaderboard.main(argv + ['--colregs', '']) == 0
+    assert {c[3] for c in calls} == {False}
+
+
+def test_the_otter_set_is_issue_26s_condition():
+    from usv_sim.lab.experiments.sea import sea_scenario
+
+    base, vessel, current, side, noise = leaderboard.OTTER
+    sc = sea_scenario(load_scenario(base), vessel, current, side, noise)
+    assert {u.vessel for u in sc.usvs} == {'otter'} and len(sc.usvs) == 3
+    assert math.hypot(*sc.current_mps) == pytest.approx(0.5)
+    assert sc.navigation.position_noise_std_m > 0 and sc.sensing.noise_std_m > 0

@@ -1,21 +1,29 @@
 """
 ``usv-leaderboard``: every method, with and without the guard, on the standard sets; one page.
 
-    usv-leaderboard [--methods unweighted,aw,eaw,sbmpc,vo] [--sets harbor,dnv] [--trials 5]
-                    [--seed 918] [--jobs N] [--out out/leaderboard] [--doc FILE] [--reuse]
+    usv-leaderboard [--methods unweighted,aw,eaw,sbmpc,vo] [--colregs eaw]
+                    [--sets harbor,dnv,otter] [--trials 5] [--seed 918] [--jobs N]
+                    [--out out/leaderboard] [--doc FILE] [--reuse]
 
 The sets: ``harbor``, the paper's S1 and S2 (n = 3) on their held-out trials 1..N, drawn from
 lambda and from the erratic family (``usv-batch``'s runs, seed S); ``dnv``, DNV's 55 baseline
 situations (``usv-encounters run`` on ``data/encounters/dnv_baseline/situations``, its
-scorecard). Per set, method and guard: runs, collisions (hulls within the 10 m margin) with
-the 95 % upper bound of their rate (one-sided Clopper-Pearson), the closest approach's 1st
-and 10th percentiles over the runs, COLREGs kept (DNV: give-way and stand-on verdicts of the
-scorecard), the largest heading swing and the largest XTE (means with 95 % Student t
-intervals), time to goal (harbor) or time lost (DNV), and the compute of one guidance step
-(the median over a nominal S1 run in this process). Writes ``leaderboard.json`` and
-``LEADERBOARD.md`` to ``--out`` (and to ``--doc``), prints the page, which ends with where
-EAW is ahead of SB-MPC and VO and where behind (only where the 95 % intervals are apart);
-``--reuse`` writes the page again from ``--out``'s ``leaderboard.json``.
+scorecard); ``otter``, the paper's S1 (n = 3) sailed by three Otter hulls (Fossen's 3-DOF
+model, its autopilot) in a 0.5 m/s cross current with noisy navigation and detections, on
+held-out trials 1..N drawn from lambda (``usv-sea``'s condition of issue 26,
+:func:`usv_sim.lab.experiments.sea.sea_scenario`; on a hull S2 is S1, which differs only in
+the t_r and v_max the hull now sets). Every method runs with the rule-aware mode off (the
+paper's field for the paper's three); the methods of ``--colregs`` (default EAW; ``''``:
+none) run a second time with it on (``guidance.colregs``). Per set, method, mode and guard:
+runs, collisions (hulls within the 10 m margin) with the 95 % upper bound of their rate
+(one-sided Clopper-Pearson), the closest approach's 1st and 10th percentiles over the runs,
+COLREGs kept (DNV: give-way and stand-on verdicts of the scorecard), the largest heading
+swing and the largest XTE (means with 95 % Student t intervals), time to goal (harbor,
+otter) or time lost (DNV), and the compute of one guidance step (the median over a nominal
+S1 run in this process). Writes ``leaderboard.json`` and ``LEADERBOARD.md`` to ``--out``
+(and to ``--doc``), prints the page, which ends with where EAW, with the rule-aware mode and
+without, is ahead of SB-MPC and VO and where behind (only where the 95 % intervals are
+apart); ``--reuse`` writes the page again from ``--out``'s ``leaderboard.json``.
 """
 
 import argparse
@@ -28,14 +36,19 @@ from typing import Dict, List, Optional, Sequence
 
 from usv_guidance.params import METHODS
 from usv_sim.lab.batch import run_batch
+from usv_sim.lab.cluster.executors import LocalExecutor
+from usv_sim.lab.cluster.runs import make_payload, RunSpec
 from usv_sim.lab.encounters.cli import main as encounters_main
+from usv_sim.lab.experiments.sea import sea_scenario
 from usv_sim.lab.experiments.stats import collision_upper_bound, mean_interval, percentiles
 from usv_sim.sim.runner import cached_map, make_guidance, scenario_path
-from usv_sim.sim.scenario import load_scenario, resolve_scenario
+from usv_sim.sim.scenario import apply_params, load_scenario, resolve_scenario
 from usv_sim.sim.world import World
 
-SETS = ('harbor', 'dnv')
+SETS = ('harbor', 'dnv', 'otter')
 HARBOR = ('s1_n3', 's2_n3')
+OTTER = ('s1_n3', 'otter', 0.5, 'cross', True)
+"""The otter set's condition: base scenario, vessel, current [m/s], side, noise on."""
 SEED = 918
 """Held-out: no tuning or calibration of this project used it."""
 
@@ -58,9 +71,11 @@ def dnv_folder() -> str:
                             f'{here} (run from a checkout)')
 
 
-def step_cost_us(method: str, seconds: float = 120.0) -> float:
+def step_cost_us(method: str, seconds: float = 120.0, colregs: bool = False) -> float:
     """Return the median cost of one guidance step [us] over a nominal S1 run's first ticks."""
     sc = load_scenario('s1_n3')
+    if colregs:
+        sc = apply_params(sc, {'colregs': True})
     path = scenario_path(sc)
     world = World(sc, path)
     guidance = make_guidance(sc, method, path, cached_map(sc.map_yaml)[1], guard=False)
@@ -77,18 +92,32 @@ def step_cost_us(method: str, seconds: float = 120.0) -> float:
 
 
 def harbor_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
-                jobs: int) -> List[Dict[str, object]]:
+                jobs: int, colregs: bool = False) -> List[Dict[str, object]]:
     """Return the harbor set's rows: lambda and family trials 1..trials of S1 and S2."""
     paths = [resolve_scenario(s) for s in HARBOR]
     rows = []
     for family in (False, True):
         got, _ = run_batch(paths, methods, trials, seed, jobs, False, family=family,
-                           guard=guard, first_trial=1)
+                           guard=guard, first_trial=1, colregs=colregs)
         rows += got
     return rows
 
 
-def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str):
+def otter_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
+               jobs: int, colregs: bool = False) -> List[Dict[str, object]]:
+    """Return the otter set's rows: trials 1..trials of :data:`OTTER`, per method."""
+    base, vessel, current, side, noise = OTTER
+    payload = make_payload(sea_scenario(load_scenario(base), vessel, current, side, noise))
+    specs = [RunSpec(0, m, t, seed, guard=guard,
+                     overrides=(('colregs', True),) if colregs else ())
+             for m in methods for t in range(1, trials + 1)]
+    rows: Dict[int, Dict[str, object]] = {}
+    for i, row, _ in LocalExecutor(jobs).run([payload], specs):
+        rows[i] = row
+    return [rows[i] for i in range(len(specs))]
+
+
+def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str, colregs: bool = False):
     """
     Return the DNV set's (runs, scorecard) rows, run by usv-encounters into ``out``.
 
@@ -102,7 +131,8 @@ def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str):
             done = {r['method'] for r in json.load(f) if bool(r['guard']) == guard}
     if not set(methods) <= done:
         argv = ['run', dnv_folder(), '--methods', ','.join(methods), '--out', out,
-                '--no-figures', '--jobs', str(jobs)] + (['--guard'] if guard else [])
+                '--no-figures', '--jobs', str(jobs)] + (['--guard'] if guard else []) + (
+                    ['--colregs'] if colregs else [])
         if encounters_main(argv) != 0:
             raise RuntimeError(f'usv-encounters {" ".join(argv)} failed')
     else:
@@ -115,12 +145,14 @@ def dnv_rows(methods: Sequence[str], guard: bool, jobs: int, out: str):
 
 
 def entry(set_name: str, method: str, guard: bool, rows: Sequence[Dict[str, object]],
-          cards: Sequence[Dict[str, object]] = (), step_us: float = float('nan')) -> dict:
-    """Return one line of the leaderboard from a set's rows of one method and guard."""
+          cards: Sequence[Dict[str, object]] = (), step_us: float = float('nan'),
+          colregs: bool = False) -> dict:
+    """Return one line of the leaderboard from a set's rows of one method, mode and guard."""
     n = len(rows)
     hits = sum(bool(r['collided']) for r in rows)
     closest = percentiles([float(r['min_obstacle_distance_m']) for r in rows], (1, 10))
-    out = {'set': set_name, 'method': method, 'guard': guard, 'runs': n, 'collisions': hits,
+    out = {'set': set_name, 'method': method, 'colregs': colregs, 'guard': guard, 'runs': n,
+           'collisions': hits,
            'collision_rate_upper_95': collision_upper_bound(hits, n) if n else float('nan'),
            'closest_p1_m': closest['p1'], 'closest_p10_m': closest['p10'],
            'swing_rad': mean_interval([float(r['max_heading_change_rad']) for r in rows]),
@@ -155,26 +187,39 @@ def _compare(ours: dict, theirs: dict, lower_better: bool = True) -> str:
     return 'level (intervals overlap)'
 
 
+def label(t: dict) -> str:
+    """Return a line's method as the page names it: ``eaw + rules`` with the rule-aware mode."""
+    return t['method'] + (' + rules' if t.get('colregs') else '')
+
+
 def verdicts(table: Sequence[dict], ours: str = 'eaw') -> List[str]:
-    """Return, per set and guard, where ``ours`` is ahead of or behind sbmpc and vo."""
+    """
+    Return, per set and guard, where ``ours`` is ahead of or behind sbmpc and vo.
+
+    ``ours`` with the rule-aware mode and without (each line of it), against each standard
+    method's own line (their COLREGs logic is their own: their rule-aware lines, if any were
+    run, are not compared).
+    """
     out = []
     for t in table:
-        if t['method'] not in ('sbmpc', 'vo'):
+        if t['method'] not in ('sbmpc', 'vo') or t.get('colregs'):
             continue
-        mine = next((u for u in table if u['method'] == ours and u['set'] == t['set']
-                     and u['guard'] == t['guard']), None)
-        if mine is None:
-            continue
-        hits = (f"collisions {mine['collisions']}/{mine['runs']} against "
-                f"{t['collisions']}/{t['runs']}")
-        out.append(
-            f"- {t['set']}, guard {'on' if t['guard'] else 'off'}, {ours.upper()} against "
-            f"{t['method']}: {hits}; largest swing {_ci(mine['swing_rad'], 2)} against "
+        for mine in (u for u in table if u['method'] == ours and u['set'] == t['set']
+                     and u['guard'] == t['guard']):
+            out.append(_verdict(mine, t))
+    return out
+
+
+def _verdict(mine: dict, t: dict) -> str:
+    hits = (f"collisions {mine['collisions']}/{mine['runs']} against "
+            f"{t['collisions']}/{t['runs']}")
+    return (f"- {t['set']}, guard {'on' if t['guard'] else 'off'}, {mine['method'].upper()}"
+            f"{' + rules' if mine.get('colregs') else ''} against {t['method']}: {hits}; "
+            f"largest swing {_ci(mine['swing_rad'], 2)} against "
             f"{_ci(t['swing_rad'], 2)} rad: {_compare(mine['swing_rad'], t['swing_rad'])}; "
             f"largest XTE {_ci(mine['xte_m'])} against {_ci(t['xte_m'])} m: "
             f"{_compare(mine['xte_m'], t['xte_m'])}; closest p1 {mine['closest_p1_m']:.1f} "
             f"against {t['closest_p1_m']:.1f} m")
-    return out
 
 
 def markdown(table: Sequence[dict], command: str) -> str:
@@ -188,14 +233,15 @@ def markdown(table: Sequence[dict], command: str) -> str:
             continue
         last = 'time lost [s]' if set_name == 'dnv' else 'time to goal [s] (at goal)'
         lines += [f'## {set_name}', '',
-                  '| method | guard | runs | collisions (95 % upper rate) | closest p1 / p10 '
-                  '[m] | give-way kept | stand-on kept | largest swing [rad] | largest XTE '
-                  f'[m] | {last} | step [us] |', '|' + '---|' * 11]
+                  '| method | rules | guard | runs | collisions (95 % upper rate) | closest '
+                  'p1 / p10 [m] | give-way kept | stand-on kept | largest swing [rad] | '
+                  f'largest XTE [m] | {last} | step [us] |', '|' + '---|' * 12]
         for t in rows:
             end = (_ci(t['time_lost_s']) if set_name == 'dnv'
                    else f"{_ci(t['time_to_goal_s'], 0)} ({t['at_goal']})")
             lines.append(
-                f"| {t['method']} | {'on' if t['guard'] else 'off'} | {t['runs']} | "
+                f"| {t['method']} | {'on' if t.get('colregs') else 'off'} | "
+                f"{'on' if t['guard'] else 'off'} | {t['runs']} | "
                 f"{t['collisions']} ({100 * t['collision_rate_upper_95']:.0f} %) | "
                 f"{t['closest_p1_m']:.1f} / {t['closest_p10_m']:.1f} | {t['give_way_kept']} | "
                 f"{t['stand_on_kept']} | {_ci(t['swing_rad'], 2)} | {_ci(t['xte_m'])} | {end} | "
@@ -210,10 +256,24 @@ def markdown(table: Sequence[dict], command: str) -> str:
     return '\n'.join(lines)
 
 
+def set_rows(set_name: str, methods: Sequence[str], guard: bool, colregs: bool,
+             args: argparse.Namespace):
+    """Return one set's (rows, scorecard rows) of ``methods`` with one guard and mode."""
+    print(f'usv-leaderboard: {set_name}, guard {"on" if guard else "off"}, rule-aware mode '
+          f'{"on" if colregs else "off"}: {", ".join(methods)}', file=sys.stderr)
+    if set_name == 'dnv':
+        folder = f'dnv{"-colregs" if colregs else ""}{"-guard" if guard else ""}'
+        return dnv_rows(methods, guard, args.jobs, os.path.join(args.out, folder), colregs)
+    rows_of = harbor_rows if set_name == 'harbor' else otter_rows
+    return rows_of(methods, guard, args.trials, args.seed, args.jobs, colregs), []
+
+
 def main(argv: Optional[List[str]] = None) -> int:
     """Run the sets; print and write the leaderboard; exit 2 on bad input."""
     p = argparse.ArgumentParser(prog='usv-leaderboard', description=__doc__.split('\n')[1])
     p.add_argument('--methods', default=','.join(METHODS))
+    p.add_argument('--colregs', default='eaw',
+                   help="methods that also run with the rule-aware mode on ('': none)")
     p.add_argument('--sets', default=','.join(SETS))
     p.add_argument('--trials', type=int, default=5, help='held-out trials per kind (harbor)')
     p.add_argument('--seed', type=int, default=SEED)
@@ -224,8 +284,9 @@ def main(argv: Optional[List[str]] = None) -> int:
                    help="write the page again from --out's leaderboard.json, running nothing")
     args = p.parse_args(argv)
     methods = [m for m in args.methods.split(',') if m]
+    ruled = [m for m in args.colregs.split(',') if m]
     sets = [s for s in args.sets.split(',') if s]
-    bad = [m for m in methods if m not in METHODS] + [s for s in sets if s not in SETS]
+    bad = [m for m in methods + ruled if m not in METHODS] + [s for s in sets if s not in SETS]
     if bad or not methods or not sets or args.trials < 1:
         what = ', '.join(bad) or 'methods, sets or trials'
         print(f'usv-leaderboard: unknown or missing: {what}; methods {", ".join(METHODS)}; '
@@ -240,19 +301,18 @@ def main(argv: Optional[List[str]] = None) -> int:
         with open(saved, encoding='utf-8') as f:
             table = json.load(f)
         sets = []
-    costs = {m: step_cost_us(m) for m in methods} if sets else {}
+    modes = [(False, methods)] + ([(True, ruled)] if ruled else [])
+    costs = {(m, rules): step_cost_us(m, colregs=rules) for rules, ms in modes for m in ms
+             } if sets else {}
     for set_name in sets:
         for guard in (False, True):
-            print(f'usv-leaderboard: {set_name}, guard {"on" if guard else "off"}',
-                  file=sys.stderr)
-            if set_name == 'harbor':
-                rows, cards = harbor_rows(methods, guard, args.trials, args.seed, args.jobs), []
-            else:
-                rows, cards = dnv_rows(methods, guard, args.jobs, os.path.join(
-                    args.out, f'dnv{"-guard" if guard else ""}'))
-            for m in methods:
-                table.append(entry(set_name, m, guard, [r for r in rows if r['method'] == m],
-                                   [c for c in cards if c['method'] == m], costs[m]))
+            for rules, ms in modes:
+                rows, cards = set_rows(set_name, ms, guard, rules, args)
+                for m in ms:
+                    table.append(entry(set_name, m, guard,
+                                       [r for r in rows if r['method'] == m],
+                                       [c for c in cards if c['method'] == m],
+                                       costs[(m, rules)], colregs=rules))
     os.makedirs(args.out, exist_ok=True)
     if not args.reuse:
         with open(saved, 'w', encoding='utf-8') as f:
