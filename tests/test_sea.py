@@ -1,4 +1,4 @@
-"""Beyond the unicycle on the ROS graph: a hull in a current and a wind, with noisy navigation."""
+"""Beyond the unicycle on the ROS graph: a hull in a varying current, a wind, noisy navigation."""
 
 import math
 
@@ -19,7 +19,9 @@ def _sea_scenario(tmp_path):
     # The erratic vessel starts 70 % down its lane, so that it is detected within the run.
     return encounter_scenario(
         tmp_path, 40.0, share=0.7, team=team,
-        environment={'current': {'speed_mps': 0.5, 'direction_deg': 90.0},
+        # A slowly varying current (its period short enough to vary within the 40 s run).
+        environment={'current': {'speed_mps': 0.5, 'direction_deg': 90.0, 'swing_mps': 0.2,
+                                 'veer_deg': 20.0, 'period_s': 60.0},
                      'wind': {'speed_mps': 8.0, 'direction_deg': 200.0}},
         navigation={'position_noise_std_m': 1.5, 'heading_noise_std_rad': 0.02,
                     'correlation_time_s': 20.0},

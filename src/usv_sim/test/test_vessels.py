@@ -332,6 +332,56 @@ def test_the_scenario_keys_vessel_measured_t_r_and_the_current(tmp_path):
             load_scenario(_scenario(tmp_path, team, usvs, env))
 
 
+def test_a_slowly_varying_current_swings_its_speed_and_direction_by_hand():
+    from usv_sim.sim.scenario.schema import CurrentVariation
+
+    v = CurrentVariation(swing_mps=0.2, veer_rad=math.radians(30.0), period_s=400.0)
+    east = (0.5, 0.0)  # the mean: 0.5 m/s toward the east (90 deg clockwise from north)
+    assert v.at(0.0, east) == pytest.approx(east, abs=1e-12)
+    flood = math.radians(120.0)  # a quarter period: speed and direction at their largest
+    assert v.at(100.0, east) == pytest.approx((0.7 * math.sin(flood), 0.7 * math.cos(flood)))
+    slack = math.radians(60.0)
+    assert v.at(300.0, east) == pytest.approx((0.3 * math.sin(slack), 0.3 * math.cos(slack)))
+    assert v.at(400.0, east) == pytest.approx(east, abs=1e-12)
+    # About no mean current the stream flows along direction_rad and reverses (ebb, flood).
+    tide = CurrentVariation(swing_mps=0.3, period_s=400.0, direction_rad=math.pi / 2)
+    assert tide.at(100.0, (0.0, 0.0)) == pytest.approx((0.3, 0.0), abs=1e-12)
+    assert tide.at(300.0, (0.0, 0.0)) == pytest.approx((-0.3, 0.0), abs=1e-12)
+
+
+def test_the_varying_current_keys_and_what_the_world_feels(tmp_path):
+    from dataclasses import replace
+    from usv_sim.sim.runner import scenario_path
+    from usv_sim.sim.world import FAILSAFE, World
+
+    constant = load_scenario(_scenario(tmp_path, environment={
+        'current': {'speed_mps': 0.5, 'direction_deg': 90.0}}))
+    assert constant.current_variation is None  # the constant current, exactly as before
+    assert constant.current_at(123.4) is constant.current_mps
+    sc = load_scenario(_scenario(tmp_path, environment={'current': {
+        'speed_mps': 0.5, 'direction_deg': 90.0, 'swing_mps': 0.2, 'veer_deg': 30.0,
+        'period_s': 400.0}}))
+    v = sc.current_variation
+    assert (v.swing_mps, v.period_s) == (0.2, 400.0)
+    assert v.veer_rad == pytest.approx(math.radians(30.0))
+    assert sc.current_at(100.0) == v.at(100.0, sc.current_mps)
+    # A stopped unicycle drifts by the current of each tick's start time.
+    world = World(replace(sc, duration_s=20.0), scenario_path(sc))
+    world.states = {i: replace(s, speed=0.0) for i, s in world.states.items()}
+    x0, y0 = world.states[1].x, world.states[1].y
+    drift = [0.0, 0.0]
+    for k in range(50):
+        e, n = sc.current_at(world.time_s)
+        drift[0] += e * sc.dt_s
+        drift[1] += n * sc.dt_s
+        world.step({i: FAILSAFE for i in world.states})
+    assert (world.states[1].x - x0, world.states[1].y - y0) == pytest.approx(drift, abs=1e-9)
+    for current, key in (({'period_s': 0.0}, 'period_s'), ({'veer_deg': 200.0}, 'veer_deg'),
+                         ({'swing_mps': -0.1}, 'swing_mps')):
+        with pytest.raises(ScenarioError, match=f'environment.current.{key}'):
+            load_scenario(_scenario(tmp_path, environment={'current': current}))
+
+
 def test_a_run_with_hulls_and_a_current_is_reproducible_and_drifts(tmp_path):
     from usv_sim.sim.runner import run
     from dataclasses import replace

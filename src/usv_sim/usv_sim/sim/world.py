@@ -255,7 +255,7 @@ class World:
         usvs = list(self.states.values())
         for o in self.obstacles:
             o.step(usvs, self.dt_s, self.dt_ns)
-        current, wind = self.scenario.current_mps, self.scenario.wind_mps
+        current, wind = self.scenario.current_at(self.time_s), self.scenario.wind_mps
         self.states = {
             i: self.vessels[i].step(s, commands.get(i, FAILSAFE), self.scenario.limits(i),
                                     self.dt_s, current, wind)

@@ -11,9 +11,9 @@ from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.obstacle import BEHAVIORS, ObstacleConfig
 from usv_sim.sim.scenario.params_file import apply_params, load_params_file
-from usv_sim.sim.scenario.schema import (DEFAULT_START_TIME, Family, FORMATIONS, ObstacleSpec,
-                                         read_yaml, Region, Scenario, ScenarioError,
-                                         TURN_DIRECTIONS, UsvSpec)
+from usv_sim.sim.scenario.schema import (CurrentVariation, DEFAULT_START_TIME, Family,
+                                         FORMATIONS, ObstacleSpec, read_yaml, Region,
+                                         Scenario, ScenarioError, TURN_DIRECTIONS, UsvSpec)
 from usv_sim.sim.scenario.start_time import parse_start_time
 from usv_sim.sim.scenario.typed import GUIDANCE_ALIASES, read_params as _params
 from usv_sim.sim.sensing import NavigationConfig, SensingConfig
@@ -256,9 +256,14 @@ def load_scenario(name_or_path: str) -> Scenario:
     usvs = tuple(UsvSpec(i, UsvLimits(*limits[i]), offsets[i], hulls[i], vessels[i])
                  for i in ids)
     environment = top.sub('environment', ('current', 'wind'))
-    current = environment.sub('current', ('speed_mps', 'direction_deg'))
+    current = environment.sub(
+        'current', ('speed_mps', 'direction_deg', 'swing_mps', 'veer_deg', 'period_s'))
     c_speed = current.number('speed_mps', 0.0, lo=0.0, hi=20.0)
     c_dir = math.radians(current.number('direction_deg', 0.0, lo=-360.0, hi=360.0))
+    variation = CurrentVariation(
+        current.number('swing_mps', 0.0, lo=0.0, hi=20.0),
+        math.radians(current.number('veer_deg', 0.0, lo=0.0, hi=180.0)),
+        current.number('period_s', 600.0, lo=0.0, lo_open=True, hi=1e6), c_dir)
     wind = environment.sub('wind', ('speed_mps', 'direction_deg'))
     w_speed = wind.number('speed_mps', 0.0, lo=0.0, hi=60.0)
     w_from = math.radians(wind.number('direction_deg', 0.0, lo=-360.0, hi=360.0))
@@ -341,6 +346,7 @@ def load_scenario(name_or_path: str) -> Scenario:
             correlation_time_s=nav.number('correlation_time_s', 0.0, lo=0.0)),
         source=os.path.abspath(path), guard=guard, guard_params=guard_params,
         current_mps=(c_speed * math.sin(c_dir), c_speed * math.cos(c_dir)),
+        current_variation=variation if variation.swing_mps or variation.veer_rad else None,
         # The wind blows from w_from (clockwise from north): the air moves the other way.
         wind_mps=(-w_speed * math.sin(w_from), -w_speed * math.cos(w_from)))
     params_file = top.raw('params')

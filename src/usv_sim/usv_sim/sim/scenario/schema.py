@@ -58,7 +58,10 @@ Schema (defaults in brackets)::
     environment:
       current: {speed_mps [0], direction_deg [0]}   a uniform current, flowing toward
                                    direction_deg (clockwise from north): it carries every
-                                   vessel (the hulls through their relative velocity)
+                                   vessel (the hulls through their relative velocity);
+               {swing_mps [0], veer_deg [0], period_s [600]}   slowly varying: its speed
+                                   and direction swing by these amplitudes, sinusoidally
+                                   over period_s (CurrentVariation)
       wind: {speed_mps [0], direction_deg [0]}   a uniform wind, blowing from direction_deg
                                    (clockwise from north): on the hulls by their wind
                                    coefficients (usv_sim.sim.vessels.wind); the unicycle,
@@ -85,6 +88,7 @@ the frame of the path's first segment (along = forward, across = to port).
 """
 
 from dataclasses import dataclass
+import math
 from typing import Any, Dict, List, Optional, Tuple
 
 from usv_guidance.guard import GuardParams
@@ -169,6 +173,41 @@ class ObstacleSpec:
 
 
 @dataclass(frozen=True)
+class CurrentVariation:
+    """
+    A slowly varying current (environment.current; beyond a constant one).
+
+    About a mean current of speed U toward direction D (the scenario's ``current_mps``), at
+    time t the current flows at speed ``U + swing_mps sin(2 pi t / period_s)`` toward
+    ``D + veer_rad sin(2 pi t / period_s)`` (clockwise from north): a tidal stream or an
+    eddy, deterministic so that runs repeat. A speed that swings below zero reverses the
+    stream (ebb after flood). The hulls take it, as the constant current, through their
+    velocity relative to the water (Fossen 2021, Section 10.3, whose irrotational-current
+    model assumes the current changes slowly: keep period_s many times the hull's time
+    constants).
+
+    :ivar swing_mps: amplitude of the speed [m/s] (0: constant).
+    :ivar veer_rad: amplitude of the direction [rad] (0: constant).
+    :ivar period_s: period of both [s].
+    :ivar direction_rad: D where the mean current is zero (its direction_deg) [rad].
+    """
+
+    swing_mps: float = 0.0
+    veer_rad: float = 0.0
+    period_s: float = 600.0
+    direction_rad: float = 0.0
+
+    def at(self, t_s: float, mean_mps: Tuple[float, float]) -> Tuple[float, float]:
+        """Return the current's velocity (east, north) at ``t_s`` about ``mean_mps`` [m/s]."""
+        speed = math.hypot(mean_mps[0], mean_mps[1])
+        direction = math.atan2(mean_mps[0], mean_mps[1]) if speed > 0.0 else self.direction_rad
+        phase = math.sin(2.0 * math.pi * t_s / self.period_s)
+        speed += self.swing_mps * phase
+        direction += self.veer_rad * phase
+        return (speed * math.sin(direction), speed * math.cos(direction))
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario (see the module docstring for the meaning of each field)."""
 
@@ -194,7 +233,9 @@ class Scenario:
     guard_params: GuardParams = GuardParams()
     start_ns: int = 0
     current_mps: Tuple[float, float] = (0.0, 0.0)
-    """The water's velocity (east, north) [m/s] (environment.current)."""
+    """The water's velocity (east, north) [m/s] (environment.current), its mean if varying."""
+    current_variation: Optional[CurrentVariation] = None
+    """The current's slow variation (None: constant, ``current_mps``)."""
     wind_mps: Tuple[float, float] = (0.0, 0.0)
     """The air's velocity (east, north) [m/s] (environment.wind: it blows *from* its
     direction_deg, so the air moves the other way)."""
@@ -204,6 +245,12 @@ class Scenario:
     def usv_ids(self) -> Tuple[int, ...]:
         """Return the team's ids, in order."""
         return tuple(u.usv_id for u in self.usvs)
+
+    def current_at(self, t_s: float) -> Tuple[float, float]:
+        """Return the water's velocity (east, north) at sim time ``t_s`` [m/s]."""
+        if self.current_variation is None:
+            return self.current_mps
+        return self.current_variation.at(t_s, self.current_mps)
 
     def limits(self, usv_id: int) -> UsvLimits:
         """Return the limits of USV ``usv_id``."""
