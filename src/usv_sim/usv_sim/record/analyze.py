@@ -66,9 +66,11 @@ class Run:
         """Return the run's metrics as a usv-batch row."""
         a = self.arrays
         goal = a['times_s'][-1] if self.status.get('goal_reached') else None
+        clearance = self.status.get('clearance_m')  # hull radii summed, (n, m); None: points
         m = run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
                         goal, float(self.status.get('collision_distance_m', 10.0)),
-                        a['guard'])
+                        a['guard'], None if clearance is None else np.asarray(clearance,
+                                                                              dtype=float))
         row = {'scenario': self.scenario, 'method': self.method,
                'trial': self.status.get('trial', 0), 'seed': self.status.get('seed', 0),
                'family': bool(self.status.get('family', False)),

@@ -200,6 +200,7 @@ class Supervisor:
             'obstacle_ids': [o.obstacle_id for o in w.obstacles],
             'trial': trial, 'seed': w.seed, 'family': family,
             'collision_distance_m': scenario.guidance.collision_distance_m,
+            'clearance_m': scenario.clearance_matrix(),
             'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
             'on_missing_node': s.on_missing,
             'failsafe_ticks': {str(k): v for k, v in s.failsafe_ticks.items()},
