@@ -15,7 +15,9 @@ def _sea_scenario(tmp_path):
 
     with open(resolve_scenario('s1_n3'), encoding='utf-8') as f:
         doc = yaml.safe_load(f)
-    team = dict(doc['team'], vessel='otter', t_r_s=57.3, v_max_mps=3.0)
+    # A hull circle of 1 m: the guidance counts the distance between the hulls (the nodes
+    # get it as clearance_m).
+    team = dict(doc['team'], vessel='otter', t_r_s=57.3, v_max_mps=3.0, hull_radius_m=1.0)
     # The erratic vessel starts 70 % down its lane, so that it is detected within the run.
     return encounter_scenario(
         tmp_path, 40.0, share=0.7, team=team,

@@ -421,3 +421,42 @@ def test_sbmpc_starts_nominal_and_re_decides_by_its_own_clock():
         0.0, 1.0, 0.0)
     first = mpc.behaviour(20.0, 0.0, 0.0, 0.0, V, 0.0, V, W_MAX, A_MAX, [head_on()])
     assert mpc.behaviour(24.9, 0.0, 0.0, 0.0, V, 0.0, V, W_MAX, A_MAX, [head_on()]) is first
+
+
+@pytest.mark.parametrize('cls, changes, field', [
+    (SbmpcParams, {'horizon_s': 0.0}, 'horizon_s'),
+    (SbmpcParams, {'step_s': 61.0}, 'step_s'),
+    (SbmpcParams, {'period_s': -5.0}, 'period_s'),
+    (SbmpcParams, {'d_safe_m': 0.0}, 'd_safe_m'),
+    (SbmpcParams, {'k_land': -1.0}, 'k_land'),
+    (SbmpcParams, {'q': math.inf}, 'q'),
+    (SbmpcParams, {'kappa': True}, 'kappa'),
+    (SbmpcParams, {'speed_factors': (0.5, 1.5)}, 'speed_factors'),
+    (SbmpcParams, {'speed_factors': ()}, 'speed_factors'),
+    (SbmpcParams, {'course_offsets_deg': (-200.0, 0.0)}, 'course_offsets_deg'),
+    (SbmpcParams, {'course_offsets_deg': 'port'}, 'course_offsets_deg'),
+    (SbmpcParams, {'course_offsets_deg': (0.0, math.nan)}, 'course_offsets_deg'),
+    (VoParams, {'horizon_s': 0.0}, 'horizon_s'),
+    (VoParams, {'reach_s': 0.0}, 'reach_s'),
+    (VoParams, {'heading_step_deg': 0.0}, 'heading_step_deg'),
+    (VoParams, {'margin_m': -1.0}, 'margin_m'),
+    (VoParams, {'speed_shares': (0.0, 2.0)}, 'speed_shares'),
+])
+def test_the_methods_tunables_refuse_values_out_of_range_naming_the_field(cls, changes, field):
+    with pytest.raises(ValueError, match=f'^{field} must'):
+        cls(**changes)
+
+
+def test_the_methods_tunables_take_lists_and_ints_as_floats_and_reach_the_avoider():
+    import array
+
+    p = SbmpcParams(course_offsets_deg=[-30, 0, 30], speed_factors=array.array('d', [1.0]),
+                    period_s=3, step_s=60.0)
+    assert p.course_offsets_deg == (-30.0, 0.0, 30.0) and p.speed_factors == (1.0,)
+    assert isinstance(p.period_s, float) and p == SbmpcParams(
+        course_offsets_deg=(-30.0, 0.0, 30.0), speed_factors=(1.0,), period_s=3.0, step_s=60)
+    assert SbmpcParams(d_close_m=0.0).d_close_m == 0.0  # >= 0 where 0 means a thing
+    v = VoParams(speed_shares=[0, 1], margin_m=0)
+    assert v.speed_shares == (0.0, 1.0) and v.margin_m == 0.0
+    a = Avoider('sbmpc', p, v)
+    assert a.sbmpc.params is p and a.vo is v

@@ -70,6 +70,8 @@ from usv_guidance import potentials
 from usv_guidance.guard import GuardParams, SafetyGuard
 from usv_guidance.land import LandField
 from usv_guidance.methods.avoid import Avoider, AVOIDERS
+from usv_guidance.methods.sbmpc import SbmpcParams
+from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_guidance.path_geometry import PolylineDistance
 from usv_guidance.prediction import ObstacleTrack
@@ -148,7 +150,8 @@ class UsvGuidance:
                  params: GuidanceParams, path: WaypointPath, dt_s: float,
                  land: Optional[LandField] = None, guard: Optional[GuardParams] = None,
                  clearance: Optional[Mapping[int, float]] = None,
-                 mode: Optional[ModeParams] = None) -> None:
+                 mode: Optional[ModeParams] = None, sbmpc: Optional[SbmpcParams] = None,
+                 vo: Optional[VoParams] = None) -> None:
         """
         Set up the guidance of USV ``usv_id``.
 
@@ -160,6 +163,8 @@ class UsvGuidance:
             obstacle not named (or None) is a point, as in the paper.
         :param mode: the rule-aware mode's tunables (used when ``params.colregs``; None: the
             defaults).
+        :param sbmpc: SB-MPC's tunables (``method: sbmpc``; None: the defaults).
+        :param vo: the velocity obstacle's tunables (``method: vo``; None: the defaults).
         :raises ValueError: unknown method or non-positive dt.
         """
         if method not in METHODS:
@@ -185,7 +190,8 @@ class UsvGuidance:
         if params.colregs:
             cap = limits.v_max_mps * (params.leader_speed_ratio if self.is_leader else 1.0)
             self.rules = RuleMode(mode or ModeParams(), limits.t_r_s, cap, self.is_leader)
-        self.avoider = Avoider(method) if method in AVOIDERS else None
+        self.avoider = Avoider(method, sbmpc or SbmpcParams(), vo or VoParams()) \
+            if method in AVOIDERS else None
         self.set_path(path)
 
     @property

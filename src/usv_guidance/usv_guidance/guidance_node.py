@@ -26,7 +26,12 @@ Parameters: ``usv_id``, ``leader_id``, ``team`` (ids), ``method`` (unweighted, a
 ``marker_every_n_ticks``, every field of :class:`usv_guidance.params.GuidanceParams` under
 its own name (a set-parameter that GuidanceParams refuses is rejected and the old value kept),
 ``guard`` (the safety guard, beyond the paper; default false) and every field of
-:class:`usv_guidance.guard.GuardParams` as ``guard.<field>`` (read at start-up).
+:class:`usv_guidance.guard.GuardParams` as ``guard.<field>``, every field of
+:class:`usv_guidance.methods.sbmpc.SbmpcParams` as ``sbmpc.<field>`` and of
+:class:`usv_guidance.methods.vo.VoParams` as ``vo.<field>`` (the methods sbmpc and vo), and
+``clearance_m``, the hull clearance per obstacle (:func:`usv_msgs_py.domain.format_clearance`:
+``'id:metres ...'``, the sums of this USV's and each obstacle's hull radii; ``''``: points, as
+in the paper), all read at start-up.
 """
 
 from dataclasses import fields
@@ -44,10 +49,12 @@ from sensor_msgs.msg import JointState, PointCloud2
 from usv_guidance.guard import GUARD_STATES, GuardParams
 from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
+from usv_guidance.methods.sbmpc import SbmpcParams
+from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py import display, names
 from usv_msgs_py.cdr import odometry_state
-from usv_msgs_py.domain import Command, STOP_STAMP_NS, UsvLimits, UsvState
+from usv_msgs_py.domain import Command, parse_clearance, STOP_STAMP_NS, UsvLimits, UsvState
 from usv_msgs_py.ros import convert, qos
 from usv_msgs_py.ros.executor import run_node
 from usv_msgs_py.ros.params import (declare, declare_dataclass, ivar_docs, ParameterError,
@@ -92,6 +99,18 @@ class GuidanceNode(Node):
         declare_dataclass(self, GuardParams(), 'guard.', ivar_docs(GuardParams),
                           {f.name: (0.0, None) for f in fields(GuardParams)})
         guard_params = read_dataclass(self, GuardParams, 'guard.')
+        methods = {}
+        for prefix, cls in (('sbmpc.', SbmpcParams), ('vo.', VoParams)):
+            declare_dataclass(self, cls(), prefix, ivar_docs(cls),
+                              {f.name: (0.0, None) for f in fields(cls)})
+            methods[prefix[:-1]] = read_dataclass(self, cls, prefix)
+        self.methods = methods
+        text = declare(self, 'clearance_m', '',
+                       "hull clearance per obstacle, 'id:metres ...' ('': points)")
+        try:
+            self.clearance = parse_clearance(text)
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'clearance_m': {exc}") from None
         if self.method not in METHODS:
             raise ParameterError(f"parameter 'method': expected one of {', '.join(METHODS)}, "
                                  f'got {self.method!r}')
@@ -147,7 +166,8 @@ class GuidanceNode(Node):
         if self.guidance is None:
             self.guidance = UsvGuidance(self.usv_id, self.leader_id, self.limits, self.method,
                                         self.params, path, self.dt_s, self.land,
-                                        self.guard_params)
+                                        self.guard_params, self.clearance or None,
+                                        **self.methods)
         else:
             self.guidance.set_path(path)
         self._step()

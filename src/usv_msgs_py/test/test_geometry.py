@@ -52,3 +52,16 @@ def test_a_unit_quaternion_is_not_normalized_so_its_yaw_is_the_same_float():
 def test_a_quaternion_of_any_norm_gives_its_heading(scale):
     x, y, z, w = (scale * c for c in yaw_to_quaternion(2.5))
     assert quaternion_to_yaw(x, y, z, w) == pytest.approx(2.5, abs=1e-12)
+
+
+def test_the_hull_clearances_read_back_bit_for_bit():
+    from usv_msgs_py.domain import format_clearance, parse_clearance
+
+    clearance = {5: 0.1 + 0.2, 4: 35.236, 7: 0.0}
+    text = format_clearance(clearance)
+    assert text == '4:35.236 5:0.30000000000000004 7:0.0'
+    assert parse_clearance(text) == clearance and parse_clearance('') == {}
+    assert format_clearance({}) == ''
+    for bad in ('4', '4:x', 'x:1.0', '-1:2.0', '4:-1.0', '4:nan', '4:1.0 4:2.0', '4;1.0'):
+        with pytest.raises(ValueError, match='clearance_m'):
+            parse_clearance(bad)

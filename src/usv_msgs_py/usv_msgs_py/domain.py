@@ -7,7 +7,7 @@ round-trip through ``builtin_interfaces/Time`` exactly.
 
 from dataclasses import dataclass
 import math
-from typing import Sequence, Tuple
+from typing import Dict, Sequence, Tuple
 
 Point2 = Tuple[float, float]
 
@@ -150,3 +150,30 @@ class UsvLimits:
     def w_max(self) -> float:
         """Largest turn rate omega_max = 10 / t_r [rad/s] (Section 4.1)."""
         return 10.0 / self.t_r_s
+
+
+def format_clearance(clearance: Dict[int, float]) -> str:
+    """
+    Return per-obstacle hull clearances [m] as the guidance node's ``clearance_m`` text.
+
+    ``'4:35.2 5:12.0'``: obstacle id, a colon, the sum of the USV's and the obstacle's hull
+    radii; ids in order, floats as ``repr`` gives them (they read back bit for bit); ``''``
+    for none (every obstacle a point, the paper).
+    """
+    return ' '.join(f'{int(k)}:{float(v)!r}' for k, v in sorted(clearance.items()))
+
+
+def parse_clearance(text: str) -> Dict[int, float]:
+    """Return {obstacle id: clearance [m]} from :func:`format_clearance`'s text; ValueError."""
+    out: Dict[int, float] = {}
+    for item in text.split():
+        key, sep, value = item.partition(':')
+        try:
+            k, v = int(key), float(value)
+        except ValueError:
+            k, v = -1, math.nan
+        if not sep or k < 0 or not (math.isfinite(v) and v >= 0.0) or k in out:
+            raise ValueError(f"clearance_m must be 'id:metres' items (ids once, metres >= 0), "
+                             f'got {item!r}')
+        out[k] = v
+    return out

@@ -55,6 +55,12 @@ def write(tmp_path, change, keep_map=False):
     (lambda d: d.update(start_time='noon'), 'start_time'),
     (lambda d: d.update(start_time='1969-07-20T20:17:00Z'), 'start_time'),
     (lambda d: d.update(start_time=12), 'start_time'),
+    (lambda d: d.update(sbmpc_params={'horizon_s': 0.0}), 'sbmpc_params.horizon_s'),
+    (lambda d: d.update(sbmpc_params={'speed_factors': 1.0}), 'sbmpc_params.speed_factors'),
+    (lambda d: d.update(sbmpc_params={'course_offsets_deg': [0, 270]}),
+     'sbmpc_params.course_offsets_deg'),
+    (lambda d: d.update(vo_params={'margin': 30.0}), 'vo_params.margin'),
+    (lambda d: d.update(vo_params={'speed_shares': []}), 'vo_params.speed_shares'),
 ])
 def test_bad_scenarios_are_refused_naming_the_key(tmp_path, change, key):
     path = write(tmp_path, change, keep_map=key == 'map')
@@ -87,3 +93,33 @@ def test_start_time_is_a_real_date_in_ns_since_the_epoch(tmp_path):
     text = open(write(tmp_path, lambda d: None), encoding='utf-8').read()
     path.write_text(text + 'start_time: 2030-06-01T08:30:00Z\n')
     assert load_scenario(str(path)).start_ns == parse_start_time('2030-06-01T08:30:00Z')
+
+
+def test_the_methods_tunables_from_the_scenario_a_params_file_and_to_the_nodes(tmp_path):
+    from usv_sim.sim.node_params import node_parameters
+    from usv_sim.sim.scenario import apply_params, check_params
+
+    path = write(tmp_path, lambda d: d.update(
+        sbmpc_params={'period_s': 3, 'speed_factors': [0.5, 1]},
+        vo_params={'margin_m': 30.0}))
+    sc = load_scenario(path)
+    assert sc.sbmpc_params.period_s == 3.0 and sc.sbmpc_params.speed_factors == (0.5, 1.0)
+    assert sc.vo_params.margin_m == 30.0 and sc.vo_params.horizon_s == 60.0
+    assert load_scenario('s1_n3').sbmpc_params == sc.sbmpc_params.__class__()
+    got = check_params({'sbmpc.k_p': 2, 'vo.speed_shares': [0, 1], 'eta_2': 0.03}, 'f.yaml')
+    assert got == {'sbmpc.k_p': 2.0, 'vo.speed_shares': [0.0, 1.0], 'eta_2': 0.03}
+    applied = apply_params(sc, got)
+    assert applied.sbmpc_params.k_p == 2.0 and applied.sbmpc_params.period_s == 3.0
+    assert applied.vo_params.speed_shares == (0.0, 1.0) and applied.guidance.eta_2 == 0.03
+    for bad, key in (({'sbmpc.horizon_s': -1.0}, 'sbmpc.horizon_s'),
+                     ({'vo.speed_shares': 0.5}, 'vo.speed_shares'),
+                     ({'sbmpc.nope': 1.0}, 'sbmpc.nope'), ({'guard.radius_m': 0.0},
+                                                           'guard.radius_m')):
+        with pytest.raises(ScenarioError, match=f"f.yaml: key '{key}'"):
+            check_params(bad, 'f.yaml')
+    # usv-params hands every node the tunables and its hull clearances.
+    guidance = node_parameters(sc, 'sbmpc', 0, None)['guidance_2']
+    ros = guidance['/usv_2/guidance_node']['ros__parameters']
+    assert ros['sbmpc.period_s'] == 3.0 and ros['sbmpc.speed_factors'] == [0.5, 1.0]
+    assert ros['vo.margin_m'] == 30.0 and ros['guard.radius_m'] == sc.guard_params.radius_m
+    assert ros['clearance_m'] == '1:0.0'  # the paper's points: one obstacle, no hulls

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import math
 from typing import Callable, Optional, Sequence, Tuple
 
+from usv_guidance.methods.tunables import check
 from usv_guidance.rules.encounter import classify, relative_bearings
 from usv_guidance.rules.supervisor import Target
 from usv_msgs_py.geometry import wrap_to_pi
@@ -40,7 +41,28 @@ from usv_msgs_py.geometry import wrap_to_pi
 
 @dataclass(frozen=True)
 class SbmpcParams:
-    """The tunables of :class:`Sbmpc` (see the module docstring for their sources)."""
+    """
+    The tunables of :class:`Sbmpc` (see the module docstring for their sources).
+
+    :ivar course_offsets_deg: the behaviours' course offsets chi [deg, + to port].
+    :ivar speed_factors: the behaviours' speed factors P, shares of the nominal speed.
+    :ivar horizon_s: how far ahead each behaviour is simulated [s].
+    :ivar step_s: the time step of that simulation [s] (at most the horizon).
+    :ivar period_s: a behaviour is re-decided this often [s] (sooner for a new target).
+    :ivar d_safe_m: hazard distance between the hull circles, R_i's d_safe [m].
+    :ivar d_close_m: a target within this distance counts for the COLREGs penalty mu [m].
+    :ivar d_land_m: a predicted track this close to land costs K_land (beyond the paper) [m].
+    :ivar p: the exponent of time in the risk R_i.
+    :ivar q: the exponent of distance in the risk R_i.
+    :ivar kappa: the weight of the COLREGs penalty mu.
+    :ivar k_coll: K_coll, the collision cost per squared relative speed [s^2/m^2].
+    :ivar k_p: K_P, the cost of slowing down (1 - P).
+    :ivar k_chi: K_chi, the cost of a course offset chi^2 [1/rad^2].
+    :ivar k_dp: K_dP, the cost of changing the speed factor from the last choice.
+    :ivar k_dchi_starboard: K_dchi of a change of offset to starboard [1/rad^2].
+    :ivar k_dchi_port: K_dchi of a change of offset to port [1/rad^2].
+    :ivar k_land: K_land, the weight of the land cost.
+    """
 
     course_offsets_deg: Tuple[float, ...] = (-90.0, -75.0, -60.0, -45.0, -30.0, -15.0, 0.0,
                                              15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
@@ -61,6 +83,14 @@ class SbmpcParams:
     k_dchi_starboard: float = 0.9
     k_dchi_port: float = 1.2
     k_land: float = 10.0
+
+    def __post_init__(self) -> None:
+        """Refuse values out of range, naming the field (:func:`tunables.check`)."""
+        check(self, positive=('horizon_s', 'step_s', 'period_s', 'd_safe_m'),
+              shares=('speed_factors',), angles_deg=('course_offsets_deg',))
+        if self.step_s > self.horizon_s:
+            raise ValueError(f'step_s must be at most horizon_s ({self.horizon_s}), got '
+                             f'{self.step_s}')
 
 
 @dataclass(frozen=True)

@@ -29,13 +29,24 @@ from dataclasses import dataclass
 import math
 from typing import Optional, Sequence, Tuple
 
+from usv_guidance.methods.tunables import check
 from usv_guidance.rules.encounter import classify, relative_bearings
 from usv_guidance.rules.supervisor import Target
 
 
 @dataclass(frozen=True)
 class VoParams:
-    """The tunables of :func:`choose` (see the module docstring)."""
+    """
+    The tunables of :func:`choose` (see the module docstring).
+
+    :ivar horizon_s: the velocity obstacle's truncation: conflicts within this time count [s].
+    :ivar margin_m: the hull circles are inflated by this margin [m].
+    :ivar d_close_m: the COLREGs constraint applies to a target within this distance [m].
+    :ivar reach_s: candidates are what the turn-rate and acceleration limits reach in this
+        time [s].
+    :ivar heading_step_deg: the candidates' heading spacing [deg].
+    :ivar speed_shares: the candidates' speeds, as shares of v_max.
+    """
 
     horizon_s: float = 60.0
     margin_m: float = 40.0
@@ -43,6 +54,11 @@ class VoParams:
     reach_s: float = 1.0
     heading_step_deg: float = 10.0
     speed_shares: Tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+    def __post_init__(self) -> None:
+        """Refuse values out of range, naming the field (:func:`tunables.check`)."""
+        check(self, positive=('horizon_s', 'reach_s', 'heading_step_deg'),
+              shares=('speed_shares',))
 
 
 def conflict_time(x: float, y: float, vx: float, vy: float, t: Target, margin_m: float,

@@ -20,9 +20,11 @@ import sys
 from typing import List, Optional
 
 from usv_guidance.params import METHODS
+from usv_msgs_py.domain import format_clearance
 from usv_sim.sim.runner import check_scenario
 from usv_sim.sim.scenario import (apply_params, load_params_file, load_scenario, Scenario,
                                   ScenarioError)
+from usv_sim.sim.scenario.params_file import GROUPS
 import yaml
 
 
@@ -51,13 +53,16 @@ def node_parameters(scenario: Scenario, method: str, trial: int,
     guidance = {k: (float(v) if isinstance(v, float) else v)
                 for k, v in asdict(scenario.guidance).items()}
     guidance['guard'] = bool(scenario.guard if guard is None else guard)
-    guidance.update({f'guard.{k}': (float(v) if isinstance(v, float) else v)
-                     for k, v in asdict(scenario.guard_params).items()})
+    for group, (attr, _) in GROUPS.items():
+        guidance.update({f'{group}.{k}': (float(v) if isinstance(v, float) else (
+            [float(x) for x in v] if isinstance(v, tuple) else v))
+            for k, v in asdict(getattr(scenario, attr)).items()})
     for u in scenario.usvs:
         out[f'guidance_{u.usv_id}'] = {f'/usv_{u.usv_id}/guidance_node': {'ros__parameters': {
             **common, 'usv_id': u.usv_id, 'leader_id': scenario.leader_id, 'team': team,
             'method': method, 't_r_s': u.limits.t_r_s, 'v_max_mps': u.limits.v_max_mps,
-            'dt_s': scenario.dt_s, 'map_yaml': scenario.map_yaml, **guidance}}}
+            'dt_s': scenario.dt_s, 'map_yaml': scenario.map_yaml,
+            'clearance_m': format_clearance(scenario.clearance(u.usv_id)), **guidance}}}
     return out
 
 

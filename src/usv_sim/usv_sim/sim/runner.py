@@ -103,7 +103,8 @@ def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
     guard_params = scenario.guard_params if use_guard else None
     return {u.usv_id: UsvGuidance(u.usv_id, scenario.leader_id, u.limits, method,
                                   scenario.guidance, path, scenario.dt_s, land, guard_params,
-                                  scenario.clearance(u.usv_id) or None)
+                                  scenario.clearance(u.usv_id) or None,
+                                  sbmpc=scenario.sbmpc_params, vo=scenario.vo_params)
             for u in scenario.usvs}
 
 

@@ -152,6 +152,8 @@ def _dimension(path: str, name: str, doc: Any, kind: type) -> Dimension:
         return Dimension(name, 'choice', choices=tuple(choices))
     if kind is str:
         raise _fail(path, key, 'a text parameter takes {choices: [...]}')
+    if kind is tuple:
+        raise _fail(path, key, 'a list parameter takes {choices: [[...], ...]}')
     if 'low' not in d or 'high' not in d:
         raise _fail(path, key, 'expected {low: .., high: .. [, log: true]} or {choices: [..]}')
     lo, hi, log = d['low'], d['high'], d.get('log', False)
@@ -225,7 +227,8 @@ def load_spec(path: str) -> TuneSpec:
             near = difflib.get_close_matches(str(name), list(known), 1)
             hint = f"; did you mean '{near[0]}'?" if near else ''
             raise _fail(path, f'parameters.{name}', 'unknown parameter (not a field of '
-                        f'GuidanceParams nor guard.<field of GuardParams>){hint}')
+                        'GuidanceParams nor guard.<field of GuardParams>, sbmpc.<field of '
+                        f'SbmpcParams> or vo.<field of VoParams>){hint}')
     dims = tuple(_dimension(path, name, v, known[name]) for name, v in space.items())
     train = _trial_set(path, top.get('train'), 'train', None)
     evaluate = _trial_set(path, top.get('evaluate'), 'evaluate', train)

@@ -1,5 +1,5 @@
 """
-Parameter files: a ROS 2 parameter file (node key ``/**``) of guidance and guard overrides.
+Parameter files: a ROS 2 parameter file (node key ``/**``) of guidance and method overrides.
 
 The format and what it changes are described in :mod:`usv_sim.sim.scenario.schema`.
 """
@@ -9,6 +9,8 @@ import os
 from typing import Any, Dict
 
 from usv_guidance.guard import GuardParams
+from usv_guidance.methods.sbmpc import SbmpcParams
+from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams
 from usv_sim.sim.scenario.schema import read_yaml, Scenario, ScenarioError
 import yaml
@@ -16,15 +18,34 @@ import yaml
 
 PARAMS_NODE_KEY = '/**'
 """A parameter file's node key: every node reads it (rcl's wildcard)."""
+GROUPS = {'guard': ('guard_params', GuardParams), 'sbmpc': ('sbmpc_params', SbmpcParams),
+          'vo': ('vo_params', VoParams)}
+"""The tunables set as ``<group>.<field>`` (parameter files, node parameters): the group's
+scenario key and attribute, and its dataclass."""
+
+
+def _split(overrides: Dict[str, Any]) -> Dict[str, Dict[str, Any]]:
+    """Return ``overrides`` by group ('' for GuidanceParams), prefixes dropped."""
+    out: Dict[str, Dict[str, Any]] = {'': {}, **{g: {} for g in GROUPS}}
+    for key, value in overrides.items():
+        group, _, name = key.partition('.')
+        if name and group in GROUPS:
+            out[group][name] = value
+        else:
+            out[''][key] = value
+    return out
 
 
 def params_fields() -> Dict[str, type]:
-    """Return every key a parameter file may set and its type (``guard.<field>`` for the guard)."""
+    """Return every key a parameter file may set and its type (``<group>.<field>``: GROUPS)."""
     def typed(f: Any) -> type:
+        if isinstance(f.default, tuple):
+            return tuple
         return {'int': int, 'str': str, 'float': float, 'bool': bool}.get(f.type, f.type)
 
     out = {f.name: typed(f) for f in fields(GuidanceParams)}
-    out.update({f'guard.{f.name}': typed(f) for f in fields(GuardParams)})
+    for group, (_, cls) in GROUPS.items():
+        out.update({f'{group}.{f.name}': typed(f) for f in fields(cls)})
     return out
 
 
@@ -40,10 +61,14 @@ def check_params(overrides: Dict[str, Any], where: str) -> Dict[str, Any]:
     for key, value in overrides.items():
         if key not in known:
             raise ScenarioError(f"{where}: key '{key}': not a guidance parameter (any field "
-                                'of GuidanceParams, or guard.<field of GuardParams>)')
+                                'of GuidanceParams, guard.<field of GuardParams>, '
+                                'sbmpc.<field of SbmpcParams> or vo.<field of VoParams>)')
         kind = known[key]
         if kind in (str, bool):
             ok = isinstance(value, kind)
+        elif kind is tuple:
+            ok = isinstance(value, (list, tuple)) and all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
         elif kind is int:
             ok = isinstance(value, int) and not isinstance(value, bool)
         else:
@@ -51,14 +76,15 @@ def check_params(overrides: Dict[str, Any], where: str) -> Dict[str, Any]:
         if not ok:
             raise ScenarioError(f"{where}: key '{key}': expected {kind.__name__}, got "
                                 f'{value!r}')
-        out[key] = float(value) if kind is float else value
-    try:
-        GuidanceParams(**{k: v for k, v in out.items() if not k.startswith('guard.')})
-        GuardParams(**{k[6:]: v for k, v in out.items() if k.startswith('guard.')})
-    except ValueError as exc:
-        name = str(exc).split(' ', 1)[0]
-        key = name if name in out else f'guard.{name}'
-        raise ScenarioError(f"{where}: key '{key}': {exc}") from None
+        out[key] = float(value) if kind is float else (
+            [float(v) for v in value] if kind is tuple else value)
+    for group, values in _split(out).items():
+        try:
+            (GROUPS[group][1] if group else GuidanceParams)(**values)
+        except ValueError as exc:
+            name = str(exc).split(' ', 1)[0]
+            raise ScenarioError(f"{where}: key '{group + '.' if group else ''}{name}': "
+                                f'{exc}') from None
     return out
 
 
@@ -91,11 +117,11 @@ def write_params_file(path: str, overrides: Dict[str, Any], comment: str = '') -
 
 
 def apply_params(scenario: Scenario, overrides: Dict[str, Any]) -> Scenario:
-    """Return ``scenario`` with checked parameter overrides applied to guidance and guard."""
-    g = {k: v for k, v in overrides.items() if not k.startswith('guard.')}
-    gp = {k[6:]: v for k, v in overrides.items() if k.startswith('guard.')}
+    """Return ``scenario`` with checked parameter overrides applied to guidance and groups."""
+    by = _split(overrides)
     try:
-        return replace(scenario, guidance=replace(scenario.guidance, **g),
-                       guard_params=replace(scenario.guard_params, **gp))
+        return replace(scenario, guidance=replace(scenario.guidance, **by['']), **{
+            attr: replace(getattr(scenario, attr), **by[group])
+            for group, (attr, _) in GROUPS.items()})
     except ValueError as exc:
         raise ScenarioError(f'{scenario.source}: with the parameter file: {exc}') from None

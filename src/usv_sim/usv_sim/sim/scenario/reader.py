@@ -7,6 +7,8 @@ import os
 from typing import Any, List, Optional, Sequence, Tuple
 
 from usv_guidance.guard import GuardParams
+from usv_guidance.methods.sbmpc import SbmpcParams
+from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.obstacle import BEHAVIORS, ObstacleConfig
@@ -113,7 +115,8 @@ def _t_r(reader: '_Reader', vessel: str) -> float:
 VESSELS = (UNICYCLE,) + tuple(sorted(CATALOG))
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
-        'guard_params', 'start_time', 'params', 'encounter', 'environment', 'navigation')
+        'guard_params', 'start_time', 'params', 'encounter', 'environment', 'navigation',
+        'sbmpc_params', 'vo_params')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m',
          'vessel')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m', 'vessel')
@@ -211,6 +214,8 @@ def load_scenario(name_or_path: str) -> Scenario:
     top = _Reader(path, doc, '', _TOP)
     guidance = _params(path, top, 'guidance', GuidanceParams, GUIDANCE_ALIASES)
     guard_params = _params(path, top, 'guard_params', GuardParams)
+    methods = {k: _params(path, top, k, cls) for k, cls in (('sbmpc_params', SbmpcParams),
+                                                            ('vo_params', VoParams))}
     guard = top.raw('guard', False)
     if not isinstance(guard, bool):
         raise top.error('guard', f'expected true or false, got {guard!r}')
@@ -344,7 +349,7 @@ def load_scenario(name_or_path: str) -> Scenario:
             position_noise_std_m=nav.number('position_noise_std_m', 0.0, lo=0.0, hi=1000.0),
             heading_noise_std_rad=nav.number('heading_noise_std_rad', 0.0, lo=0.0, hi=math.pi),
             correlation_time_s=nav.number('correlation_time_s', 0.0, lo=0.0)),
-        source=os.path.abspath(path), guard=guard, guard_params=guard_params,
+        source=os.path.abspath(path), guard=guard, guard_params=guard_params, **methods,
         current_mps=(c_speed * math.sin(c_dir), c_speed * math.cos(c_dir)),
         current_variation=variation if variation.swing_mps or variation.veer_rad else None,
         # The wind blows from w_from (clockwise from north): the air moves the other way.

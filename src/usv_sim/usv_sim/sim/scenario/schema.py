@@ -48,6 +48,8 @@ Schema (defaults in brackets)::
                                    ``guidance`` and ``guard_params``; relative to the folder
     guard: bool [false]              the safety guard (usv_guidance.guard), beyond the paper
     guard_params: {any field of usv_guidance.guard.GuardParams}
+    sbmpc_params: {any field of usv_guidance.methods.sbmpc.SbmpcParams}   method sbmpc's
+    vo_params: {any field of usv_guidance.methods.vo.VoParams}            method vo's
     sensing: {noise_std_m [0], drop_probability [0],     the radar-like detection within d
               ais_range_m [0: off], ais_noise_std_m [0], ais_drop_probability [0],
               ais_latency_s [0], latency_s [0]}   AIS reports beyond d; latency_s delays
@@ -78,6 +80,7 @@ read it with ``--ros-args --params-file FILE`` as well as ``usv-batch --params F
       ros__parameters:
         eta_2: 0.031            # any field of GuidanceParams
         guard.radius_m: 25.0    # any field of GuardParams, as guard.<field>
+        sbmpc.period_s: 2.0     # any field of SbmpcParams (sbmpc.) or VoParams (vo.)
 
 It changes the guidance (and the sensing radius, ``fov_radius_m``, that the simulator shares
 with it), never the world: starts, formation offsets and the obstacles' trigger ranges keep
@@ -92,6 +95,8 @@ import math
 from typing import Any, Dict, List, Optional, Tuple
 
 from usv_guidance.guard import GuardParams
+from usv_guidance.methods.sbmpc import SbmpcParams
+from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.obstacle import ObstacleConfig
@@ -231,6 +236,8 @@ class Scenario:
     source: str = ''
     guard: bool = False
     guard_params: GuardParams = GuardParams()
+    sbmpc_params: SbmpcParams = SbmpcParams()
+    vo_params: VoParams = VoParams()
     start_ns: int = 0
     current_mps: Tuple[float, float] = (0.0, 0.0)
     """The water's velocity (east, north) [m/s] (environment.current), its mean if varying."""

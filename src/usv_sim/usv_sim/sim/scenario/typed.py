@@ -1,4 +1,4 @@
-"""A scenario's mapping read into a frozen dataclass by its fields' types (guidance, guard)."""
+"""A scenario's mapping read into a frozen dataclass by its fields' types (guidance, methods)."""
 
 from dataclasses import fields
 from typing import Any, Dict, Optional
@@ -29,6 +29,13 @@ def read_params(path: str, reader: Any, key: str, cls: type,
                 values[f.name] = g.integer(f.name)
             elif f.type in ('str', str):
                 values[f.name] = g.string(f.name)
+            elif isinstance(f.default, tuple):
+                values[f.name] = g.raw(f.name)
+                if not isinstance(values[f.name], list) or not all(
+                        isinstance(v, (int, float)) and not isinstance(v, bool)
+                        for v in values[f.name]):
+                    raise g.error(f.name, f'expected a list of numbers, got '
+                                  f'{values[f.name]!r}')
             elif f.type in ('bool', bool):
                 values[f.name] = g.raw(f.name)
                 if not isinstance(values[f.name], bool):
