@@ -11,6 +11,11 @@
 #   bash benchmarks/mutation.sh guard,jps  # ... "guard" or "jps"
 #   MUTATION_TESTS="tests/usv_sim/test_cluster.py" bash benchmarks/mutation.sh journal
 #                                          # only those test files (paths in the work folder)
+#   MUTATION_RESUME=1 bash benchmarks/mutation.sh   # continue a run stopped with Ctrl-C
+#
+# A full run has over 10,000 mutants: more than an hour on 2 cores. Stopped, it reports the
+# share over the mutants checked so far (mutation_partial_killed_pct=.., exit 3), and
+# MUTATION_RESUME=1 with the same arguments continues it where it stopped.
 #
 # The unit tests run as colcon runs them, with the repository at USV_ROOT (scripts/env.sh sets
 # it: a test that reads the repository's data finds it from the work folder too). If mutmut's
@@ -32,6 +37,9 @@ python -m pip install --quiet --disable-pip-version-check -r benchmarks/requirem
 # the order) and by the user's own runs after this one.
 export USV_CACHE_DIR=off
 WORK=${MUTATION_DIR:-$ROOT/out/mutation}
+# A fresh work folder: the sources and unit tests copied as mutmut expects, its config and
+# the tests' conftest (the body is not indented: it holds a here-document).
+fresh_work_folder() {
 rm -rf "$WORK"
 mkdir -p "$WORK/src" "$WORK/tests"
 for pkg in usv_guidance usv_sim usv_msgs_py usv_planner; do
@@ -75,6 +83,16 @@ def pytest_collection_modifyitems(config, items):
     if durations:
         items.sort(key=lambda item: durations.get(item.nodeid, float('inf')))
 PY
+}
+if [ -n "${MUTATION_RESUME:-}" ] && [ -f "$WORK/mutants/mutmut-stats.json" ]; then
+  # Continue a stopped run (Ctrl-C; a killed run loses only the mutants it was testing):
+  # mutmut keeps each verdict as it is reached and checks only the mutants without one, on
+  # the sources the first run copied (a source changed since is not seen: start afresh).
+  echo "mutation.sh: resuming the run in $WORK" >&2
+  cd "$WORK"
+else
+  fresh_work_folder "$@"
+fi
 set +e
 mutmut run ${MUTATION_CHILDREN:+--max-children "$MUTATION_CHILDREN"} > mutmut.log 2>&1
 rc=$?

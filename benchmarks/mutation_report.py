@@ -7,7 +7,10 @@ comma-separated parts, if not empty), their
 mutants checked by the unit tests (only the TEST files, if given).
 ``report EQUIVALENT`` reads ``mutmut results --all true`` in the work folder and prints the
 killed share per module, the survivors' diffs into ``survivors.txt``, and last the line
-``mutation_killed_pct=..``. Mutants listed in EQUIVALENT (one name per line, then `` # reason``)
+``mutation_killed_pct=..``. Mutants mutmut has not checked yet (a run stopped with Ctrl-C, to
+be resumed with ``MUTATION_RESUME=1``) are counted apart, not as survivors: such a run's last
+line is ``mutation_partial_killed_pct=.. checked=N of=M`` (the share over the N checked), and
+the exit status 3. Mutants listed in EQUIVALENT (one name per line, then `` # reason``)
 are left out of the share and reported as equivalent; a listed name that no longer survives is
 reported as stale.
 """
@@ -83,7 +86,9 @@ def report(equivalent_path: str) -> None:
     survivors = []
     for name, state in sorted(status.items()):
         module = name.rsplit('.', 1)[0]
-        if state in KILLED:
+        if state == 'not checked':
+            per_module[module]['unchecked'] += 1
+        elif state in KILLED:
             per_module[module]['killed'] += 1
         elif name in same:
             per_module[module]['equivalent'] += 1
@@ -97,7 +102,7 @@ def report(equivalent_path: str) -> None:
             f.write(f'## {name}: {state}\n{diff}\n')
     stale = sorted(n for n in same if status.get(n) in KILLED)
     print(f'{"module":40s} {"mutants":>8s} {"killed":>7s} {"equiv":>6s} {"surv":>5s} '
-          f'{"killed %":>9s}')
+          f'{"killed %":>9s}' + (f' {"unchecked":>9s}' if unchecked else ''))
     total = killed = 0
     for module in sorted(per_module):
         c = per_module[module]
@@ -105,13 +110,21 @@ def report(equivalent_path: str) -> None:
         total += counted
         killed += c['killed']
         pct = 100.0 * c['killed'] / counted if counted else 100.0
-        print(f'{module:40s} {counted + c["equivalent"]:8d} {c["killed"]:7d} '
-              f'{c["equivalent"]:6d} {c["survived"]:5d} {pct:9.1f}')
+        print(f'{module:40s} {counted + c["equivalent"] + c["unchecked"]:8d} '
+              f'{c["killed"]:7d} {c["equivalent"]:6d} {c["survived"]:5d} {pct:9.1f}'
+              + (f' {c["unchecked"]:9d}' if unchecked else ''))
     states = collections.Counter(s for _, s in survivors)
     print(f'survivors by state: {dict(states)}; diffs in {os.path.abspath("survivors.txt")}')
     if stale:
         print(f'listed as equivalent but killed now (remove from the list): {stale}')
-    print(f'mutation_killed_pct={100.0 * killed / total if total else 100.0:.1f}')
+    pct = 100.0 * killed / total if total else 100.0
+    if unchecked:
+        print(f'{unchecked} of {len(status)} mutants not checked yet: the run was stopped; '
+              'MUTATION_RESUME=1 bash benchmarks/mutation.sh (same arguments) continues it')
+        print(f'mutation_partial_killed_pct={pct:.1f} checked={len(status) - unchecked} '
+              f'of={len(status)}')
+        sys.exit(3)
+    print(f'mutation_killed_pct={pct:.1f}')
 
 
 if __name__ == '__main__':
