@@ -60,6 +60,20 @@ def results() -> dict:
     return status
 
 
+def diff_of(name: str) -> str:
+    """
+    Return a mutant's diff.
+
+    In this process (mutmut's own function, about 1 ms), or by ``mutmut show`` where that
+    function is not there (about a second a mutant: 10 minutes for a full run's survivors).
+    """
+    try:
+        from mutmut.mutation.diff_apply import get_diff_for_mutant
+        return get_diff_for_mutant(name) + '\n'
+    except Exception:  # another mutmut version: its command line
+        return subprocess.run(['mutmut', 'show', name], capture_output=True, text=True).stdout
+
+
 def equivalent(path: str) -> dict:
     """Return {mutant name: reason} of the equivalent-mutant list."""
     found = {}
@@ -97,9 +111,7 @@ def report(equivalent_path: str) -> None:
             survivors.append((name, state))
     with open('survivors.txt', 'w', encoding='utf-8') as f:
         for name, state in survivors:
-            diff = subprocess.run(['mutmut', 'show', name], capture_output=True,
-                                  text=True).stdout
-            f.write(f'## {name}: {state}\n{diff}\n')
+            f.write(f'## {name}: {state}\n{diff_of(name)}\n')
     stale = sorted(n for n in same if status.get(n) in KILLED)
     print(f'{"module":40s} {"mutants":>8s} {"killed":>7s} {"equiv":>6s} {"surv":>5s} '
           f'{"killed %":>9s}' + (f' {"unchecked":>9s}' if unchecked else ''))
