@@ -59,6 +59,8 @@ def test_spec_errors_name_the_file_and_the_key(tmp_path):
          "'parameters.command_law'", 'choices'),
         (TINY.replace('z_points: {low: 3, high: 7}', 'vo.speed_shares: {low: 0, high: 1}'),
          "'parameters.vo.speed_shares'", 'list parameter'),
+        (TINY.replace('z_points: {low: 3, high: 7}', 'vo.speed_shares: {choices: [[0, 1]]}'),
+         "'parameters.vo.speed_shares'", 'cannot be searched'),
         (TINY.replace('z_points: {low: 3, high: 7}', 'sbmpc.period: {low: 1, high: 9}'),
          "'parameters.sbmpc.period'", "did you mean 'sbmpc.period_s'"),
         (TINY.replace('z_points: {low: 3, high: 7}', 'z_points: {low: 3.5, high: 7}'),
@@ -172,3 +174,12 @@ def test_on_a_dask_cluster_the_search_is_the_local_one(space, tmp_path):
     assert _trials(local) == _trials(remote)
     assert (local / 'eval' / 'chosen' / 'runs.csv').read_bytes() == (
         remote / 'eval' / 'chosen' / 'runs.csv').read_bytes()
+
+
+def test_the_methods_tunables_can_be_searched_and_start_from_their_defaults(tmp_path):
+    f = tmp_path / 'methods.yaml'
+    f.write_text(TINY.replace('z_points: {low: 3, high: 7}', 'sbmpc.period_s: {low: 1, high: 9}')
+                 .replace('eta_2: {low: 0.02, high: 0.1, log: true}',
+                          'vo.margin_m: {low: 20, high: 60}'))
+    spec = load_spec(str(f))
+    assert spec.defaults() == {'vo.margin_m': 40.0, 'sbmpc.period_s': 5.0}

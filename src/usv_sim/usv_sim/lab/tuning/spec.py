@@ -7,9 +7,9 @@ import json
 import math
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
-from usv_guidance.guard import GuardParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_sim.sim.scenario import params_fields, resolve_scenario, ScenarioError
+from usv_sim.sim.scenario.params_file import GROUPS
 import yaml
 
 OBJECTIVES = {
@@ -23,7 +23,8 @@ OBJECTIVES = {
 DEFAULT_OBJECTIVES = ('worst_cross_track_m', 'mean_effort_rad')
 
 EXAMPLE = """\
-parameters:                 # any field of GuidanceParams, or guard.<field of GuardParams>
+parameters:                 # any field of GuidanceParams, or guard.<field of GuardParams>,
+                            # sbmpc.<field>, vo.<field> (not their list fields)
   eta_2: {low: 0.01, high: 0.12, log: true}
   eta_3: {low: 0.02, high: 0.15, log: true}
   los_lookahead_m: {low: 30, high: 120}
@@ -105,8 +106,8 @@ class TuneSpec:
     def defaults(self) -> Optional[Dict[str, Any]]:
         """Return the searched parameters' default values if all lie in the space, else None."""
         base = {f.name: getattr(GuidanceParams(), f.name) for f in fields(GuidanceParams)}
-        base.update({f'guard.{f.name}': getattr(GuardParams(), f.name)
-                     for f in fields(GuardParams)})
+        for group, (_, cls) in GROUPS.items():
+            base.update({f'{group}.{f.name}': getattr(cls(), f.name) for f in fields(cls)})
         out = {}
         for d in self.dimensions:
             v = base[d.name]
@@ -144,6 +145,9 @@ def _int(path: str, doc: Dict[str, Any], key: str, name: str, default: int, lo: 
 
 def _dimension(path: str, name: str, doc: Any, kind: type) -> Dimension:
     key = f'parameters.{name}'
+    if kind is tuple:
+        raise _fail(path, key, 'a list parameter (a tuple of numbers) cannot be searched: '
+                    'set it in the scenario or a parameter file')
     d = _mapping(path, doc, key, ('low', 'high', 'log', 'choices'))
     if 'choices' in d:
         choices = d['choices']
@@ -152,8 +156,6 @@ def _dimension(path: str, name: str, doc: Any, kind: type) -> Dimension:
         return Dimension(name, 'choice', choices=tuple(choices))
     if kind is str:
         raise _fail(path, key, 'a text parameter takes {choices: [...]}')
-    if kind is tuple:
-        raise _fail(path, key, 'a list parameter takes {choices: [[...], ...]}')
     if 'low' not in d or 'high' not in d:
         raise _fail(path, key, 'expected {low: .., high: .. [, log: true]} or {choices: [..]}')
     lo, hi, log = d['low'], d['high'], d.get('log', False)
