@@ -6,7 +6,8 @@
                [--params FILE]
 
 Writes ``DIR/planner.yaml``, ``DIR/sim.yaml`` and ``DIR/guidance_<i>.yaml`` (one per USV, the
-scenario's guidance parameters, t_r and v_max), and prints the USV ids on stdout, one per
+scenario's guidance parameters, t_r and v_max, the guard's and the methods' tunables and the
+hull clearance per obstacle), and prints the USV ids on stdout, one per
 line, for ``scripts/demo.sh``. The values come from the very scenario object the batch runner
 uses, so the graph and a batch run are configured alike. ``--params FILE`` applies a parameter
 file (``usv-tune``'s) over the scenario's guidance parameters, for every node (the simulator
