@@ -96,15 +96,14 @@ class GuidanceNode(Node):
                           {f.name: (0.0, None) for f in fields(GuidanceParams)})
         self.use_guard = declare(self, 'guard', False,
                                  'the safety guard between guidance and vessel (beyond the paper)')
-        declare_dataclass(self, GuardParams(), 'guard.', ivar_docs(GuardParams),
-                          {f.name: (0.0, None) for f in fields(GuardParams)})
-        guard_params = read_dataclass(self, GuardParams, 'guard.')
-        methods = {}
-        for prefix, cls in (('sbmpc.', SbmpcParams), ('vo.', VoParams)):
-            declare_dataclass(self, cls(), prefix, ivar_docs(cls),
+        # The tunables of the guard and of the methods sbmpc and vo, as <group>.<field>.
+        tunables = {}
+        for group, cls in (('guard', GuardParams), ('sbmpc', SbmpcParams), ('vo', VoParams)):
+            declare_dataclass(self, cls(), group + '.', ivar_docs(cls),
                               {f.name: (0.0, None) for f in fields(cls)})
-            methods[prefix[:-1]] = read_dataclass(self, cls, prefix)
-        self.methods = methods
+            tunables[group] = read_dataclass(self, cls, group + '.')
+        guard_params = tunables.pop('guard')
+        self.methods = tunables
         text = declare(self, 'clearance_m', '',
                        "hull clearance per obstacle, 'id:metres ...' ('': points)")
         try:

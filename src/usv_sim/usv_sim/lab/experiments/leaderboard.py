@@ -187,11 +187,6 @@ def _compare(ours: dict, theirs: dict, lower_better: bool = True) -> str:
     return 'level (intervals overlap)'
 
 
-def label(t: dict) -> str:
-    """Return a line's method as the page names it: ``eaw + rules`` with the rule-aware mode."""
-    return t['method'] + (' + rules' if t.get('colregs') else '')
-
-
 def verdicts(table: Sequence[dict], ours: str = 'eaw') -> List[str]:
     """
     Return, per set and guard, where ``ours`` is ahead of or behind sbmpc and vo.

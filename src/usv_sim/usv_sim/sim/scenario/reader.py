@@ -6,13 +6,10 @@ import math
 import os
 from typing import Any, List, Optional, Sequence, Tuple
 
-from usv_guidance.guard import GuardParams
-from usv_guidance.methods.sbmpc import SbmpcParams
-from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.obstacle import BEHAVIORS, ObstacleConfig
-from usv_sim.sim.scenario.params_file import apply_params, load_params_file
+from usv_sim.sim.scenario.params_file import apply_params, GROUPS, load_params_file
 from usv_sim.sim.scenario.schema import (CurrentVariation, DEFAULT_START_TIME, Family,
                                          FORMATIONS, ObstacleSpec, read_yaml, Region,
                                          Scenario, ScenarioError, TURN_DIRECTIONS, UsvSpec)
@@ -213,9 +210,7 @@ def load_scenario(name_or_path: str) -> Scenario:
     doc = read_yaml(path)
     top = _Reader(path, doc, '', _TOP)
     guidance = _params(path, top, 'guidance', GuidanceParams, GUIDANCE_ALIASES)
-    guard_params = _params(path, top, 'guard_params', GuardParams)
-    methods = {k: _params(path, top, k, cls) for k, cls in (('sbmpc_params', SbmpcParams),
-                                                            ('vo_params', VoParams))}
+    groups = {attr: _params(path, top, attr, cls) for attr, cls in GROUPS.values()}
     guard = top.raw('guard', False)
     if not isinstance(guard, bool):
         raise top.error('guard', f'expected true or false, got {guard!r}')
@@ -349,7 +344,7 @@ def load_scenario(name_or_path: str) -> Scenario:
             position_noise_std_m=nav.number('position_noise_std_m', 0.0, lo=0.0, hi=1000.0),
             heading_noise_std_rad=nav.number('heading_noise_std_rad', 0.0, lo=0.0, hi=math.pi),
             correlation_time_s=nav.number('correlation_time_s', 0.0, lo=0.0)),
-        source=os.path.abspath(path), guard=guard, guard_params=guard_params, **methods,
+        source=os.path.abspath(path), guard=guard, **groups,
         current_mps=(c_speed * math.sin(c_dir), c_speed * math.cos(c_dir)),
         current_variation=variation if variation.swing_mps or variation.veer_rad else None,
         # The wind blows from w_from (clockwise from north): the air moves the other way.
