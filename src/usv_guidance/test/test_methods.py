@@ -460,3 +460,34 @@ def test_the_methods_tunables_take_lists_and_ints_as_floats_and_reach_the_avoide
     assert v.speed_shares == (0.0, 1.0) and v.margin_m == 0.0
     a = Avoider('sbmpc', p, v)
     assert a.sbmpc.params is p and a.vo is v
+
+
+def test_the_tunables_check_at_its_bounds_and_its_messages():
+    from dataclasses import dataclass
+    from typing import Tuple
+
+    from usv_guidance.methods.tunables import check
+
+    ends = (-180.0, 180.0)
+    assert SbmpcParams(course_offsets_deg=ends).course_offsets_deg == ends
+    for bad in ((-180.5,), (180.5,)):
+        with pytest.raises(ValueError, match=r'course_offsets_deg must hold numbers in '
+                                             r'\[-180, 180\]'):
+            SbmpcParams(course_offsets_deg=bad)
+    with pytest.raises(ValueError, match='^speed_factors must be a non-empty list'):
+        SbmpcParams(speed_factors=1.0)
+    with pytest.raises(ValueError, match='^horizon_s must be > 0, got 0'):
+        VoParams(horizon_s=0)
+    with pytest.raises(ValueError, match='^k_p must be >= 0, got -1'):
+        SbmpcParams(k_p=-1)
+
+    @dataclass(frozen=True)
+    class Plain:  # a tuple in neither shares nor angles: any numbers >= 0
+        values: Tuple[float, ...] = (0.5,)
+
+        def __post_init__(self):
+            check(self)
+
+    assert Plain((0.0, 500.0)).values == (0.0, 500.0)
+    with pytest.raises(ValueError, match=r'values must hold numbers in \[0, inf\]'):
+        Plain((-0.5,))
