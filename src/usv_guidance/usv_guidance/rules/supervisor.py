@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 import math
 from typing import Dict, Optional, Sequence, Tuple
 
-from usv_guidance.rules.encounter import (classify, EncounterTracker, GIVE_WAY, relative_bearings,
+from usv_guidance.rules.encounter import (classify, EncounterTracker, relative_bearings,
                                           STAND_ON)
 
 STARBOARD_ONLY = ('head-on', 'crossing-give-way', 'crossing-stand-on')
@@ -142,6 +142,20 @@ def cpa(px: float, py: float, vx: float, vy: float) -> Tuple[float, float]:
     return math.hypot(px + vx * t, py + vy * t), t
 
 
+def combined_offset(steers: Sequence[float]) -> float:
+    """
+    Return the course offset [rad] to steer for the acting encounters' offsets ``steers``.
+
+    The most starboard (most negative) of the starboard ones; with none to starboard the
+    largest to port (overtaking, being overtaken); 0 with none, or with every one 0 (parallel
+    to the path).
+    """
+    starboard = [s for s in steers if s < 0.0]
+    if starboard:
+        return min(starboard)
+    return max(steers, default=0.0)
+
+
 @dataclass
 class _Encounter:
     role: str
@@ -171,6 +185,18 @@ class RuleSupervisor:
         """Start with no encounter."""
         if self._tracker is None:
             self._tracker = EncounterTracker(self.params.margin_deg)
+
+    def _risk(self, x: float, y: float, ux: float, uy: float, tg: Target,
+              within_s: float) -> bool:
+        """
+        Return True if sailing (ux, uy) [m/s] the hulls would close under the domain soon.
+
+        Under: the closest approach to ``tg`` less its hulls under ``domain_m`` plus the
+        team's extent; soon: ahead (not now or past: a target keeping station or opening is no
+        risk) and at most ``within_s`` [s] away (Rule 7).
+        """
+        d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
+        return d - tg.clearance_m < self.params.domain_m + self.extent_m and 0.0 < t <= within_s
 
     def _clears(self, x: float, y: float, course: float, speed: float, tg: Target,
                 astern: bool, margin: float = 1.0) -> bool:
@@ -253,8 +279,7 @@ class RuleSupervisor:
         def constrains(tg: Target) -> bool:
             if tg.target_id in self._active:
                 return held[tg.target_id] in STARBOARD_ONLY
-            d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
-            if not (d - tg.clearance_m < p.domain_m + self.extent_m and 0.0 < t <= 2 * horizon):
+            if not self._risk(x, y, ux, uy, tg, 2 * horizon):
                 return False
             kind = (types.get(tg.target_id) or held[tg.target_id]
                     or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, _course_of(tg, yaw))))
@@ -263,9 +288,7 @@ class RuleSupervisor:
         for tg in sorted(targets, key=lambda t: t.target_id):
             tid = tg.target_id
             course = _course_of(tg, yaw)
-            d_plan, t_plan = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
-            risk = (d_plan - tg.clearance_m < p.domain_m + self.extent_m
-                    and 0.0 < t_plan <= horizon)
+            risk = self._risk(x, y, ux, uy, tg, horizon)
             enc = self._active.get(tid)
             beta, alpha = relative_bearings(x, y, yaw, tg.x, tg.y, course)
             kind = self._tracker.update(tid, beta, alpha, risk or enc is not None)
@@ -293,20 +316,18 @@ class RuleSupervisor:
                     enc.role = 'stand-on-acting'
             if enc.role in ('give-way', 'stand-on-acting'):
                 port_ok = not any(constrains(o) for o in targets if o.target_id != tid)
-                self._steer(enc, x, y, path_course, tg,
-                            kind if kind in GIVE_WAY or kind == 'overtaking-stand-on'
-                            else 'head-on', port_ok)
+                # A stand-on vessel acting in a crossing, and a risk in a geometry the rules
+                # name no role for, alter as in a head-on encounter: _steer and _alteration
+                # treat every type but crossing-give-way and the two overtaking ones so.
+                self._steer(enc, x, y, path_course, tg, kind, port_ok)
             roles[tid] = enc.role
         acting = [e for e in self._active.values() if e.role != 'stand-on']
-        offset = 0.0
-        if acting:
-            starboard = [e.steer_rad for e in acting if e.steer_rad < 0.0]
-            offset = min(starboard) if starboard else max(e.steer_rad for e in acting)
+        offset = combined_offset([e.steer_rad for e in acting])
         factor = min((e.speed_factor for e in acting), default=1.0)
         return RuleDecision(offset, factor, roles, types, bool(acting))
 
     def _steer(self, enc: _Encounter, x: float, y: float, path_course: float, tg: Target,
-               kind: str, port_ok: bool = True) -> None:
+               kind: str, port_ok: bool) -> None:
         """Hold, grow, pause (parallel to the path) or take up again one alteration."""
         astern = kind == 'crossing-give-way'
         speed = enc.speed_factor * self.cruise_mps
