@@ -74,6 +74,7 @@ def stop(proc):
     ('t_r_s:=-1.0', 't_r_s'), ('repel_ratio:=1.5', 'repel_ratio'), ('method:=best', 'method'),
     ('z_points:=1', 'z_points'), ('fov_radius_m:=-5.0', 'fov_radius_m'),
     ('sbmpc.speed_factors:=[0.5, 2.0]', 'sbmpc.speed_factors'),
+    ('colregs.offsets_deg:=[50.0, 40.0]', 'colregs.offsets_deg'),
     ('clearance_m:=4:wide', 'clearance_m')])
 def test_guidance_node_refuses_bad_parameters_at_start(ros_env, override, name):
     proc = subprocess.run(GUIDANCE + ['-p', override], env=ros_env, capture_output=True,

@@ -122,6 +122,32 @@ def test_bad_values_are_refused():
     for bad in (1, 'yes', None):
         with pytest.raises(ValueError, match='colregs must be true or false'):
             GuidanceParams(colregs=bad)
+    # The rule layer's own tunables are the mode's too, checked by name.
+    with pytest.raises(ValueError, match='^domain_m must be'):
+        ModeParams(domain_m=-1.0)
+    with pytest.raises(ValueError, match='^offsets_deg must be'):
+        ModeParams(offsets_deg=[50.0, 40.0])
+
+
+def test_the_mode_s_rule_layer_has_the_mode_s_tunables():
+    from usv_guidance.rules.supervisor import RuleParams
+    from usv_msgs_py.ros.params import ivar_docs
+    params = ModeParams(domain_m=80.0, offsets_deg=[40, 60], close_quarters_m=20.0)
+    assert isinstance(params, RuleParams) and params.offsets_deg == (40.0, 60.0)
+    leader = RuleMode(params, 6.0, CRUISE, True)
+    assert leader.supervisor.params is params and leader.supervisor.params.domain_m == 80.0
+    # A target 60 m off a reciprocal course: a risk inside an 80 m domain, none in 50 m.
+    from usv_guidance.rules.supervisor import Target
+    target = [Target(1, 60.0, 1000.0, 0.0, -5.0)]
+    assert leader.decide(0.0, 0.0, math.pi / 2, CRUISE, math.pi / 2, target, 0.0).active
+    assert not RuleMode(ModeParams(), 6.0, CRUISE, True).decide(
+        0.0, 0.0, math.pi / 2, CRUISE, math.pi / 2, target, 0.0).active
+    # Every field documented, the inherited ones by the rule layer's docstring (the node's
+    # parameter descriptions).
+    docs = ivar_docs(ModeParams)
+    assert set(docs) == {'close_quarters_m', 'domain_m', 'horizon_tr', 'act_tr', 'offsets_deg',
+                         'margin_deg', 'slow_factor', 'resume_margin'}
+    assert docs['domain_m'].startswith('the closest approach between hulls')
 
 
 def test_targets_of_carries_ids_and_hull_clearances_and_the_limits_hold_at_their_edges():

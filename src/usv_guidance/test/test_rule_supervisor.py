@@ -446,6 +446,15 @@ def test_cpa_of_slow_relative_motion_and_more_params_by_name():
     RuleParams(offsets_deg=(0.5, 90.0), resume_margin=1.0)
     with pytest.raises(ValueError, match=r'^offsets_deg must be increasing, each in \(0, 90\]'):
         RuleParams(offsets_deg=(0.0, 30.0))
-    for bad in ('x', 0.99):
-        with pytest.raises(ValueError, match=r'^resume_margin must be >= 1'):
+    for bad in ('x', 0.99, True, math.inf, math.nan):
+        with pytest.raises(ValueError, match=r'^resume_margin must be a finite number >= 1'):
             RuleParams(resume_margin=bad)
+    # Lists are taken (YAML, a ROS double array) and kept as tuples of floats, as numbers are.
+    p = RuleParams(offsets_deg=[30, 60.0], domain_m=40, resume_margin=2)
+    assert p.offsets_deg == (30.0, 60.0)
+    assert p == RuleParams(offsets_deg=(30.0, 60.0), domain_m=40.0, resume_margin=2.0)
+    assert type(p.domain_m) is float and type(p.resume_margin) is float
+    assert all(type(o) is float for o in p.offsets_deg)
+    for bad in ('35', [35.0, 'x'], [True], 35.0, [40.0, 30.0]):
+        with pytest.raises(ValueError, match=r'^offsets_deg must be increasing, each in'):
+            RuleParams(offsets_deg=bad)

@@ -28,7 +28,9 @@ its own name (a set-parameter that GuidanceParams refuses is rejected and the ol
 ``guard`` (the safety guard, beyond the paper; default false) and every field of
 :class:`usv_guidance.guard.GuardParams` as ``guard.<field>``, every field of
 :class:`usv_guidance.methods.sbmpc.SbmpcParams` as ``sbmpc.<field>`` and of
-:class:`usv_guidance.methods.vo.VoParams` as ``vo.<field>`` (the methods sbmpc and vo), and
+:class:`usv_guidance.methods.vo.VoParams` as ``vo.<field>`` (the methods sbmpc and vo), every
+field of :class:`usv_guidance.rules.mode.ModeParams` as ``colregs.<field>`` (the rule-aware
+mode's, on with ``colregs``), and
 ``clearance_m``, the hull clearance per obstacle (:func:`usv_msgs_py.domain.format_clearance`:
 ``'id:metres ...'``, the sums of this USV's and each obstacle's hull radii; ``''``: points, as
 in the paper), all read at start-up.
@@ -52,6 +54,7 @@ from usv_guidance.land import LandField
 from usv_guidance.methods.sbmpc import SbmpcParams
 from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams, METHODS
+from usv_guidance.rules.mode import ModeParams
 from usv_msgs_py import display, names
 from usv_msgs_py.cdr import odometry_state
 from usv_msgs_py.domain import Command, parse_clearance, STOP_STAMP_NS, UsvLimits, UsvState
@@ -96,13 +99,16 @@ class GuidanceNode(Node):
                           {f.name: (0.0, None) for f in fields(GuidanceParams)})
         self.use_guard = declare(self, 'guard', False,
                                  'the safety guard between guidance and vessel (beyond the paper)')
-        # The tunables of the guard and of the methods sbmpc and vo, as <group>.<field>.
+        # The tunables of the guard, of the methods sbmpc and vo and of the rule-aware mode,
+        # as <group>.<field>; UsvGuidance takes the last three by keyword (mode: colregs).
         tunables = {}
-        for group, cls in (('guard', GuardParams), ('sbmpc', SbmpcParams), ('vo', VoParams)):
+        for group, cls in (('guard', GuardParams), ('sbmpc', SbmpcParams), ('vo', VoParams),
+                           ('colregs', ModeParams)):
             declare_dataclass(self, cls(), group + '.', ivar_docs(cls),
                               {f.name: (0.0, None) for f in fields(cls)})
             tunables[group] = read_dataclass(self, cls, group + '.')
         guard_params = tunables.pop('guard')
+        tunables['mode'] = tunables.pop('colregs')
         self.methods = tunables
         text = declare(self, 'clearance_m', '',
                        "hull clearance per obstacle, 'id:metres ...' ('': points)")

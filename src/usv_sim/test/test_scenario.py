@@ -123,3 +123,47 @@ def test_the_methods_tunables_from_the_scenario_a_params_file_and_to_the_nodes(t
     assert ros['sbmpc.period_s'] == 3.0 and ros['sbmpc.speed_factors'] == [0.5, 1.0]
     assert ros['vo.margin_m'] == 30.0 and ros['guard.radius_m'] == sc.guard_params.radius_m
     assert ros['clearance_m'] == '1:0.0'  # the paper's points: one obstacle, no hulls
+
+
+def test_the_rule_aware_mode_s_tunables_from_the_scenario_a_params_file_and_to_the_nodes(
+        tmp_path):
+    from usv_guidance.rules.mode import ModeParams
+    from usv_sim.sim.node_params import node_parameters
+    from usv_guidance.waypoints import WaypointPath
+    from usv_sim.sim.runner import make_guidance
+    from usv_sim.sim.scenario import apply_params, check_params
+
+    path = write(tmp_path, lambda d: d.update(
+        guidance={'colregs': True},
+        colregs_params={'domain_m': 80, 'offsets_deg': [40, 60, 90], 'close_quarters_m': 20}))
+    sc = load_scenario(path)
+    assert sc.colregs_params == ModeParams(domain_m=80.0, offsets_deg=(40.0, 60.0, 90.0),
+                                           close_quarters_m=20.0)
+    assert load_scenario('s1_n3').colregs_params == ModeParams()
+    # The batch runner's guidance objects: the leader's rule layer has them.
+    path = WaypointPath.from_points([sc.start, sc.goal])
+    guidance = make_guidance(sc, 'eaw', path, None)
+    leader = guidance[sc.leader_id].rules
+    assert leader.params == sc.colregs_params and leader.supervisor.params.domain_m == 80.0
+    # A parameter file, and its errors named.
+    got = check_params({'colregs.horizon_tr': 25, 'colregs.offsets_deg': [35, 90]}, 'f.yaml')
+    assert got == {'colregs.horizon_tr': 25.0, 'colregs.offsets_deg': [35.0, 90.0]}
+    applied = apply_params(sc, got)
+    assert applied.colregs_params.horizon_tr == 25.0
+    assert applied.colregs_params.offsets_deg == (35.0, 90.0)
+    assert applied.colregs_params.domain_m == 80.0  # the scenario's, not overridden
+    for bad, key in (({'colregs.domain_m': -1.0}, 'colregs.domain_m'),
+                     ({'colregs.offsets_deg': [60.0, 30.0]}, 'colregs.offsets_deg'),
+                     ({'colregs.nope': 1.0}, 'colregs.nope')):
+        with pytest.raises(ScenarioError, match=f"f.yaml: key '{key}'"):
+            check_params(bad, 'f.yaml')
+    for bad, key in (({'domain_m': 'x'}, 'colregs_params.domain_m'),
+                     ({'nope': 1.0}, 'colregs_params')):
+        with pytest.raises(ScenarioError, match=key):
+            load_scenario(write(tmp_path, lambda d: d.update(colregs_params=bad)))
+    # usv-params hands every guidance node the mode's tunables.
+    ros = node_parameters(sc, 'eaw', 0, None)['guidance_2']['/usv_2/guidance_node'][
+        'ros__parameters']
+    assert ros['colregs'] is True and ros['colregs.domain_m'] == 80.0
+    assert ros['colregs.offsets_deg'] == [40.0, 60.0, 90.0]
+    assert ros['colregs.close_quarters_m'] == 20.0

@@ -45,19 +45,22 @@ RETURN_RAD = math.pi / 4.0
 
 
 @dataclass(frozen=True)
-class ModeParams:
+class ModeParams(RuleParams):
     """
-    Tunables of the rule-aware mode beside the rule layer's own (:class:`RuleParams`).
+    Tunables of the rule-aware mode: the rule layer's (:class:`RuleParams`) and its own.
+
+    One flat set, so that scenarios (``colregs_params``), parameter files and node parameters
+    (``colregs.<field>``) name every one alike; the rule layer takes it as its RuleParams.
 
     :ivar close_quarters_m: the field's moving-obstacle repulsion acts within this distance
         between the hulls [m] (the paper's d_repel otherwise).
     """
 
     close_quarters_m: float = 30.0
-    rules: RuleParams = RuleParams()
 
     def __post_init__(self) -> None:
-        """Refuse a close-quarters distance that is not a finite number > 0."""
+        """Refuse the rule layer's values out of range, and a close quarters not > 0."""
+        super().__post_init__()
         v = self.close_quarters_m
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
                 or v <= 0.0:
@@ -78,7 +81,7 @@ class RuleMode:
         """Set up the mode; the leader gets a rule supervisor."""
         self.params = params
         self.supervisor: Optional[RuleSupervisor] = (
-            RuleSupervisor(params.rules, t_r_s, cruise_mps) if is_leader else None)
+            RuleSupervisor(params, t_r_s, cruise_mps) if is_leader else None)
         self.decision: Optional[RuleDecision] = None
         self.swings_allowed = 0
 

@@ -88,14 +88,23 @@ class RuleParams:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
                     or v < 0.0:
                 raise ValueError(f'{name} must be a finite number >= 0, got {v!r}')
-        if not self.offsets_deg or any(not 0.0 < o <= 90.0 for o in self.offsets_deg) \
-                or list(self.offsets_deg) != sorted(self.offsets_deg):
+            object.__setattr__(self, name, float(v))
+        offsets = self.offsets_deg
+        # A list is taken too (a scenario's YAML, a ROS node's double array), stored a tuple.
+        if isinstance(offsets, (str, bytes)) or not hasattr(offsets, '__len__') \
+                or not offsets or any(isinstance(o, bool) or not isinstance(o, (int, float))
+                                      or not 0.0 < o <= 90.0 for o in offsets) \
+                or list(offsets) != sorted(offsets):
             raise ValueError('offsets_deg must be increasing, each in (0, 90], got '
-                             f'{self.offsets_deg!r}')
+                             f'{offsets!r}')
+        object.__setattr__(self, 'offsets_deg', tuple(float(o) for o in offsets))
         if not 0.0 < self.slow_factor <= 1.0:
             raise ValueError(f'slow_factor must be in (0, 1], got {self.slow_factor}')
-        if not (isinstance(self.resume_margin, (int, float)) and self.resume_margin >= 1.0):
-            raise ValueError(f'resume_margin must be >= 1, got {self.resume_margin!r}')
+        r = self.resume_margin
+        if isinstance(r, bool) or not isinstance(r, (int, float)) or not r >= 1.0 \
+                or not math.isfinite(r):
+            raise ValueError(f'resume_margin must be a finite number >= 1, got {r!r}')
+        object.__setattr__(self, 'resume_margin', float(r))
 
 
 @dataclass(frozen=True)

@@ -111,10 +111,22 @@ def validating_callback(get: Callable[[], Any], prefix: str,
 
 
 def ivar_docs(cls: type) -> Dict[str, str]:
-    """Return {field: text} from the ``:ivar field: text`` lines of a class docstring."""
+    """
+    Return {field: text} from the ``:ivar field: text`` lines of a class's docstrings.
+
+    The class's and its bases' (a field a subclass inherits is documented by its base).
+    """
+    out: Dict[str, str] = {}
+    for base in reversed(cls.__mro__):
+        out.update(_ivar_docs(base.__doc__ or ''))
+    return out
+
+
+def _ivar_docs(doc: str) -> Dict[str, str]:
+    """Return {field: text} from the ``:ivar field: text`` lines of one docstring."""
     out: Dict[str, str] = {}
     current = None
-    for line in (cls.__doc__ or '').splitlines():
+    for line in doc.splitlines():
         stripped = line.strip()
         if stripped.startswith(':ivar '):
             name, _, text = stripped[len(':ivar '):].partition(':')

@@ -104,7 +104,8 @@ def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
     return {u.usv_id: UsvGuidance(u.usv_id, scenario.leader_id, u.limits, method,
                                   scenario.guidance, path, scenario.dt_s, land, guard_params,
                                   scenario.clearance(u.usv_id) or None,
-                                  sbmpc=scenario.sbmpc_params, vo=scenario.vo_params)
+                                  mode=scenario.colregs_params, sbmpc=scenario.sbmpc_params,
+                                  vo=scenario.vo_params)
             for u in scenario.usvs}
 
 

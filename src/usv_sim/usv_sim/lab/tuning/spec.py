@@ -24,7 +24,8 @@ DEFAULT_OBJECTIVES = ('worst_cross_track_m', 'mean_effort_rad')
 
 EXAMPLE = """\
 parameters:                 # any field of GuidanceParams, or guard.<field of GuardParams>,
-                            # sbmpc.<field>, vo.<field> (not their list fields)
+                            # sbmpc.<field>, vo.<field>, colregs.<field> (not their
+                            # list fields)
   eta_2: {low: 0.01, high: 0.12, log: true}
   eta_3: {low: 0.02, high: 0.15, log: true}
   los_lookahead_m: {low: 30, high: 120}
@@ -230,7 +231,8 @@ def load_spec(path: str) -> TuneSpec:
             hint = f"; did you mean '{near[0]}'?" if near else ''
             raise _fail(path, f'parameters.{name}', 'unknown parameter (not a field of '
                         'GuidanceParams nor guard.<field of GuardParams>, sbmpc.<field of '
-                        f'SbmpcParams> or vo.<field of VoParams>){hint}')
+                        'SbmpcParams>, vo.<field of VoParams> or colregs.<field of '
+                        f'ModeParams>){hint}')
     dims = tuple(_dimension(path, name, v, known[name]) for name, v in space.items())
     train = _trial_set(path, top.get('train'), 'train', None)
     evaluate = _trial_set(path, top.get('evaluate'), 'evaluate', train)

@@ -12,6 +12,7 @@ from usv_guidance.guard import GuardParams
 from usv_guidance.methods.sbmpc import SbmpcParams
 from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams
+from usv_guidance.rules.mode import ModeParams
 from usv_sim.sim.scenario.schema import read_yaml, Scenario, ScenarioError
 import yaml
 
@@ -19,7 +20,7 @@ import yaml
 PARAMS_NODE_KEY = '/**'
 """A parameter file's node key: every node reads it (rcl's wildcard)."""
 GROUPS = {'guard': ('guard_params', GuardParams), 'sbmpc': ('sbmpc_params', SbmpcParams),
-          'vo': ('vo_params', VoParams)}
+          'vo': ('vo_params', VoParams), 'colregs': ('colregs_params', ModeParams)}
 """The tunables set as ``<group>.<field>`` (parameter files, node parameters): the group's
 scenario key and attribute, and its dataclass."""
 
@@ -62,7 +63,8 @@ def check_params(overrides: Dict[str, Any], where: str) -> Dict[str, Any]:
         if key not in known:
             raise ScenarioError(f"{where}: key '{key}': not a guidance parameter (any field "
                                 'of GuidanceParams, guard.<field of GuardParams>, '
-                                'sbmpc.<field of SbmpcParams> or vo.<field of VoParams>)')
+                                'sbmpc.<field of SbmpcParams>, vo.<field of VoParams> or '
+                                'colregs.<field of ModeParams>)')
         kind = known[key]
         if kind in (str, bool):
             ok = isinstance(value, kind)

@@ -113,7 +113,7 @@ VESSELS = (UNICYCLE,) + tuple(sorted(CATALOG))
 _TOP = ('name', 'description', 'map', 'start', 'goal', 'path_file', 'planner', 'method',
         'dt_s', 'duration_s', 'seed', 'team', 'obstacles', 'guidance', 'sensing', 'guard',
         'guard_params', 'start_time', 'params', 'encounter', 'environment', 'navigation',
-        'sbmpc_params', 'vo_params')
+        'sbmpc_params', 'vo_params', 'colregs_params')
 _TEAM = ('n', 'leader', 't_r_s', 'v_max_mps', 'd_ij_m', 'formation', 'usvs', 'hull_radius_m',
          'vessel')
 _USV = ('id', 't_r_s', 'v_max_mps', 'offset_m', 'hull_radius_m', 'vessel')

@@ -50,6 +50,9 @@ Schema (defaults in brackets)::
     guard_params: {any field of usv_guidance.guard.GuardParams}
     sbmpc_params: {any field of usv_guidance.methods.sbmpc.SbmpcParams}   method sbmpc's
     vo_params: {any field of usv_guidance.methods.vo.VoParams}            method vo's
+    colregs_params: {any field of usv_guidance.rules.mode.ModeParams}   the rule-aware
+                                   mode's (guidance.colregs: the rule layer's domain,
+                                   horizon, offsets, ... and close_quarters_m)
     sensing: {noise_std_m [0], drop_probability [0],     the radar-like detection within d
               ais_range_m [0: off], ais_noise_std_m [0], ais_drop_probability [0],
               ais_latency_s [0], latency_s [0]}   AIS reports beyond d; latency_s delays
@@ -81,6 +84,7 @@ read it with ``--ros-args --params-file FILE`` as well as ``usv-batch --params F
         eta_2: 0.031            # any field of GuidanceParams
         guard.radius_m: 25.0    # any field of GuardParams, as guard.<field>
         sbmpc.period_s: 2.0     # any field of SbmpcParams (sbmpc.) or VoParams (vo.)
+        colregs.domain_m: 60.0  # any field of ModeParams, the rule-aware mode's (colregs.)
 
 It changes the guidance (and the sensing radius, ``fov_radius_m``, that the simulator shares
 with it), never the world: starts, formation offsets and the obstacles' trigger ranges keep
@@ -98,6 +102,7 @@ from usv_guidance.guard import GuardParams
 from usv_guidance.methods.sbmpc import SbmpcParams
 from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams
+from usv_guidance.rules.mode import ModeParams
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.obstacle import ObstacleConfig
 from usv_sim.sim.sensing import NavigationConfig, SensingConfig
@@ -238,6 +243,7 @@ class Scenario:
     guard_params: GuardParams = GuardParams()
     sbmpc_params: SbmpcParams = SbmpcParams()
     vo_params: VoParams = VoParams()
+    colregs_params: ModeParams = ModeParams()
     start_ns: int = 0
     current_mps: Tuple[float, float] = (0.0, 0.0)
     """The water's velocity (east, north) [m/s] (environment.current), its mean if varying."""
