@@ -99,7 +99,7 @@ def test_every_set_runs_each_method_plain_and_the_rule_aware_ones_again(tmp_path
 
 
 def test_the_otter_set_is_issue_26s_condition():
-    from usv_sim.lab.experiments.sea import sea_scenario
+    from usv_sim.lab.experiments.sea_conditions import sea_scenario
 
     base, vessel, current, side, noise = leaderboard.OTTER
     sc = sea_scenario(load_scenario(base), vessel, current, side, noise)

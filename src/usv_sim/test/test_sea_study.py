@@ -3,7 +3,7 @@
 import math
 
 import pytest
-from usv_sim.lab.experiments import sea
+from usv_sim.lab.experiments import sea, sea_conditions as conditions
 from usv_sim.sim.scenario import load_scenario
 from usv_sim.sim.vessels.catalog import spec_of
 from usv_sim.sim.vessels.maneuvers import measured_t_r
@@ -11,26 +11,26 @@ from usv_sim.sim.vessels.maneuvers import measured_t_r
 
 def test_a_paper_scenario_sailed_by_a_hull_in_a_cross_current_with_noise():
     base = load_scenario('s1_n3')
-    sc = sea.sea_scenario(base, 'otter', 0.5, 'cross', True)
-    v_max = sea.CRUISE_SHARE * spec_of('otter').v_max_mps
+    sc = conditions.sea_scenario(base, 'otter', 0.5, 'cross', True)
+    v_max = conditions.CRUISE_SHARE * spec_of('otter').v_max_mps
     assert {u.vessel for u in sc.usvs} == {'otter'}
     limits = type(base.usvs[0].limits)(measured_t_r('otter'), v_max)
     assert {u.limits for u in sc.usvs} == {limits}
     assert sc.duration_s > base.duration_s  # the slower hull is given longer
     assert {u.hull_radius_m for u in sc.usvs} == {0.5 * spec_of('otter').length_m}
     # The current flows at 0.5 m/s toward the route's starboard side (bearing + 90 deg).
-    bearing = math.radians(sea.route_bearing_deg(base))
+    bearing = math.radians(conditions.route_bearing_deg(base))
     starboard = (math.sin(bearing + math.pi / 2), math.cos(bearing + math.pi / 2))
     assert math.hypot(*sc.current_mps) == pytest.approx(0.5)
     assert sc.current_mps[0] * starboard[0] + sc.current_mps[1] * starboard[1] == \
         pytest.approx(0.5)
-    assert sc.navigation == sea.NOISE['navigation'] and sc.sensing.latency_s == 0.3
+    assert sc.navigation == conditions.NOISE['navigation'] and sc.sensing.latency_s == 0.3
     assert sc.sensing.noise_std_m == 2.0 and sc.sensing.drop_probability == 0.05
     # The unicycle keeps the paper's limits and duration; no current, no noise: the paper's.
-    ref = sea.sea_scenario(base, 'unicycle', 0.0, 'cross', False)
+    ref = conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', False)
     assert ref.usvs == base.usvs and ref.duration_s == base.duration_s
     assert ref.current_mps == (0.0, 0.0) and ref.navigation == base.navigation
-    head = sea.sea_scenario(base, 'unicycle', 1.0, 'head', False)
+    head = conditions.sea_scenario(base, 'unicycle', 1.0, 'head', False)
     assert head.current_mps[0] * math.sin(bearing) + head.current_mps[1] * math.cos(bearing) \
         == pytest.approx(-1.0)
 
@@ -126,3 +126,52 @@ def test_s1_and_s2_on_a_hull_are_one_scenario_run_once(capsys, tmp_path, monkeyp
     out, err = capsys.readouterr()
     assert 's2_n3-otter-0.5cross-noise is s1_n3-otter-0.5cross-noise' in err
     assert len(out.strip().splitlines()) == 4  # every condition has its line
+
+
+def fits(base, sc, f):
+    """Return True if ``sc``'s team starts on water with ``base``'s offsets scaled by f."""
+    from dataclasses import replace
+    from usv_sim.sim.runner import check_scenario
+    from usv_sim.sim.scenario import ScenarioError
+    usvs = tuple(replace(u, offset_m=(f * u.offset_m[0], f * u.offset_m[1])) for u in base.usvs)
+    try:
+        check_scenario(replace(sc, usvs=usvs))
+    except ScenarioError:
+        return False
+    return True
+
+
+def test_the_team_spacing_on_a_hull_is_at_least_its_turning_circle_plus_its_length():
+    from usv_sim.sim.runner import check_scenario
+    from usv_sim.sim.vessels.maneuvers import turning_circle
+    ship, otter = 'cybership2_25m', 'otter'
+    td = turning_circle(ship)['tactical_diameter_m']
+    assert conditions.tactical_diameter_m(ship) == td and 60.0 < td < 80.0
+    wide = td + spec_of(ship).length_m
+    for name, d_ij in (('s1_n3', 50.0), ('s1_n6', 35.0)):
+        base = load_scenario(name)
+        assert base.guidance.d_ij_m == d_ij
+        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
+        assert sc.guidance.d_ij_m == pytest.approx(wide)
+        # The start's offsets scaled with it, as far as the water there allows (S1 with six
+        # ships: usv_4 would start on land at the full width).
+        k = (wide / d_ij) if name == 's1_n3' else 1.0 + (wide / d_ij - 1.0) * 0.1 * max(
+            j for j in range(11) if fits(base, sc, 1.0 + (wide / d_ij - 1.0) * 0.1 * j))
+        assert (k == wide / d_ij) == (name == 's1_n3') and k > 1.0
+        for u, b in zip(sc.usvs, base.usvs):
+            assert u.offset_m == pytest.approx((k * b.offset_m[0], k * b.offset_m[1]))
+        check_scenario(sc)
+        assert sc.name.endswith(f'-dij{wide:.0f}')
+        # --spacing paper: the scenario's; the Otter and the unicycle keep it anyway.
+        paper = conditions.sea_scenario(base, ship, 0.5, 'cross', True, 'paper')
+        assert paper.guidance == base.guidance and paper.usvs[1].offset_m == \
+            base.usvs[1].offset_m
+        for vessel in (otter, 'unicycle'):
+            same = conditions.sea_scenario(base, vessel, 0.5, 'cross', True)
+            assert same.guidance.d_ij_m == d_ij
+            assert [u.offset_m for u in same.usvs] == [u.offset_m for u in base.usvs]
+    assert conditions.team_spacing_m(50.0, otter) == 50.0
+    assert conditions.team_spacing_m(10.0, otter) == pytest.approx(
+        conditions.tactical_diameter_m(otter) + spec_of(otter).length_m)
+    with pytest.raises(ValueError, match='unknown spacing wide'):
+        conditions.team_spacing_m(50.0, ship, 'wide')

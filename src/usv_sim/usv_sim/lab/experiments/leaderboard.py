@@ -11,8 +11,8 @@ situations (``usv-encounters run`` on ``data/encounters/dnv_baseline/situations`
 scorecard); ``otter``, the paper's S1 (n = 3) sailed by three Otter hulls (Fossen's 3-DOF
 model, its autopilot) in a 0.5 m/s cross current with noisy navigation and detections, on
 held-out trials 1..N drawn from lambda (``usv-sea``'s condition of issue 26,
-:func:`usv_sim.lab.experiments.sea.sea_scenario`; on a hull S2 is S1, which differs only in
-the t_r and v_max the hull now sets). Every method runs with the rule-aware mode off (the
+:func:`usv_sim.lab.experiments.sea_conditions.sea_scenario`; on a hull S2 is S1, which differs
+only in the t_r and v_max the hull now sets). Every method runs with the rule-aware mode off (the
 paper's field for the paper's three); the methods of ``--colregs`` (default EAW; ``''``:
 none) run a second time with it on (``guidance.colregs``). Per set, method, mode and guard:
 runs, collisions (hulls within the 10 m margin) with the 95 % upper bound of their rate
@@ -39,7 +39,7 @@ from usv_sim.lab.batch import run_batch
 from usv_sim.lab.cluster.executors import LocalExecutor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
 from usv_sim.lab.encounters.cli import main as encounters_main
-from usv_sim.lab.experiments.sea import sea_scenario
+from usv_sim.lab.experiments.sea_conditions import sea_scenario
 from usv_sim.lab.experiments.stats import collision_upper_bound, mean_interval, percentiles
 from usv_sim.sim.runner import cached_map, make_guidance, scenario_path
 from usv_sim.sim.scenario import apply_params, load_scenario, resolve_scenario

@@ -3,13 +3,15 @@
 
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
-            [--trials 8] [--nominal] [--seed 918] [--jobs N] [--out out/sea] [--json]
+            [--spacing turning] [--trials 8] [--nominal] [--seed 918] [--jobs N]
+            [--out out/sea] [--json]
 
 Every combination of the lists is a condition; each runs ``--trials`` held-out trials
 (trial t >= 1 draws the obstacles' starts from their lambda regions with seed S + t, as
 ``usv-batch`` does), and with ``--nominal`` the paper's nominal trial 0 too. The defaults
 are issue 26's test: each hull, a 0.5 m/s cross current, noise on, EAW with the guard. How
-a paper scenario becomes a scenario of a vessel (:func:`sea_scenario`, choices of ours):
+a paper scenario becomes a scenario of a vessel
+(:func:`usv_sim.lab.experiments.sea_conditions.sea_scenario`, choices of ours):
 
 - every USV sails the vessel, with its measured t_r (``usv-characterize``), a top speed of
   :data:`CRUISE_SHARE` of the hull's calm-water top speed, the paper's v_max if lower (the
@@ -21,6 +23,10 @@ a paper scenario becomes a scenario of a vessel (:func:`sea_scenario`, choices o
 - the current's direction is taken from the route's bearing, start to goal: ``cross``
   flows toward its starboard side (bearing + 90 deg), ``head`` against it, ``follow``
   along it;
+- the team's spacing (``--spacing``, :func:`team_spacing_m`): ``turning`` (the default)
+  widens the paper's d_ij to the vessel's tactical diameter plus its length where that is
+  larger, and the formation's start with it as far as the water there allows; ``paper``
+  keeps the scenario's;
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
@@ -43,68 +49,16 @@ import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from usv_guidance.params import METHODS, PAPER_METHODS
-from usv_msgs_py.domain import UsvLimits
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
+from usv_sim.lab.experiments.sea_conditions import hull_radius_m, sea_scenario, SIDES, SPACINGS
 from usv_sim.lab.progress import Progress
-from usv_sim.sim.runner import scenario_path
 from usv_sim.sim.scenario import load_scenario, Scenario, ScenarioError
-from usv_sim.sim.sensing import NavigationConfig
-from usv_sim.sim.vessels.catalog import CATALOG, spec_of
-from usv_sim.sim.vessels.maneuvers import measured_t_r
+from usv_sim.sim.vessels.catalog import CATALOG
 from usv_sim.sim.vessels.vessel import UNICYCLE
 
-CRUISE_SHARE = 0.9
-"""A hull's top speed in the guidance (v_max): this share of its calm-water top speed."""
-DURATION_FACTOR = 2.5
-"""A run lasts at least this many times the path's length over v_max."""
-SIDES = {'cross': 90.0, 'head': 180.0, 'follow': 0.0}
-"""The current's direction from the route's bearing [deg, clockwise]."""
-NOISE = {'navigation': NavigationConfig(position_noise_std_m=1.5, heading_noise_std_rad=0.02,
-                                        correlation_time_s=20.0),
-         'noise_std_m': 2.0, 'drop_probability': 0.05, 'latency_s': 0.3}
-"""The errors of ``--noise on`` (see the module docstring)."""
 SEED = 918
 """The held-out trials' seed (used by no tuning or calibration of this project)."""
-
-
-def hull_radius_m(vessel: str) -> float:
-    """Return the radius of the circle a vessel's hull sweeps: half its length (0: unicycle)."""
-    return 0.0 if vessel == UNICYCLE else 0.5 * spec_of(vessel).length_m
-
-
-def route_bearing_deg(scenario: Scenario) -> float:
-    """Return the bearing of goal from start [deg, clockwise from north]."""
-    (x0, y0), (x1, y1) = scenario.start, scenario.goal
-    return math.degrees(math.atan2(x1 - x0, y1 - y0))
-
-
-def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
-                 noise: bool) -> Scenario:
-    """Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise."""
-    usvs, duration = base.usvs, base.duration_s
-    if vessel != UNICYCLE:
-        v_max = min(max(u.limits.v_max_mps for u in usvs),
-                    CRUISE_SHARE * spec_of(vessel).v_max_mps)
-        t_r = measured_t_r(vessel)
-        radius = hull_radius_m(vessel)
-        usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max),
-                             hull_radius_m=max(u.hull_radius_m, radius)) for u in usvs)
-        points = scenario_path(base).points
-        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:]))
-        duration = max(duration, DURATION_FACTOR * length / v_max)
-    direction = math.radians(route_bearing_deg(base) + SIDES[side])
-    current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
-    sensing, navigation = base.sensing, base.navigation
-    if noise:
-        navigation = NOISE['navigation']
-        sensing = replace(sensing, noise_std_m=NOISE['noise_std_m'],
-                          drop_probability=NOISE['drop_probability'],
-                          latency_s=NOISE['latency_s'])
-    name = f'{base.name}-{vessel}-{current_mps:g}{side if current_mps else ""}' \
-           f'-{"noise" if noise else "exact"}'
-    return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
-                   sensing=sensing, navigation=navigation)
 
 
 def _same_as(scenario: Scenario, seen: Sequence[Tuple[Scenario, int]]) -> Optional[int]:
@@ -257,6 +211,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--methods', default='eaw',
                    help='unweighted, aw, eaw, sbmpc, vo (comma-separated)')
     p.add_argument('--guard', default='on', help='off, on or off,on')
+    p.add_argument('--spacing', default='turning', choices=SPACINGS,
+                   help="the team's spacing on a hull: turning (at least the tactical "
+                        "diameter plus the length) or paper (the scenario's d_ij)")
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
@@ -284,7 +241,7 @@ def main(argv: Optional[List[str]] = None) -> int:
             for c in currents:
                 for side in (sides if c else sides[:1]):
                     for noise in noises:
-                        sc = sea_scenario(base, vessel, c, side, noise)
+                        sc = sea_scenario(base, vessel, c, side, noise, args.spacing)
                         j = _same_as(sc, seen)
                         if j is None:
                             j = len(payloads)

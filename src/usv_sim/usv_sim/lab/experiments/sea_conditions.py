@@ -1,0 +1,124 @@
+"""How usv-sea makes a paper scenario a vessel's: limits, duration, current, spacing, noise."""
+
+from dataclasses import replace
+import functools
+import math
+from typing import Tuple
+
+from usv_msgs_py.domain import UsvLimits
+from usv_sim.sim.runner import check_scenario, scenario_path
+from usv_sim.sim.scenario import Scenario, ScenarioError, UsvSpec
+from usv_sim.sim.sensing import NavigationConfig
+from usv_sim.sim.vessels.catalog import spec_of
+from usv_sim.sim.vessels.maneuvers import measured_t_r, turning_circle
+from usv_sim.sim.vessels.vessel import UNICYCLE
+
+CRUISE_SHARE = 0.9
+"""A hull's top speed in the guidance (v_max): this share of its calm-water top speed."""
+DURATION_FACTOR = 2.5
+"""A run lasts at least this many times the path's length over v_max."""
+SIDES = {'cross': 90.0, 'head': 180.0, 'follow': 0.0}
+"""The current's direction from the route's bearing [deg, clockwise]."""
+NOISE = {'navigation': NavigationConfig(position_noise_std_m=1.5, heading_noise_std_rad=0.02,
+                                        correlation_time_s=20.0),
+         'noise_std_m': 2.0, 'drop_probability': 0.05, 'latency_s': 0.3}
+"""The errors of ``--noise on`` (usv-sea's docstring, :mod:`usv_sim.lab.experiments.sea`)."""
+
+
+def hull_radius_m(vessel: str) -> float:
+    """Return the radius of the circle a vessel's hull sweeps: half its length (0: unicycle)."""
+    return 0.0 if vessel == UNICYCLE else 0.5 * spec_of(vessel).length_m
+
+
+SPACINGS = ('turning', 'paper')
+"""The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
+
+
+@functools.lru_cache(maxsize=None)
+def tactical_diameter_m(vessel: str) -> float:
+    """Return a hull's tactical diameter [m] (its turning circle, ``usv-characterize``)."""
+    return float(turning_circle(vessel)['tactical_diameter_m'])
+
+
+def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'turning') -> float:
+    """
+    Return the team's spacing d_ij [m] for a scenario's ``d_ij_m`` sailed by ``vessel``.
+
+    ``paper``: the scenario's. ``turning`` (a choice of ours, made before any run with it;
+    issue 26 left the remedy open): at least the vessel's tactical diameter plus its length
+    (two hull radii), so that a vessel turning toward a team mate from its place in the
+    formation has a full turn's transfer of water before the two hull circles touch. The
+    paper's 50 m (S1 with six USVs: 35 m) is kept wherever it is the larger, so the unicycle
+    and the Otter (19.9 m + 2 m) sail the paper's spacing; the 25 m CyberShip II gets
+    70.4 + 25 = 95.4 m.
+    """
+    if spacing not in SPACINGS:
+        raise ValueError(f"unknown spacing {spacing} (known: {', '.join(SPACINGS)})")
+    if spacing == 'paper' or vessel == UNICYCLE:
+        return d_ij_m
+    return max(d_ij_m, tactical_diameter_m(vessel) + 2.0 * hull_radius_m(vessel))
+
+
+def _widened(scenario: Scenario, k: float) -> Tuple[UsvSpec, ...]:
+    """
+    Return the USVs with the formation's start offsets scaled by ``k`` (> 1), or less.
+
+    As far toward ``k`` as the water at the start allows, in tenths of the way from 1 (the
+    six-USV S1 does not fit its start at the 25 m ship's spacing): the inter-USV field opens
+    the formation out to d_ij from there.
+    """
+    for j in range(10, -1, -1):
+        f = 1.0 + (k - 1.0) * j / 10.0
+        usvs = tuple(replace(u, offset_m=(f * u.offset_m[0], f * u.offset_m[1]))
+                     for u in scenario.usvs)
+        try:
+            check_scenario(replace(scenario, usvs=usvs))
+        except ScenarioError:
+            continue
+        return usvs
+    return scenario.usvs
+
+
+def route_bearing_deg(scenario: Scenario) -> float:
+    """Return the bearing of goal from start [deg, clockwise from north]."""
+    (x0, y0), (x1, y1) = scenario.start, scenario.goal
+    return math.degrees(math.atan2(x1 - x0, y1 - y0))
+
+
+def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
+                 noise: bool, spacing: str = 'turning') -> Scenario:
+    """
+    Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
+
+    :param spacing: the team's spacing (:func:`team_spacing_m`); a wider one scales the
+        formation's offsets and the inter-USV field's d_ij alike.
+    """
+    usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
+    d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing)
+    if d_ij != guidance.d_ij_m:
+        guidance = replace(guidance, d_ij_m=d_ij)
+        usvs = _widened(replace(base, guidance=guidance), d_ij / base.guidance.d_ij_m)
+    if vessel != UNICYCLE:
+        v_max = min(max(u.limits.v_max_mps for u in usvs),
+                    CRUISE_SHARE * spec_of(vessel).v_max_mps)
+        t_r = measured_t_r(vessel)
+        radius = hull_radius_m(vessel)
+        usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max),
+                             hull_radius_m=max(u.hull_radius_m, radius)) for u in usvs)
+        points = scenario_path(base).points
+        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:]))
+        duration = max(duration, DURATION_FACTOR * length / v_max)
+    direction = math.radians(route_bearing_deg(base) + SIDES[side])
+    current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
+    sensing, navigation = base.sensing, base.navigation
+    if noise:
+        navigation = NOISE['navigation']
+        sensing = replace(sensing, noise_std_m=NOISE['noise_std_m'],
+                          drop_probability=NOISE['drop_probability'],
+                          latency_s=NOISE['latency_s'])
+    name = f'{base.name}-{vessel}-{current_mps:g}{side if current_mps else ""}' \
+           f'-{"noise" if noise else "exact"}'
+    if d_ij != base.guidance.d_ij_m:
+        name += f'-dij{d_ij:.0f}'
+    return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
+                   sensing=sensing, navigation=navigation, guidance=guidance)
