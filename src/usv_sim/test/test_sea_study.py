@@ -151,7 +151,7 @@ def test_the_team_spacing_on_a_hull_is_at_least_its_turning_circle_plus_its_leng
     for name, d_ij in (('s1_n3', 50.0), ('s1_n6', 35.0)):
         base = load_scenario(name)
         assert base.guidance.d_ij_m == d_ij
-        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
+        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True, 'turning')
         assert sc.guidance.d_ij_m == pytest.approx(wide)
         # The start's offsets scaled with it, as far as the water there allows (S1 with six
         # ships: usv_4 would start on land at the full width).
@@ -162,16 +162,18 @@ def test_the_team_spacing_on_a_hull_is_at_least_its_turning_circle_plus_its_leng
             assert u.offset_m == pytest.approx((k * b.offset_m[0], k * b.offset_m[1]))
         check_scenario(sc)
         assert sc.name.endswith(f'-dij{wide:.0f}')
-        # --spacing paper: the scenario's; the Otter and the unicycle keep it anyway.
-        paper = conditions.sea_scenario(base, ship, 0.5, 'cross', True, 'paper')
+        # --spacing paper (the default): the scenario's; the Otter and the unicycle keep it
+        # under turning too.
+        paper = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
         assert paper.guidance == base.guidance and paper.usvs[1].offset_m == \
             base.usvs[1].offset_m
         for vessel in (otter, 'unicycle'):
-            same = conditions.sea_scenario(base, vessel, 0.5, 'cross', True)
+            same = conditions.sea_scenario(base, vessel, 0.5, 'cross', True, 'turning')
             assert same.guidance.d_ij_m == d_ij
             assert [u.offset_m for u in same.usvs] == [u.offset_m for u in base.usvs]
-    assert conditions.team_spacing_m(50.0, otter) == 50.0
-    assert conditions.team_spacing_m(10.0, otter) == pytest.approx(
+    assert conditions.team_spacing_m(50.0, otter, 'turning') == 50.0
+    assert conditions.team_spacing_m(10.0, otter) == 10.0
+    assert conditions.team_spacing_m(10.0, otter, 'turning') == pytest.approx(
         conditions.tactical_diameter_m(otter) + spec_of(otter).length_m)
     with pytest.raises(ValueError, match='unknown spacing wide'):
         conditions.team_spacing_m(50.0, ship, 'wide')

@@ -3,7 +3,7 @@
 
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
-            [--spacing turning] [--trials 8] [--nominal] [--seed 918] [--jobs N]
+            [--spacing paper] [--trials 8] [--nominal] [--seed 918] [--jobs N]
             [--out out/sea] [--json]
 
 Every combination of the lists is a condition; each runs ``--trials`` held-out trials
@@ -23,10 +23,11 @@ a paper scenario becomes a scenario of a vessel
 - the current's direction is taken from the route's bearing, start to goal: ``cross``
   flows toward its starboard side (bearing + 90 deg), ``head`` against it, ``follow``
   along it;
-- the team's spacing (``--spacing``, :func:`team_spacing_m`): ``turning`` (the default)
-  widens the paper's d_ij to the vessel's tactical diameter plus its length where that is
-  larger, and the formation's start with it as far as the water there allows; ``paper``
-  keeps the scenario's;
+- the team's spacing (``--spacing``, :func:`team_spacing_m`): ``paper`` (the default) keeps
+  the scenario's; ``turning`` widens d_ij to the vessel's tactical diameter plus its length
+  where that is larger, and the formation's start with it as far as the water there allows
+  (docs/VESSELS.md: it keeps the 25 m ships' hulls apart more often, but the wider team is
+  then hit by the obstacle in S1);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
@@ -211,9 +212,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--methods', default='eaw',
                    help='unweighted, aw, eaw, sbmpc, vo (comma-separated)')
     p.add_argument('--guard', default='on', help='off, on or off,on')
-    p.add_argument('--spacing', default='turning', choices=SPACINGS,
-                   help="the team's spacing on a hull: turning (at least the tactical "
-                        "diameter plus the length) or paper (the scenario's d_ij)")
+    p.add_argument('--spacing', default='paper', choices=SPACINGS,
+                   help="the team's spacing on a hull: paper (the scenario's d_ij) or "
+                        'turning (at least the tactical diameter plus the length)')
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")

@@ -30,7 +30,7 @@ def hull_radius_m(vessel: str) -> float:
     return 0.0 if vessel == UNICYCLE else 0.5 * spec_of(vessel).length_m
 
 
-SPACINGS = ('turning', 'paper')
+SPACINGS = ('paper', 'turning')
 """The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
 
 
@@ -40,7 +40,7 @@ def tactical_diameter_m(vessel: str) -> float:
     return float(turning_circle(vessel)['tactical_diameter_m'])
 
 
-def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'turning') -> float:
+def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper') -> float:
     """
     Return the team's spacing d_ij [m] for a scenario's ``d_ij_m`` sailed by ``vessel``.
 
@@ -50,7 +50,9 @@ def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'turning') -> floa
     formation has a full turn's transfer of water before the two hull circles touch. The
     paper's 50 m (S1 with six USVs: 35 m) is kept wherever it is the larger, so the unicycle
     and the Otter (19.9 m + 2 m) sail the paper's spacing; the 25 m CyberShip II gets
-    70.4 + 25 = 95.4 m.
+    70.4 + 25 = 95.4 m. Measured (docs/VESSELS.md, 32 held-out runs): the 25 m ships' hulls
+    touched in 6 runs instead of 23, but the wider team was then within 10 m of the obstacle
+    in 6 of S1's 16 (none at the paper's spacing): not the default.
     """
     if spacing not in SPACINGS:
         raise ValueError(f"unknown spacing {spacing} (known: {', '.join(SPACINGS)})")
@@ -86,7 +88,7 @@ def route_bearing_deg(scenario: Scenario) -> float:
 
 
 def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
-                 noise: bool, spacing: str = 'turning') -> Scenario:
+                 noise: bool, spacing: str = 'paper') -> Scenario:
     """
     Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
 
