@@ -12,8 +12,13 @@
 #   MUTATION_TESTS="tests/usv_sim/test_cluster.py" bash benchmarks/mutation.sh journal
 #                                          # only those test files (paths in the work folder)
 #   MUTATION_RESUME=1 bash benchmarks/mutation.sh   # continue a run stopped with Ctrl-C
+#   MUTATION_REPORT_ONLY=1 bash benchmarks/mutation.sh  # the report of the run as it stands
 #
-# A full run has over 10,000 mutants: more than an hour on 2 cores. Stopped, it reports the
+# A module's mutants run the unit tests named after it in mutation.cfg, or else its own
+# package's (tests/<package>/ in the work folder): the modules that share their tests form a
+# group, run by mutmut in a folder of its own (MUTATION_TESTS makes one group of all).
+#
+# A full run has over 10,000 mutants: about two hours on 2 cores. Stopped, it reports the
 # share over the mutants checked so far (mutation_partial_killed_pct=.., exit 3), and
 # MUTATION_RESUME=1 with the same arguments continues it where it stopped.
 #
@@ -37,15 +42,17 @@ python -m pip install --quiet --disable-pip-version-check -r benchmarks/requirem
 # the order) and by the user's own runs after this one.
 export USV_CACHE_DIR=off
 WORK=${MUTATION_DIR:-$ROOT/out/mutation}
-# A fresh work folder: the sources and unit tests copied as mutmut expects, its config and
-# the tests' conftest (the body is not indented: it holds a here-document).
+# A fresh work folder: base/ holds the sources and unit tests copied as mutmut expects and the
+# tests' conftest (the body is not indented: it holds a here-document); then one folder per
+# group of modules that share their tests (groups.txt), each a copy of base/ with its own
+# mutmut configuration, so that a module's mutants run only its own tests.
 fresh_work_folder() {
 rm -rf "$WORK"
-mkdir -p "$WORK/src" "$WORK/tests"
+mkdir -p "$WORK/base/src" "$WORK/base/tests"
 for pkg in usv_guidance usv_sim usv_msgs_py usv_planner; do
-  cp -r "src/$pkg/$pkg" "$WORK/src/"
-  mkdir -p "$WORK/tests/$pkg"
-  cp src/$pkg/test/test_*.py "$WORK/tests/$pkg/"
+  cp -r "src/$pkg/$pkg" "$WORK/base/src/"
+  mkdir -p "$WORK/base/tests/$pkg"
+  cp src/$pkg/test/test_*.py "$WORK/base/tests/$pkg/"
 done
 # Linters, import-purity checks (subprocesses), the rooms' size and layering check (it reads
 # the sources, which mutmut's trampolines make longer) and the ROS node test do not exercise
@@ -53,13 +60,11 @@ done
 # test the executors, which are not mutated, and reach the cores only through whole batches
 # on local Dask clusters, 10-30 s a mutant and 200-300 s for one that hangs a worker (a full
 # run with them was not done after 80 minutes); the cores' own tests reach the same code.
-rm -f "$WORK"/tests/*/test_flake8.py "$WORK"/tests/*/test_pep257.py \
-  "$WORK"/tests/*/test_core_is_ros_free.py "$WORK"/tests/usv_planner/test_planner_node.py \
-  "$WORK"/tests/usv_sim/test_rooms.py "$WORK"/tests/usv_sim/test_cluster.py \
-  "$WORK"/tests/usv_sim/test_tuning.py
+rm -f "$WORK"/base/tests/*/test_flake8.py "$WORK"/base/tests/*/test_pep257.py \
+  "$WORK"/base/tests/*/test_core_is_ros_free.py "$WORK"/base/tests/usv_planner/test_planner_node.py \
+  "$WORK"/base/tests/usv_sim/test_rooms.py "$WORK"/base/tests/usv_sim/test_cluster.py \
+  "$WORK"/base/tests/usv_sim/test_tuning.py
 find "$WORK" -name __pycache__ -prune -exec rm -rf {} +
-python benchmarks/mutation_report.py config "${1:-}" ${MUTATION_TESTS:-} > "$WORK/setup.cfg"
-cd "$WORK"
 # The tests import the mutated copy (mutmut puts mutants/src first on sys.path); CLIs the
 # tests start as subprocesses run the installed, unmutated code.
 # Hypothesis draws the same examples on every run (a mutant's verdict must not be luck).
@@ -67,7 +72,7 @@ cd "$WORK"
 # mutant that a 0.01 s test kills could first wait for an 8 s one. The durations are those of
 # mutmut's clean run (its state, which the forked test process inherits); empty during that
 # run, when the order stays pytest's.
-cat > tests/conftest.py <<'PY'
+cat > "$WORK/base/tests/conftest.py" <<'PY'
 from hypothesis import settings
 
 settings.register_profile('mutation', derandomize=True, database=None, deadline=None)
@@ -83,25 +88,49 @@ def pytest_collection_modifyitems(config, items):
     if durations:
         items.sort(key=lambda item: durations.get(item.nodeid, float('inf')))
 PY
+python benchmarks/mutation_report.py groups "${1:-}" ${MUTATION_TESTS:-} > "$WORK/groups.txt"
+i=0
+while IFS=$'\t' read -r chosen tests; do
+  i=$((i + 1))
+  cp -r "$WORK/base" "$WORK/group$i"
+  # shellcheck disable=SC2086  # the test paths are words
+  python benchmarks/mutation_report.py config "$chosen" $tests > "$WORK/group$i/setup.cfg"
+done < "$WORK/groups.txt"
 }
-if [ -n "${MUTATION_RESUME:-}" ] && [ -f "$WORK/mutants/mutmut-stats.json" ]; then
+if [ -n "${MUTATION_REPORT_ONLY:-}" ]; then
+  :  # the report of the run in $WORK as it stands (a run stopped with Ctrl-C, or running)
+elif [ -n "${MUTATION_RESUME:-}" ] && [ -f "$WORK/groups.txt" ]; then
   # Continue a stopped run (Ctrl-C; a killed run loses only the mutants it was testing):
   # mutmut keeps each verdict as it is reached and checks only the mutants without one, on
   # the sources the first run copied (a source changed since is not seen: start afresh).
   echo "mutation.sh: resuming the run in $WORK" >&2
-  cd "$WORK"
 else
   fresh_work_folder "$@"
 fi
-set +e
-mutmut run ${MUTATION_CHILDREN:+--max-children "$MUTATION_CHILDREN"} > mutmut.log 2>&1
-rc=$?
-set -e
-tr '\r' '\n' < mutmut.log | grep -v -E '^[⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏]' | grep -v '^ *$' > mutmut.txt || true
-if [ $rc != 0 ] || grep -q -E 'failed to collect stats|clean tests failed|Traceback' mutmut.txt; then
-  tail -n 60 mutmut.txt >&2
-  echo "mutation.sh: mutmut's run failed (exit $rc; whole output in $WORK/mutmut.txt)" >&2
-  exit 1
+n=$(wc -l < "$WORK/groups.txt")
+folders=()
+for i in $(seq 1 "$n"); do
+  folders+=("$WORK/group$i")
+done
+if [ -z "${MUTATION_REPORT_ONLY:-}" ]; then
+  for i in $(seq 1 "$n"); do
+    cd "$WORK/group$i"
+    line=$(sed -n "${i}p" "$WORK/groups.txt")
+    echo "mutation.sh: group $i of $n: ${line%%$'\t'*} with ${line#*$'\t'} ($(date +%T))" >&2
+    set +e
+    mutmut run ${MUTATION_CHILDREN:+--max-children "$MUTATION_CHILDREN"} > mutmut.log 2>&1
+    rc=$?
+    set -e
+    tr '\r' '\n' < mutmut.log | grep -v -E '^[⠋⠙⠹⠸⠼⠴⠦⠧⠇⠏]' | grep -v '^ *$' > mutmut.txt || true
+    if [ $rc != 0 ] || grep -q -E 'failed to collect stats|clean tests failed|Traceback' mutmut.txt
+    then
+      tail -n 60 mutmut.txt >&2
+      echo "mutation.sh: mutmut's run failed (exit $rc; whole output in $PWD/mutmut.txt)" >&2
+      exit 1
+    fi
+    tail -n 2 mutmut.txt >&2
+  done
 fi
-tail -n 5 mutmut.txt >&2
-python "$ROOT/benchmarks/mutation_report.py" report "$ROOT/benchmarks/mutation_equivalent.txt"
+cd "$WORK"
+python "$ROOT/benchmarks/mutation_report.py" report "$ROOT/benchmarks/mutation_equivalent.txt" \
+  "${folders[@]}"

@@ -28,3 +28,28 @@ def test_the_mutation_harness_checks_every_mutant_of_a_small_module(tmp_path):
     assert mutants >= 10 and killed >= 1, row
     assert "'not checked'" not in proc.stdout, proc.stdout
     assert re.fullmatch(r'mutation_killed_pct=\d+\.\d', lines[-1]), lines[-1]
+
+
+def test_every_module_is_in_one_group_with_test_paths_that_exist():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        'mutation_report', os.path.join(ROOT, 'benchmarks', 'mutation_report.py'))
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    every = report.modules()
+    grouped = report.groups()
+    assert sorted(p for paths, _ in grouped for p in paths) == sorted(every)
+    for paths, tests in grouped:
+        for path in paths:  # src/<package>/... in the work folder is src/<package>/<package>/
+            package = path.split('/')[1]
+            assert os.path.isfile(os.path.join(ROOT, 'src', package, path[4:])), path
+        for test in tests:  # tests/<package>/X in the work folder is src/<package>/test/X
+            _, package, rest = test.split('/', 2)
+            assert os.path.exists(os.path.join(ROOT, 'src', package, 'test', rest)), test
+    # A module without test paths is checked by its own package's tests; the vessels' by theirs.
+    assert (['src/usv_msgs_py/geometry.py'], ['tests/usv_msgs_py/']) in grouped
+    vessels = next(tests for paths, tests in grouped if 'src/usv_sim/sim/vessels/hull.py' in paths)
+    assert vessels == ['tests/usv_sim/test_vessels.py']
+    # MUTATION_TESTS (the TEST arguments) make one group of every chosen module.
+    assert report.groups('weights,jps', ['tests/a.py']) == [
+        (['src/usv_guidance/weights.py', 'src/usv_planner/jps.py'], ['tests/a.py'])]
