@@ -188,8 +188,9 @@ class UsvGuidance:
                                      land.distance if land is not None else None)
         self.rules: Optional[RuleMode] = None
         if params.colregs:
-            cap = limits.v_max_mps * (params.leader_speed_ratio if self.is_leader else 1.0)
-            self.rules = RuleMode(mode or ModeParams(), limits.t_r_s, cap, self.is_leader)
+            # The cruise speed is the leader's: only the leader has a rule supervisor.
+            cruise = limits.v_max_mps * params.leader_speed_ratio
+            self.rules = RuleMode(mode or ModeParams(), limits.t_r_s, cruise, self.is_leader)
         self.avoider = Avoider(method, sbmpc or SbmpcParams(), vo or VoParams()) \
             if method in AVOIDERS else None
         self.set_path(path)
