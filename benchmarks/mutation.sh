@@ -18,9 +18,10 @@
 # package's (tests/<package>/ in the work folder): the modules that share their tests form a
 # group, run by mutmut in a folder of its own (MUTATION_TESTS makes one group of all).
 #
-# A full run has over 10,000 mutants: 50 minutes on 2 cores (2026-12-22, set-up included). Stopped, it reports the
-# share over the mutants checked so far (mutation_partial_killed_pct=.., exit 3), and
-# MUTATION_RESUME=1 with the same arguments continues it where it stopped.
+# A full run has over 10,000 mutants: 50 minutes on 2 cores (2026-12-22, set-up included).
+# Stopped, it reports the share over the mutants checked so far
+# (mutation_partial_killed_pct=.., exit 3), and MUTATION_RESUME=1 with the same arguments
+# continues it where it stopped.
 #
 # The unit tests run as colcon runs them, with the repository at USV_ROOT (scripts/env.sh sets
 # it: a test that reads the repository's data finds it from the work folder too). If mutmut's
