@@ -61,10 +61,10 @@ done
 # test the executors, which are not mutated, and reach the cores only through whole batches
 # on local Dask clusters, 10-30 s a mutant and 200-300 s for one that hangs a worker (a full
 # run with them was not done after 80 minutes); the cores' own tests reach the same code.
-rm -f "$WORK"/base/tests/*/test_flake8.py "$WORK"/base/tests/*/test_pep257.py \
-  "$WORK"/base/tests/*/test_core_is_ros_free.py "$WORK"/base/tests/usv_planner/test_planner_node.py \
-  "$WORK"/base/tests/usv_sim/test_rooms.py "$WORK"/base/tests/usv_sim/test_cluster.py \
-  "$WORK"/base/tests/usv_sim/test_tuning.py
+T="$WORK/base/tests"
+rm -f "$T"/*/test_flake8.py "$T"/*/test_pep257.py "$T"/*/test_core_is_ros_free.py \
+  "$T"/usv_planner/test_planner_node.py "$T"/usv_sim/test_rooms.py \
+  "$T"/usv_sim/test_cluster.py "$T"/usv_sim/test_tuning.py
 find "$WORK" -name __pycache__ -prune -exec rm -rf {} +
 # The tests import the mutated copy (mutmut puts mutants/src first on sys.path); CLIs the
 # tests start as subprocesses run the installed, unmutated code.

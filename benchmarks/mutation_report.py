@@ -78,10 +78,10 @@ def config(chosen: Sequence[str], tests: Sequence[str]) -> str:
     return '\n'.join(lines) + '\n'
 
 
-def results(folder: str = '.') -> dict:
-    """Return {mutant name: status} from ``mutmut results --all true`` in ``folder``."""
+def results() -> dict:
+    """Return {mutant name: status} from ``mutmut results --all true`` (this folder's run)."""
     out = subprocess.run(['mutmut', 'results', '--all', 'true'], capture_output=True,
-                         text=True, check=True, cwd=folder).stdout
+                         text=True, check=True).stdout
     status = {}
     for line in out.splitlines():
         name, sep, state = line.strip().rpartition(': ')
