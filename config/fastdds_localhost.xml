@@ -10,6 +10,13 @@
   (docs/FAILURES.md, "A frozen node can stall the simulator"). Over UDP a stopped reader's
   socket fills and further datagrams are dropped (the reliable protocol repeats them); no
   writer waits for it.
+
+  The writer and reader timers are the radio profile's (config/fastdds_radio.xml): a reliable
+  writer learns that a reader missed a sample only from the ACKNACK the reader sends in answer
+  to a HEARTBEAT, every 3 s by default. A reader that fell behind on a loaded machine (its
+  socket full, datagrams dropped) then waited up to 3 s for each repair, and the recorder closed
+  its bag before some of them came (docs/FAILURES.md, "The demo's bag lost the run's last
+  ticks"). Heartbeats go out only while samples are unacknowledged.
 -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>
@@ -29,4 +36,15 @@
       <useBuiltinTransports>false</useBuiltinTransports>
     </rtps>
   </participant>
+  <data_writer profile_name="usv_loopback_writer" is_default_profile="true">
+    <times>
+      <heartbeatPeriod><sec>0</sec><nanosec>50000000</nanosec></heartbeatPeriod>
+      <nackResponseDelay><sec>0</sec><nanosec>0</nanosec></nackResponseDelay>
+    </times>
+  </data_writer>
+  <data_reader profile_name="usv_loopback_reader" is_default_profile="true">
+    <times>
+      <heartbeatResponseDelay><sec>0</sec><nanosec>0</nanosec></heartbeatResponseDelay>
+    </times>
+  </data_reader>
 </profiles>

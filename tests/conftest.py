@@ -131,10 +131,20 @@ def assert_bit_identical(bag, scenario, ids, method='eaw', pose_topic='/odom'):
     pos, cmd = trace_of(bag, ids, pose_topic)
     ticks = len(trace['times_s']) - 1
     for k, i in enumerate(ids):
-        assert np.array_equal(np.array(pos[i]), trace['positions'][:, k, :]), i
-        assert np.array_equal(np.array(cmd[i][:ticks]),
-                              np.stack([trace['cmd_speed'][:ticks, k],
-                                        trace['cmd_yaw_rate'][:ticks, k]], axis=1)), i
+        _assert_same_rows(f'usv_{i} poses', np.array(pos[i]), trace['positions'][:, k, :])
+        _assert_same_rows(f'usv_{i} commands', np.array(cmd[i][:ticks]),
+                          np.stack([trace['cmd_speed'][:ticks, k],
+                                    trace['cmd_yaw_rate'][:ticks, k]], axis=1))
+
+
+def _assert_same_rows(what, bag, run):
+    """Assert the bag's rows (one per tick) are the run's, saying where they first differ."""
+    # A bag short of the run's last ticks and a run that diverged look alike in numpy's
+    # abbreviated print (CI's test_methods_graph failure of bb0aedc): say which it is.
+    assert len(bag) == len(run), f'{what}: the bag holds {len(bag)} ticks, the run {len(run)}'
+    differ = np.flatnonzero(np.any(bag != run, axis=1)) if len(run) else []
+    assert len(differ) == 0, (f'{what}: {len(differ)} ticks differ, the first at tick '
+                              f'{differ[0]}: bag {bag[differ[0]]}, run {run[differ[0]]}')
 
 
 def run_demo(env, tmp_path, scenario='s1_n3', method='eaw', tag='run', timeout=240,

@@ -197,6 +197,51 @@ def test_a_frozen_guidance_node_pauses_the_run_or_gets_the_failsafe(ros_env, tmp
                      failsafe_ticks=status['failsafe_ticks']['2'])
 
 
+def test_the_simulator_stays_until_a_recorder_that_fell_behind_has_the_run(ros_env, tmp_path):
+    """
+    Stop the recorder (SIGSTOP) for the run's last 80 ticks and past its end: no tick lost.
+
+    A reliable writer repairs a sample its reader lost only while it lives. A fresh-clone CI
+    run (96fc1f8) lost the last 2 to 3 ticks of the demo's bag under load: the simulator left
+    0.5 s after its last tick, and the datagrams the recorder's full socket had dropped were
+    never sent again. Here the recorder's socket overflows while it is stopped; the simulator
+    must wait until the recorder has acknowledged everything (or has left the graph).
+    """
+    ticks = 281
+    scenario = short_scenario(tmp_path, duration_s=(ticks - 1) * 0.1)
+    proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'behind')
+    sim = node_pid(logs, 'sim')
+    recorder = int(subprocess.run(['pgrep', '-f', f'output:={bag}'], capture_output=True,
+                                  text=True).stdout.split()[0])
+    wait_for_ticks(logs, 200)
+    os.kill(recorder, signal.SIGSTOP)
+    try:
+        sim_log = os.path.join(logs, 'sim.log')
+        end = time.monotonic() + 60.0
+        while 'run over' not in open(sim_log).read() and time.monotonic() < end:
+            time.sleep(0.05)
+        assert 'run over' in open(sim_log).read()
+        time.sleep(1.5)  # three times the 0.5 s the simulator once stayed after the run
+        assert os.path.exists(f'/proc/{sim}') and \
+            open(f'/proc/{sim}/stat').read().split()[2] != 'Z', \
+            'the simulator left while the recorder lacked the end of the run'
+    finally:
+        os.kill(recorder, signal.SIGCONT)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err[-2000:]
+    counts = {}
+    for m in read_bag(bag):
+        counts[m.topic] = counts.get(m.topic, 0) + 1
+    status, applied = bag_summary(bag)
+    assert status is not None and status['state'] == 'done' and status['ticks'] == ticks
+    for i in (1, 2, 3):
+        assert counts.get(f'/usv_{i}/odom') == ticks, (i, counts)
+        assert counts.get(f'/usv_{i}/cmd_applied') == ticks - 1, (i, counts)
+    assert counts.get('/tf') == ticks
+    assert 'missing' not in open(os.path.join(logs, 'recorder.log')).read()
+    assert processes_of(logs) == []
+
+
 def test_two_demos_at_once(tmp_path):
     scenario = short_scenario(tmp_path, duration_s=15.0)
     # Each demo picks its own domain (scripts/domain.sh): no ROS_DOMAIN_ID is given.

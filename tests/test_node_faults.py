@@ -211,7 +211,7 @@ def test_recorder_finishes_the_bag_on_sigint_and_sigterm(ros, tmp_path):
     node, executor, env = ros
     for sig in (signal.SIGINT, signal.SIGTERM):
         # A publisher per run, as each run has its own simulator: /clock is transient local, so
-        # the second recorder would also get the first run's last ten ticks from the same one.
+        # the second recorder would also get the first run's ticks from the same one.
         pub = node.create_publisher(Clock, '/clock', qos.CLOCK)
         bag = tmp_path / f'bag-{sig.name}'
         rec = start(['recorder_node', '--ros-args', '-p', f'output:={bag}'], env,

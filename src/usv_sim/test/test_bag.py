@@ -85,6 +85,35 @@ def test_tf_batcher_writes_a_tick_whole_when_the_vessels_odometry_comes_interlea
         TfBatcher(open_ticks=0)
 
 
+def test_tf_batcher_with_known_frames_writes_every_tick_whole_after_a_stall():
+    # A recorder stopped for 50 ticks catches up topic by topic (DDS repairs each writer's
+    # samples on its own): usv_1 and usv_2 come whole, then the obstacle's 50 ticks late.
+    batcher, out = TfBatcher(), []
+    assert batcher.add(frame('usv_1/base_link', 0)) == []
+    out += batcher.expect(['usv_1/base_link', 'usv_2/base_link', 'obstacle_1'], open_ticks=100)
+    assert out == []
+    for tick in range(50):
+        for name in ('usv_1/base_link', 'usv_2/base_link'):
+            out += batcher.add(frame(name, tick * 100))
+    assert out == []  # no tick whole yet, none closed: fewer than 100 newer ticks
+    for tick in range(50):
+        out += batcher.add(frame('obstacle_1', tick * 100))
+        assert [s for s, _ in out] == list(range(0, (tick + 1) * 100, 100))  # closed at once
+    assert all(len(frames) == 3 for _, frames in out)
+    assert batcher.add(frame('obstacle_1', 0)) == [(0, [frame('obstacle_1', 0)])]  # closed
+    # A tick that never completes closes after open_ticks newer ones, whole ticks meanwhile.
+    batcher = TfBatcher()
+    batcher.expect(['a', 'b'], open_ticks=3)
+    batcher.add(frame('a', 0))
+    for tick in (1, 2):
+        batcher.add(frame('a', tick))
+        batcher.add(frame('b', tick))
+    assert batcher.add(frame('a', 3)) == [(0, [frame('a', 0)])]  # three newer ticks seen
+    assert batcher.add(frame('b', 0)) == [(0, [frame('b', 0)])]  # a late frame: alone
+    assert batcher.add(frame('b', 3)) == [(3, [frame('a', 3), frame('b', 3)])]
+    assert batcher.flush() == []
+
+
 def test_bag_round_trip_with_tf_qos_and_log_times(tmp_path):
     path = str(tmp_path / 'bag')
     bag = BagWriter(path, flush_period_s=0.0)

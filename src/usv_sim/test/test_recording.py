@@ -13,9 +13,9 @@ START = 1_735_732_800 * 1_000_000_000
 DT = 100_000_000
 
 
-def status(state, ticks=1, answered=None):
+def status(state, ticks=1, answered=None, **more):
     doc = {'state': state, 'start_ns': START, 'ticks': ticks, 'usv_ids': [1],
-           'answered_ns': answered or {}, 'scenario': 's1_n3', 'trial': 0}
+           'answered_ns': answered or {}, 'scenario': 's1_n3', 'trial': 0, **more}
     return serialize(T['std_msgs/msg/String'](data=json.dumps(doc)), 'std_msgs/msg/String')
 
 
@@ -216,3 +216,39 @@ def test_missing_counts_odometry_per_tick_and_diagnostics_where_there_are_any(tm
     rec.drain(0.0)
     assert rec.missing() == [f'/usv_1/cmd_vel @ {START} ns']
     assert rec.finished(LINGER_S) is None and rec.finished(DONE_WAIT_S + 1e-6) == rec.missing()
+
+
+def test_the_run_is_in_once_every_message_the_simulator_sent_is(tmp_path):
+    # A recorder that fell behind gets its repairs topic by topic: the odometry may be in
+    # while the simulator's other topics are not. Re-sent ticks (byte for byte) count too.
+    rec = recording(tmp_path)
+    assert rec.add_topic('/clock', 'rosgraph_msgs/msg/Clock', True, True, 10)
+    rec.message('/usv_1/odom', odometry(0.0, 0.0, 0.0, START))
+    rec.message('/usv_1/odom', odometry(0.0, 0.0, 0.0, START))  # the tick sent again
+    rec.message('/clock', clock(START))
+    sent = {'/usv_1/odom': 2, '/clock': 2}
+    rec.message('/' + names.TOPIC_SIM_STATUS, status('done', ticks=1, sent=sent))
+    rec.drain(0.0)
+    assert rec.missing() == ['/clock: 1 of 2']
+    assert rec.finished(LINGER_S + 0.1) is None
+    rec.message('/clock', clock(START + DT))
+    rec.drain(1.0)
+    assert rec.missing() == [] and rec.finished(1.0) == []
+    rec.close(1.1)
+
+
+def test_ticks_whose_frames_the_simulator_named_are_written_whole_after_a_stall(tmp_path):
+    rec = recording(tmp_path)
+    assert rec.add_topic('/obstacles/odom', 'nav_msgs/msg/Odometry', True, False, 100)
+    rec.message('/' + names.TOPIC_SIM_STATUS, status(
+        'running', odometry_frames=['usv_1/base_link', 'obstacle_1']))
+    for k in range(40):  # the obstacle's odometry 40 ticks behind the vessel's
+        rec.message('/usv_1/odom', odometry(float(k), 0.0, 0.0, START + k * DT))
+        rec.drain(k * 0.01)
+    for k in range(40):
+        rec.message('/obstacles/odom',
+                    odometry(0.0, float(k), 0.0, START + k * DT, 'obstacle_1'))
+    rec.drain(1.0)
+    rec.close(1.1)
+    tf = list(read_bag(str(tmp_path / 'bag'), ['/tf']))
+    assert len(tf) == 40 and all(len(m.msg.transforms) == 2 for m in tf)

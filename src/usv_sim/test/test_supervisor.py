@@ -7,9 +7,9 @@ from usv_msgs_py import names
 from usv_msgs_py.domain import Command, WaypointPath
 from usv_sim.sim.lockstep import Lockstep
 from usv_sim.sim.scenario import load_scenario
-from usv_sim.sim.supervisor import (graph_ready, GUIDANCE_NODE, PAUSE_WARN_EVERY_S,
-                                    PROGRESS_EVERY_TICKS, RECORDED_PER_USV, RECORDER_NODE,
-                                    Supervisor)
+from usv_sim.sim.supervisor import (graph_ready, GUIDANCE_NODE, LINGER_S, may_leave,
+                                    PAUSE_WARN_EVERY_S, PROGRESS_EVERY_TICKS, RECORDED_PER_USV,
+                                    RECORDER_NODE, RECORDER_WAIT_S, Supervisor)
 from usv_sim.sim.world import World
 
 PATH = WaypointPath.from_points([(1961.0, 2490.0), (1664.0, 3859.0)])
@@ -186,6 +186,22 @@ def test_progress_lines_the_run_over_line_and_the_status():
     assert st['answered_ns'] == {str(i): sup.world.stamp_ns - int(0.1e9) for i in sc.usv_ids}
     assert st['failsafe_ticks'] == {'1': 0, '2': 0, '3': 0} and st['resends'] == 0
     assert st['start_time'] == '2025-01-01T12:00:00Z' and st['lockstep'] is True
+
+
+def test_the_simulator_leaves_once_its_samples_are_acked_or_no_recorder_waits_for_them():
+    from usv_sim.record.recording import DONE_WAIT_S
+
+    # Every reader has every sample: at once, recorder or not.
+    assert may_leave(0.0, lambda: True, lambda: True) == (True, None)
+    # Samples unacknowledged, no recorder on the graph (a reader that died): after LINGER_S.
+    assert may_leave(LINGER_S - 0.01, lambda: False, lambda: False) == (False, None)
+    assert may_leave(LINGER_S, lambda: False, lambda: False) == (True, None)
+    # A recorder that lacks samples is waited for, up to RECORDER_WAIT_S, then a warning.
+    assert may_leave(RECORDER_WAIT_S - 0.01, lambda: False, lambda: True) == (False, None)
+    ok, warning = may_leave(RECORDER_WAIT_S, lambda: False, lambda: True)
+    assert ok and 'still lacks samples' in warning
+    # Above the recorder's own wait for the run's last answers, with room to close its bag.
+    assert RECORDER_WAIT_S >= DONE_WAIT_S + 10.0
 
 
 def test_paced_mode_steps_on_its_timer_only_while_running():

@@ -22,9 +22,11 @@ QoS profiles of the graph, chosen once, on purpose.
   that reached it; the repair speed is a transport matter, set by config/fastdds_radio.xml
   (a 50 ms heartbeat), not by weakening these. Paced mode would tolerate best-effort
   odometry, but the same profile serves both modes and a late sample is still recorded.
-* ``CLOCK``: reliable keep last 10, transient local (like ``TICK``: a recorder that matches
-  late still gets tick 0's clock); rclpy's time source subscribes best effort and volatile,
-  which matches.
+* ``CLOCK``: like ``TICK``, reliable keep last 100, transient local: a recorder that matches
+  late still gets tick 0's clock, and one that fell up to 100 ticks behind gets every tick's
+  (with the 10 it once kept, a recorder stopped for the last 80 ticks of a run lost 60 clocks
+  its writer no longer held); rclpy's time source subscribes best effort and volatile, which
+  matches.
 * ``GOAL``: ``/goal_pose``, reliable and volatile, keep last 10: any publisher matches it
   (Foxglove's publish tool offers volatile; a transient-local subscription would refuse it).
 """
@@ -46,7 +48,7 @@ LOCKSTEP = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 CLOCK = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
+    history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 GOAL = QoSProfile(

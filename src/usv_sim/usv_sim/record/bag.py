@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import os
 import struct
 import time
-from typing import Dict, Iterator, List, Mapping, Optional, Sequence, Tuple
+from typing import Dict, Iterable, Iterator, List, Mapping, Optional, Sequence, Tuple
 
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
@@ -173,38 +173,67 @@ class TfBatcher:
     another's of tick k (each topic is a reader of its own; a loaded machine interleaves them)
     still writes tick k whole. (With one tick open, the first version, the recorder and the
     live bridge each wrote such a tick in two parts, where their interleavings differed: a CI
-    run's bridge served a /tf the bag did not hold.) A transform of a tick already closed goes
-    out alone, at its own stamp. A second transform of the same child in one tick replaces the
-    first.
+    run's bridge served a /tf the bag did not hold.) Once the frames of a tick are known
+    (:meth:`expect`, from the simulator's status), a tick closes as soon as it holds them all,
+    and up to that call's ``open_ticks`` incomplete ones stay open: a recorder that fell tens of
+    ticks behind on one topic and caught up (its repairs come topic by topic) still writes every
+    tick whole. A transform of a tick already closed goes out alone, at its own stamp. A second
+    transform of the same child in one tick replaces the first.
     """
 
     def __init__(self, open_ticks: int = 3) -> None:
         """Start empty, keeping the batches of the ``open_ticks`` newest ticks open."""
-        if open_ticks < 1:
-            raise ValueError(f'open_ticks must be >= 1, got {open_ticks}')
-        self._depth = int(open_ticks)
+        self._depth = _open_ticks(open_ticks)
         self._open: Dict[int, Dict[str, TfFrame]] = {}
-        self._closed: Optional[int] = None
+        self._floor: Optional[int] = None  # every stamp up to this one is closed
+        self._closed: set = set()  # closed stamps above the floor
+        self._expected: Optional[frozenset] = None
+
+    def expect(self, children: Iterable[str],
+               open_ticks: int) -> List[Tuple[int, List[TfFrame]]]:
+        """
+        Close each tick once it holds every child frame of ``children``; return those now whole.
+
+        Up to ``open_ticks`` incomplete ticks stay open.
+        """
+        self._expected, self._depth = frozenset(children), _open_ticks(open_ticks)
+        return [self._close(s) for s in sorted(self._open) if self._complete(s)]
+
+    def _complete(self, stamp: int) -> bool:
+        return bool(self._expected) and self._expected <= self._open[stamp].keys()
 
     def add(self, frame: TfFrame) -> List[Tuple[int, List[TfFrame]]]:
         """Take one transform; return the batches now complete, as (stamp_ns, frames)."""
         stamp = frame[2]
-        if self._closed is not None and stamp <= self._closed:
+        if stamp in self._closed or (self._floor is not None and stamp <= self._floor):
             return [(stamp, [frame])]
         self._open.setdefault(stamp, {})[frame[1]] = frame
-        out = []
-        while len(self._open) > self._depth:
+        out = [self._close(stamp)] if self._complete(stamp) else []
+        # The oldest open tick closes, whole or not, once ``open_ticks`` newer ticks were seen.
+        while self._open and sum(1 for t in self._closed | self._open.keys()
+                                 if t > min(self._open)) >= self._depth:
             out.append(self._close(min(self._open)))
         return out
 
     def _close(self, stamp: int) -> Tuple[int, List[TfFrame]]:
         frames = self._open.pop(stamp)
-        self._closed = stamp
+        self._closed.add(stamp)
+        # The closed stamps below every open one become the floor (kept as one number).
+        below = [s for s in self._closed if not self._open or s < min(self._open)]
+        if below:
+            self._floor = max(below)
+            self._closed.difference_update(below)
         return stamp, sorted(frames.values(), key=lambda f: f[1])
 
     def flush(self) -> List[Tuple[int, List[TfFrame]]]:
         """Return the open batches, oldest first, and start empty."""
         return [self._close(s) for s in sorted(self._open)]
+
+
+def _open_ticks(n: int) -> int:
+    if n < 1:
+        raise ValueError(f'open_ticks must be >= 1, got {n}')
+    return int(n)
 
 
 @dataclass

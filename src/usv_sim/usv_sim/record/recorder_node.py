@@ -17,9 +17,11 @@ the one before it on its topic (a lockstep tick the simulator sent again, a guid
 repeated answer to it) is written once; the log says how many were.
 
 It closes the bag properly (last chunk, summary, index, metadata) when the simulator reports
-``done`` on ``sim/status``, every tick's odometry is in and, of every USV, the command (and its
-diagnostics) answering the newest tick the simulator heard it answer (``answered_ns`` in the
-status; at most :data:`usv_sim.record.recording.DONE_WAIT_S` of wall time), and on SIGINT or
+``done`` on ``sim/status``, every message the simulator says it published is in (``sent``), and,
+of every USV, the command (and its diagnostics) answering the newest tick the simulator heard it
+answer (``answered_ns`` in the status; at most :data:`usv_sim.record.recording.DONE_WAIT_S` of
+wall time; the simulator stays on the graph meanwhile, so what the recorder lost is repaired),
+and on SIGINT or
 SIGTERM; chunks are closed every ``flush_period_s``, so a SIGKILL loses at most about that much.
 Waiting for the answers matters on a lossy link: the simulator and the recorder get their copies of
 a vessel's command in datagrams of their own, so the recorder's copy may still be under repair (a

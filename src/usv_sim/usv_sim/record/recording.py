@@ -74,6 +74,7 @@ class Recording:
         self.repeats = 0
         self._clock_ns = 0
         self._odom_counts: Dict[str, int] = {}
+        self._received: Dict[str, int] = {}
         self._newest: Dict[str, int] = {}
         self._done: Optional[dict] = None
         self.status: Optional[dict] = None
@@ -94,6 +95,7 @@ class Recording:
 
     def message(self, topic: str, data: bytes) -> None:
         """Take a message as received; :meth:`drain` writes it."""
+        self._received[topic] = self._received.get(topic, 0) + 1
         if self._last.get(topic) == data:
             # The same bytes again on a topic: the simulator sending a waiting tick again, a
             # guidance node answering it again (same stamp, same content). Written once.
@@ -155,6 +157,10 @@ class Recording:
             self._write_tf(self._tf.add(odometry_tf_frame(data)))
         elif topic == '/' + names.TOPIC_SIM_STATUS:
             status = json.loads(TYPESTORE.deserialize_cdr(data, msgtype).data)
+            if self.status is None and status.get('odometry_frames'):
+                # The simulator says which frames each tick has: a tick closes once whole, and
+                # a topic may fall as far behind the others as a writer keeps samples for.
+                self._write_tf(self._tf.expect(status['odometry_frames'], self._tf_depth))
             self.status = status
             if status.get('state') == 'done':
                 self._done, self._done_wall = status, now
@@ -174,26 +180,11 @@ class Recording:
         return None
 
     def missing(self) -> List[str]:
-        """
-        Return what the bag still lacks of a run the simulator reported done (empty: complete).
-
-        Every tick's odometry of every USV, and of every USV the simulator heard, ``cmd_vel``
-        and ``guidance/diagnostics`` up to the newest tick it answered (by header stamp; a
-        reliable reader gets a writer's samples in order, so the newest implies the rest).
-        """
+        """Return what the bag still lacks of a run the simulator reported done (see below)."""
         if self._done is None:
             return []
-        ticks = int(self._done.get('ticks', 0))
-        out = [f'/usv_{i}/odom' for i in self._done.get('usv_ids', [])
-               if self._odom_counts.get(f'/usv_{i}/odom', 0) < ticks]
-        for i, stamp in sorted(self._done.get('answered_ns', {}).items()):
-            for name in (names.TOPIC_CMD_VEL, names.TOPIC_DIAGNOSTICS):
-                topic = '/' + names.usv_topic(int(i), name)
-                if name != names.TOPIC_CMD_VEL and topic not in self.bag.types:
-                    continue  # no diagnostics on this graph (a node of a test, not ours)
-                if self._newest.get(topic, -1) < stamp:
-                    out.append(f'{topic} @ {stamp} ns')
-        return out
+        return missing_of(self._done, self._received, self._odom_counts, self._newest,
+                          self.bag.types)
 
     def close(self, now: float) -> None:
         """Write everything pending and held, the last /tf, the run's metadata; close the bag."""
@@ -204,6 +195,35 @@ class Recording:
         if self.status is not None:
             self.bag.set_custom_data(run_custom_data(self.status))
         self.bag.close()
+
+
+def missing_of(done: dict, received: Dict[str, int], odom_counts: Dict[str, int],
+               newest: Dict[str, int], types: Dict[str, str]) -> List[str]:
+    """
+    Return what a bag lacks of the run of ``done``, the simulator's last status (empty: none).
+
+    Every message the simulator says it sent (``sent``: count by topic, re-sent ticks
+    included: a repeat counts as received), every tick's odometry of every USV, and of
+    every USV the simulator heard, ``cmd_vel`` and ``guidance/diagnostics`` up to the newest
+    tick it answered (by header stamp; a reliable reader gets a writer's samples in order,
+    so the newest implies the rest).
+
+    :param received: messages received by topic; ``odom_counts``: odometry written by topic;
+        ``newest``: the newest stamp written by topic [ns]; ``types``: the bag's topics.
+    """
+    out = [f'{topic}: {received.get(topic, 0)} of {n}'
+           for topic, n in sorted(done.get('sent', {}).items()) if received.get(topic, 0) < n]
+    ticks = int(done.get('ticks', 0))
+    out += [f'/usv_{i}/odom' for i in done.get('usv_ids', [])
+            if odom_counts.get(f'/usv_{i}/odom', 0) < ticks]
+    for i, stamp in sorted(done.get('answered_ns', {}).items()):
+        for name in (names.TOPIC_CMD_VEL, names.TOPIC_DIAGNOSTICS):
+            topic = '/' + names.usv_topic(int(i), name)
+            if name != names.TOPIC_CMD_VEL and topic not in types:
+                continue  # no diagnostics on this graph (a node of a test, not ours)
+            if newest.get(topic, -1) < stamp:
+                out.append(f'{topic} @ {stamp} ns')
+    return out
 
 
 RUN_KEYS = ('start_time', 'start_ns', 'dt_s', 'scenario', 'method', 'trial', 'seed', 'family',

@@ -38,8 +38,14 @@ what was lost); stamps make both idempotent, so a re-send never changes the run.
 guidance node (and, with ``wait_for_recorder``, the recorder) is subscribed, so nothing of the run
 is missed. It logs a progress line every :data:`usv_sim.sim.supervisor.PROGRESS_EVERY_TICKS` ticks.
 When the scenario ends (leader at goal, or duration) it publishes ``sim/status`` (std_msgs/String,
-JSON, latched) with state ``done``, the tick count and, per USV, the newest tick its commands
-answered (``answered_ns``: the recorder closes the bag only once it holds them), and exits 0.
+JSON, latched) with state ``done``, the tick count, per USV the newest tick its commands
+answered (``answered_ns``), and how many messages it published on each topic (``sent``): the
+recorder closes the bag only once it holds them all. (Every status also names the child frames
+of a tick's odometry, ``odometry_frames``: the recorder writes a tick's /tf once it has them.)
+Then it stays until every reader has acknowledged every sample (a reliable writer repairs what
+a reader lost only while it lives), or, after
+:data:`usv_sim.sim.supervisor.LINGER_S`, no recorder is on the graph, at most
+:data:`usv_sim.sim.supervisor.RECORDER_WAIT_S`, and exits 0.
 
 Every decision above is :class:`usv_sim.sim.supervisor.Supervisor`'s (ROS-free, unit-tested);
 this node declares the parameters, converts and publishes (:class:`TickPublisher`).
@@ -54,6 +60,7 @@ from typing import Dict, List, Optional
 from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import JointState, PointCloud2
@@ -70,13 +77,26 @@ from usv_sim.sim.lockstep import Lockstep, ON_MISSING
 from usv_sim.sim.runner import check_scenario
 from usv_sim.sim.scenario import (apply_params, load_params_file, load_scenario,
                                   parse_start_time, Scenario, ScenarioError)
-from usv_sim.sim.supervisor import graph_ready, Supervisor
+from usv_sim.sim.supervisor import graph_ready, may_leave, RECORDER_NODE, Supervisor
 from usv_sim.sim.world import Observation, World
 from visualization_msgs.msg import MarkerArray
 
 _WALL = Clock(clock_type=ClockType.STEADY_TIME)
+_NO_WAIT = Duration(seconds=0)
 TRAIL_EVERY_TICKS = 10
 """A trail point every this many ticks (the trail message is sent as often)."""
+
+
+class _Counted:
+    """A publisher that counts what it publishes into ``counts`` (by its absolute topic)."""
+
+    def __init__(self, publisher, counts: Dict[str, int]) -> None:
+        self.publisher, self.counts = publisher, counts
+        counts.setdefault(publisher.topic_name, 0)
+
+    def publish(self, msg) -> None:
+        self.publisher.publish(msg)
+        self.counts[self.publisher.topic_name] += 1
 
 
 class TickPublisher:
@@ -85,9 +105,13 @@ class TickPublisher:
     def __init__(self, node: Node, scenario: Scenario) -> None:
         """Create the publishers of ``scenario``'s team on ``node``."""
         self.ids, self.scenario = list(scenario.usv_ids), scenario
-        pub = node.create_publisher
+        self.sent: Dict[str, int] = {}
+        """Messages published so far, by absolute topic (the recorder's count to reach)."""
+
+        def pub(kind, topic, profile):
+            return _Counted(node.create_publisher(kind, topic, profile), self.sent)
         self.clock = pub(ClockMsg, names.TOPIC_CLOCK, qos.CLOCK)
-        self.status = pub(String, names.TOPIC_SIM_STATUS, qos.LATCHED)
+        self.status = node.create_publisher(String, names.TOPIC_SIM_STATUS, qos.LATCHED)
         self.obstacles = pub(Odometry, names.TOPIC_OBSTACLES, qos.TICK)
         self.obstacle_markers = pub(MarkerArray, names.TOPIC_OBSTACLE_MARKERS, qos.TICK)
         self.trail: Dict[int, List[tuple]] = {i: [] for i in self.ids}
@@ -102,6 +126,12 @@ class TickPublisher:
         self.safety = per_usv(JointState, names.TOPIC_SAFETY)
         self.truth = (per_usv(Odometry, names.TOPIC_GROUND_TRUTH)
                       if scenario.navigation.enabled else {})
+
+    def odometry_frames(self, obstacle_ids: List[int]) -> List[str]:
+        """Return the child frame of every odometry a tick publishes (a tick's /tf frames)."""
+        return ([names.base_link_frame(i) for i in self.ids]
+                + [names.ground_truth_frame(i) for i in self.truth]
+                + [names.obstacle_frame(k) for k in obstacle_ids])
 
     def applied_commands(self, applied: Dict[int, Command]) -> None:
         """Publish the commands about to be applied (failsafe included)."""
@@ -203,7 +233,7 @@ class SimNode(Node):
             self.create_subscription(TwistStamped, names.usv_topic(i, names.TOPIC_CMD_VEL),
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
         self._last_obs: Optional[Observation] = None
-        self.finished = False
+        self.finished, self._done_wall = False, 0.0
         self.create_timer(0.02, self._watchdog, clock=_WALL)
         if not lockstep:
             self.create_timer(self.scenario.dt_s / rtf, self._paced_step, clock=_WALL)
@@ -266,18 +296,33 @@ class SimNode(Node):
         self._log()
         if self.run.state == 'done':
             self._publish_status()
-            self.finished = True
+            self.finished, self._done_wall = True, time.monotonic()
+
+    def _acked(self) -> bool:
+        """Return whether every reader has acknowledged every sample of the node's writers."""
+        return all(p.wait_for_all_acked(_NO_WAIT) for p in self.publishers)
+
+    def may_exit(self) -> bool:
+        """Return whether the run is over and its last samples reached the readers."""
+        if not self.finished:
+            return False
+        ok, warning = may_leave(time.monotonic() - self._done_wall, self._acked,
+                                lambda: self._subscribers(names.TOPIC_CLOCK, RECORDER_NODE) > 0)
+        if warning:
+            self.get_logger().warning(warning)
+        return ok
 
     def _publish_status(self) -> None:
-        self.out.status.publish(String(data=json.dumps(self.run.status(
-            self.scenario, self.method, self.trial, self.family))))
+        doc = self.run.status(self.scenario, self.method, self.trial, self.family)
+        doc['sent'] = dict(self.out.sent)
+        doc['odometry_frames'] = self.out.odometry_frames(doc['obstacle_ids'])
+        self.out.status.publish(String(data=json.dumps(doc)))
 
 
 def main(args: Optional[List[str]] = None) -> int:
     """Run the simulator until the scenario ends; exit 2 on bad input, 130 if interrupted."""
-    # The linger lets the last messages and the status reach the recorder.
     return run_node('sim_node', SimNode, args, errors=(ScenarioError, MapError, PlanningError),
-                    done=lambda node: node.finished, linger_s=0.5,
+                    done=lambda node: node.may_exit(),
                     interrupted=lambda node: 0 if node is not None and node.finished else 130)
 
 

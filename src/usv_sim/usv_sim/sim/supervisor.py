@@ -27,6 +27,17 @@ PROGRESS_EVERY_TICKS = 100
 GUIDANCE_NODE = 'guidance_node'
 RECORDER_NODE = 'recorder_node'
 """Node names the start of a run waits for (every USV's guidance; the recorder if asked)."""
+LINGER_S = 0.5
+"""Wall time after the run's end the simulator stays for readers other than a recorder [s]."""
+RECORDER_WAIT_S = 30.0
+"""
+Longest wall time after the run's end the simulator waits for a recorder on the graph [s].
+
+A reliable writer repairs what its reader lost only while it lives: the simulator stays until
+every reader acknowledged every sample it sent, or no recorder is on the graph, or this long
+(a recorder stopped or killed; it is above the recorder's own wait for the run's last answers,
+:data:`usv_sim.record.recording.DONE_WAIT_S`, plus the time to close a bag on a loaded machine).
+"""
 RECORDED_PER_USV = (names.TOPIC_ODOM, names.TOPIC_DETECTIONS, names.TOPIC_DIAGNOSTICS,
                     names.TOPIC_CMD_VEL, names.TOPIC_CMD_APPLIED, names.TOPIC_SAFETY)
 """Per-USV topics a recorder must subscribe before the run starts (``wait_for_recorder``)."""
@@ -58,6 +69,25 @@ def graph_ready(ids: Sequence[int], publishers: Callable[[str], int],
                 for t in RECORDED_PER_USV):
             return False
     return not wait_for_recorder or subscribers(names.TOPIC_CLOCK, RECORDER_NODE) >= 1
+
+
+def may_leave(waited_s: float, acked: Callable[[], bool],
+              recorder_on_graph: Callable[[], bool]) -> Tuple[bool, Optional[str]]:
+    """
+    Return whether the simulator may leave ``waited_s`` [s] after the run's end, and a warning.
+
+    At once if ``acked()`` (every reader has every sample: nothing is left to repair), after
+    :data:`LINGER_S` if no recorder is on the graph (a reader that died never acknowledges), and
+    at the latest :data:`RECORDER_WAIT_S` after the end, with a warning. A fresh-clone CI run
+    lost the last ticks of the demo's bag when the simulator left 0.5 s after the end, before
+    its writers had repaired what the recorder's full socket had dropped.
+    """
+    if acked():
+        return True, None
+    if waited_s >= RECORDER_WAIT_S:
+        return True, (f'a reader still lacks samples {RECORDER_WAIT_S:.0f} s after the run: '
+                      'leaving (a recorder that fell behind may lack the last ticks of the run)')
+    return waited_s >= LINGER_S and not recorder_on_graph(), None
 
 
 class Supervisor:
