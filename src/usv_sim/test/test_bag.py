@@ -112,6 +112,18 @@ def test_tf_batcher_with_known_frames_writes_every_tick_whole_after_a_stall():
     assert batcher.add(frame('b', 0)) == [(0, [frame('b', 0)])]  # a late frame: alone
     assert batcher.add(frame('b', 3)) == [(3, [frame('a', 3), frame('b', 3)])]
     assert batcher.flush() == []
+    # A tick whole before its frames were known closes when they are.
+    batcher = TfBatcher()
+    batcher.add(frame('a', 0))
+    batcher.add(frame('b', 0))
+    assert batcher.expect(['a', 'b'], open_ticks=3) == [(0, [frame('a', 0), frame('b', 0)])]
+    # A long run keeps a bounded memory of the ticks it closed, and closes each once.
+    batcher, out = TfBatcher(), []
+    batcher.expect(['a', 'b'], open_ticks=3)
+    for tick in range(1000):
+        out += batcher.add(frame('b', tick)) + batcher.add(frame('a', tick))
+    assert [s for s, _ in out] == list(range(1000))
+    assert len(batcher._closed) <= 3
 
 
 def test_bag_round_trip_with_tf_qos_and_log_times(tmp_path):

@@ -252,3 +252,53 @@ def test_ticks_whose_frames_the_simulator_named_are_written_whole_after_a_stall(
     rec.close(1.1)
     tf = list(read_bag(str(tmp_path / 'bag'), ['/tf']))
     assert len(tf) == 40 and all(len(m.msg.transforms) == 2 for m in tf)
+
+
+def test_missing_of_a_status_without_optional_keys_and_of_topics_never_heard(tmp_path):
+    from usv_sim.record.recording import missing_of
+
+    # A status with none of the keys: nothing is asked for.
+    assert missing_of({}, {}, {}, {}, {}) == []
+    # A topic the simulator sent on and the recorder never heard of: all of it missing.
+    assert missing_of({'sent': {'/clock': 3}}, {}, {}, {}, {}) == ['/clock: 0 of 3']
+    assert missing_of({'sent': {'/clock': 1}}, {}, {}, {}, {}) == ['/clock: 0 of 1']
+    # No tick count: no odometry asked for.
+    assert missing_of({'usv_ids': [1]}, {}, {}, {}, {}) == []
+    # An answer stamped 0 with no command written is missing; the newest stamp counts, not
+    # the last one written (a command written after a later one).
+    assert missing_of({'answered_ns': {'1': 0}}, {}, {}, {}, {}) == ['/usv_1/cmd_vel @ 0 ns']
+    rec = recording(tmp_path)
+    rec.message('/usv_1/cmd_vel', command(START + 5 * DT))
+    rec.message('/usv_1/cmd_vel', command(START + 3 * DT))
+    rec.message('/' + names.TOPIC_SIM_STATUS, status(
+        'done', ticks=0, answered={'1': START + 5 * DT}))
+    rec.drain(0.0)
+    assert rec.missing() == []
+    # Complete at once: still in only LINGER_S after done, not at it.
+    assert rec.finished(LINGER_S) is None and rec.finished(LINGER_S + 1e-9) == []
+
+
+def test_close_writes_what_came_after_the_last_drain_and_a_later_clock_times_markers(tmp_path):
+    rec = recording(tmp_path)
+    assert rec.add_topic('/clock', 'rosgraph_msgs/msg/Clock', True, True, 100)
+    assert rec.add_topic('/m', 'visualization_msgs/msg/MarkerArray', True, False, 100)
+    rec.message('/clock', clock(START))
+    rec.drain(0.0)
+    rec.message('/clock', clock(START + 4 * DT))
+    rec.drain(0.1)
+    rec.message('/usv_1/cmd_vel', command(START + 6 * DT))  # after the last drain
+    rec.message('/m', markers())  # headerless: at the latest clock, not the first nor a stamp
+    rec.close(0.2)
+    got = log_times(tmp_path)
+    assert ('/m', START + 4 * DT) in got and ('/usv_1/cmd_vel', START + 6 * DT) in got
+
+
+def test_a_simulator_on_the_graph_keeps_holding_whatever_topic_came_after_it(tmp_path):
+    rec = Recording(BagWriter(str(tmp_path / 'bag')), tf_depth=100)
+    assert rec.add_topic('/' + names.TOPIC_SIM_STATUS, 'std_msgs/msg/String', True, True, 1)
+    assert rec.add_topic('/planner/path', 'nav_msgs/msg/Path', True, True, 1)
+    rec.message('/planner/path', map_message())
+    rec.drain(0.0)
+    rec.drain(HOLD_S + 1.0)
+    assert rec.bag.count == 0  # the simulator's start will come: held, however long
+    rec.close(HOLD_S + 1.1)

@@ -199,7 +199,9 @@ def test_the_simulator_leaves_once_its_samples_are_acked_or_no_recorder_waits_fo
     # A recorder that lacks samples is waited for, up to RECORDER_WAIT_S, then a warning.
     assert may_leave(RECORDER_WAIT_S - 0.01, lambda: False, lambda: True) == (False, None)
     ok, warning = may_leave(RECORDER_WAIT_S, lambda: False, lambda: True)
-    assert ok and 'still lacks samples' in warning
+    assert ok and warning == (f'a reader still lacks samples {RECORDER_WAIT_S:.0f} s after the '
+                              'run: leaving (a recorder that fell behind may lack the last '
+                              'ticks of the run)')
     # Above the recorder's own wait for the run's last answers, with room to close its bag.
     assert RECORDER_WAIT_S >= DONE_WAIT_S + 10.0
 
