@@ -18,7 +18,8 @@
 # live to Foxglove/Lichtblick with bridge_node on ws://127.0.0.1:${USV_LIVE_PORT:-8765}; the
 # run is then paced, USV_RTF default 2, unless USV_LOCKSTEP=true), USV_ON_MISSING=pause (lockstep
 # waits for a guidance node that stopped answering instead of failsafing its USV), USV_PARAMS=FILE
-# (a parameter file, e.g. usv-tune's params.yaml, over the scenario's guidance parameters).
+# (a parameter file, e.g. usv-tune's params.yaml, over the scenario's guidance parameters),
+# USV_MAX_RTF (lockstep at most this many times real time; default: as fast as the nodes answer).
 set -uo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$ROOT"
@@ -120,9 +121,11 @@ if [ "${USV_LIVE:-0}" = 1 ]; then
 fi
 rtf=${USV_RTF:-1.0}
 [[ $rtf == *.* || $rtf == *e* ]] || rtf="$rtf.0"  # a double parameter: "10" would be refused
+max_rtf=${USV_MAX_RTF:-0.0}
+[[ $max_rtf == *.* || $max_rtf == *e* ]] || max_rtf="$max_rtf.0"
 start sim "$LOG_DIR/sim.log" sim_node --ros-args --params-file "$PARAMS/sim.yaml" \
   -p wait_for_recorder:=true -p lockstep:="${USV_LOCKSTEP:-true}" -p real_time_factor:="$rtf" \
-  -p on_missing_node:="${USV_ON_MISSING:-failsafe}"
+  -p on_missing_node:="${USV_ON_MISSING:-failsafe}" -p max_real_time_factor:="$max_rtf"
 sim_pid=${pids[-1]}
 recorder_pid=${pids[0]}
 

@@ -108,13 +108,25 @@ def test_killed_guidance_node_gets_the_failsafe_and_the_run_completes(ros_env, t
 
 
 def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
-    # 1001 ticks: killed at tick 100, the restart measured 95-107 ticks of failsafe (2-5 s of
+    # 1001 ticks: stopped at tick 100, the restart measured 95-107 ticks of failsafe (2-5 s of
     # wall time at 20-40 ticks/s); the 15 s it may take at most leaves 300 ticks and more
     # after the rejoin. (It ran 2001 ticks, half of them after every check had its answer.)
     scenario = short_scenario(tmp_path, duration_s=100.0)
-    proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'respawn', {'USV_RESPAWN': '1'})
+    # At most 10 times real time (100 ticks/s): lockstep does not wait for a failsafed node,
+    # and uncapped it ran 786 of the 900 ticks left while the node restarted (290 ticks/s).
+    proc, bag, logs = start_demo(ros_env, tmp_path, scenario, 'respawn',
+                                 {'USV_RESPAWN': '1', 'USV_MAX_RTF': '10'})
     victim = node_pid(logs, 'guidance_2')
     wait_for_ticks(logs, 100)
+    # Frozen until the simulator failsafes it, then killed (a hung node a watchdog kills): a
+    # node killed outright was restarted and answering within command_timeout_s (1 s) on a
+    # quick machine (a fresh-clone CI run, 2f2a656), so lockstep only waited for it and there
+    # was no failsafe and no rejoin to check.
+    os.kill(victim, signal.SIGSTOP)
+    sim_path = os.path.join(logs, 'sim.log')
+    end = time.monotonic() + 60.0
+    while 'usv_2 silent' not in open(sim_path).read() and time.monotonic() < end:
+        time.sleep(0.02)
     os.kill(victim, signal.SIGKILL)
     out, err = proc.communicate(timeout=240)
     assert proc.returncode == 0, err[-2000:]
@@ -143,8 +155,8 @@ def test_restarted_guidance_node_rejoins(ros_env, tmp_path):
     assert 'rejoined' in sim_log
     stamps = [float(line.split('[')[2].split(']')[0]) for line in sim_log.splitlines()
               if 'usv_2 silent' in line or 'rejoined' in line]
-    # Kill to rejoin: command_timeout_s (1 s) before the silence is noticed, then the
-    # respawn and a cold start of the node (rclpy, the map, discovery). 15 s is the bound.
+    # Silence to rejoin: command_timeout_s (1 s) before the silence is noticed, then the kill,
+    # the respawn and a cold start of the node (rclpy, the map, discovery). 15 s is the bound.
     recover = stamps[-1] - stamps[0] + 1.0
     assert recover < 15.0
     record_fault('guidance node SIGKILL, restarted', failsafe_ticks=lost, cmd_vel_lost=lost,

@@ -220,3 +220,12 @@ def test_answered_is_the_newest_tick_each_usv_answered_stops_left_out():
     steps.offer(1, Command(1.0, 0.0, 0), 0.35)  # a late repeat of tick 0: not newer
     steps.offer(2, Command(0.0, 0.0, STOP_STAMP_NS), 0.4)  # a stop answers no tick
     assert steps.answered_ns == {1: T1, 2: 0, 3: 0}
+
+
+def test_a_capped_tick_is_due_only_its_least_period_after_the_one_before():
+    steps = Lockstep([1, 2], 1.0, 60.0, min_period_s=0.05)
+    assert steps.due(0.0)  # before tick 0: nothing to wait for
+    steps.start_tick(0, 0, now=10.0)
+    assert not steps.due(10.049) and steps.due(10.05) and steps.due(None)
+    assert Lockstep([1], 1.0, 1.0).due(0.0)  # uncapped by default
+    assert Lockstep([1], 1.0, 1.0, min_period_s=-1.0).min_period_s == 0.0

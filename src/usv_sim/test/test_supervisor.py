@@ -206,6 +206,33 @@ def test_the_simulator_leaves_once_its_samples_are_acked_or_no_recorder_waits_fo
     assert RECORDER_WAIT_S >= DONE_WAIT_S + 10.0
 
 
+def test_a_capped_lockstep_steps_once_answered_and_due_and_the_run_is_the_same():
+    sc = replace(load_scenario('s1_n3'), duration_s=0.35)
+    runs = []
+    for period in (0.0, 0.5):
+        steps = Lockstep(sc.usv_ids, 1.0, 10.0, min_period_s=period)
+        sup = Supervisor(World(sc, PATH), steps, True, 10.0, 0.5, now=0.0)
+        sup.start(0.0, lambda: True)
+        tick(sup, now=0.0)
+        now, ticks = 0.0, []
+        while sup.state == 'running':
+            now += 0.125
+            applied = answer_all(sup, sc, now)
+            while applied is None:  # held by the cap: the watchdog steps it once due
+                now += 0.125
+                resend, applied = sup.watchdog(now)
+                assert resend is False  # answered: nothing is sent again
+            ticks.append(now)
+            sup.step(applied)
+            tick(sup, now)
+        runs.append((ticks, sup.world.observe()))
+    (free, end_free), (capped, end_capped) = runs
+    assert len(free) == len(capped) >= 3
+    assert free == pytest.approx([0.125 * (k + 1) for k in range(len(free))])
+    assert capped == pytest.approx([0.5 * (k + 1) for k in range(len(free))])
+    assert end_free == end_capped
+
+
 def test_paced_mode_steps_on_its_timer_only_while_running():
     sc, sup = supervisor(lockstep=False)
     assert sup.paced(0.0) is None

@@ -53,7 +53,8 @@ class Lockstep:
     """
 
     def __init__(self, usv_ids: Iterable[int], command_timeout_s: float,
-                 startup_timeout_s: float, on_missing: str = 'failsafe') -> None:
+                 startup_timeout_s: float, on_missing: str = 'failsafe',
+                 min_period_s: float = 0.0) -> None:
         """
         Start before tick 0, every USV live.
 
@@ -62,6 +63,8 @@ class Lockstep:
         :param startup_timeout_s: the same for tick 0 (nodes may still be starting) [s].
         :param on_missing: ``failsafe`` (the default: stop waiting, failsafe the silent USV) or
             ``pause`` (wait for it).
+        :param min_period_s: the least wall time from one tick to the next [s] (0: none; the
+            simulator's ``max_real_time_factor``: dt / it).
         :raises ValueError: no USV, a repeated id, a timeout <= 0, or an unknown ``on_missing``.
         """
         self.ids: List[int] = list(usv_ids)
@@ -73,6 +76,7 @@ class Lockstep:
             raise ValueError(f'on_missing must be one of {", ".join(ON_MISSING)}, '
                              f'got {on_missing!r}')
         self.on_missing = on_missing
+        self.min_period_s = max(0.0, float(min_period_s))
         self.command_timeout_s = float(command_timeout_s)
         self.startup_timeout_s = float(startup_timeout_s)
         self.live: Dict[int, bool] = dict.fromkeys(self.ids, True)
@@ -111,6 +115,11 @@ class Lockstep:
     def ready(self) -> bool:
         """Return True once every live USV has answered the current tick."""
         return all(i in self._commands for i in self.ids if self.live[i])
+
+    def due(self, now: Optional[float]) -> bool:
+        """Return True once ``min_period_s`` has passed since the current tick went out."""
+        return now is None or self._tick_wall is None or \
+            now - self._tick_wall >= self.min_period_s
 
     def timeout_s(self) -> float:
         """Return the wall time the current tick waits for an answer [s]."""

@@ -34,9 +34,12 @@ simulator's writer after they were sent, as happens across hosts and on lossy li
 restarted) answers then, and one that had answered sends its answer again (its first answer may be
 what was lost); stamps make both idempotent, so a re-send never changes the run. The count is in
 ``sim/status`` (``resends``). Paced mode (``lockstep: false``) steps every dt /
-``real_time_factor`` of wall time with the latest commands. Before tick 0 it waits until every
-guidance node (and, with ``wait_for_recorder``, the recorder) is subscribed, so nothing of the run
-is missed. It logs a progress line every :data:`usv_sim.sim.supervisor.PROGRESS_EVERY_TICKS` ticks.
+``real_time_factor`` of wall time with the latest commands. ``max_real_time_factor`` (0: none)
+caps lockstep: a tick comes at least dt / it of wall time after the one before (a live viewer
+can follow; the fault tests bound how many ticks a restart takes), and the run is unchanged.
+Before tick 0 it waits until every guidance node (and, with ``wait_for_recorder``, the
+recorder) is subscribed, so nothing of the run is missed. It logs a progress line every
+:data:`usv_sim.sim.supervisor.PROGRESS_EVERY_TICKS` ticks.
 When the scenario ends (leader at goal, or duration) it publishes ``sim/status`` (std_msgs/String,
 JSON, latched) with state ``done``, the tick count, per USV the newest tick its commands
 answered (``answered_ns``), and how many messages it published on each topic (``sent``): the
@@ -194,6 +197,9 @@ class SimNode(Node):
         lockstep = declare(self, 'lockstep', True, 'wait for every command each tick')
         rtf = declare(self, 'real_time_factor', 1.0, 'paced mode: sim s per wall s', 0.001,
                       1000.0)
+        max_rtf = declare(self, 'max_real_time_factor', 0.0,
+                          'lockstep: at most this many sim s per wall s (0: as fast as the '
+                          'nodes answer)', 0.0, 1e6)
         command_timeout_s = declare(self, 'command_timeout_s', 1.0,
                                     'wall time before a silent node is failsafed [s]', 0.001,
                                     3600.0)
@@ -224,8 +230,9 @@ class SimNode(Node):
         world = World(self.scenario, check_scenario(self.scenario), self.trial,
                       None if seed < 0 else seed, self.family)
         self.ids = list(self.scenario.usv_ids)
+        period = self.scenario.dt_s / max_rtf if max_rtf > 0.0 else 0.0
         steps = Lockstep(self.ids, command_timeout_s,
-                         max(startup_timeout_s, command_timeout_s), on_missing)
+                         max(startup_timeout_s, command_timeout_s), on_missing, period)
         self.run = Supervisor(world, steps, lockstep, startup_timeout_s, resend_period_s,
                               time.monotonic())
         self.out = TickPublisher(self, self.scenario)
@@ -234,7 +241,9 @@ class SimNode(Node):
                                      lambda msg, i=i: self._on_cmd_vel(i, msg), qos.LOCKSTEP)
         self._last_obs: Optional[Observation] = None
         self.finished, self._done_wall = False, 0.0
-        self.create_timer(0.02, self._watchdog, clock=_WALL)
+        # The watchdog also steps a tick its cap held (max_real_time_factor): often enough.
+        self.create_timer(min(0.02, period / 2) if period else 0.02, self._watchdog,
+                          clock=_WALL)
         if not lockstep:
             self.create_timer(self.scenario.dt_s / rtf, self._paced_step, clock=_WALL)
         self._publish_status()

@@ -134,11 +134,12 @@ class Supervisor:
         """Take a finite command; return the tick's applied commands if it can now advance."""
         if self.steps.offer(usv_id, cmd, now):
             self.logs.append(('info', f'usv_{usv_id} answers again: rejoined'))
-        return self.advance()
+        return self.advance(now)
 
-    def advance(self) -> Optional[Dict[int, Command]]:
-        """Lockstep: the commands to step with once every live USV answered, else None."""
-        if self.state != 'running' or not self.lockstep or not self.steps.ready():
+    def advance(self, now: Optional[float] = None) -> Optional[Dict[int, Command]]:
+        """Lockstep: the commands once every live USV answered (and the tick is due), else None."""
+        if self.state != 'running' or not self.lockstep or not self.steps.ready() or \
+                not self.steps.due(now):
             return None
         return self.steps.take()
 
@@ -172,7 +173,7 @@ class Supervisor:
                         f'{self.world.tick}: failsafe command (stop, hold course) until it '
                         'answers')))
                     self._warned.add(i)
-        return resend, self.advance()
+        return resend, self.advance(now)
 
     def _pause(self, silent: List[int], now: float) -> None:
         if not silent:
