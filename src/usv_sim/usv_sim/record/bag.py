@@ -210,16 +210,19 @@ class TfBatcher:
         self._open.setdefault(stamp, {})[frame[1]] = frame
         out = [self._close(stamp)] if self._complete(stamp) else []
         # The oldest open tick closes, whole or not, once ``open_ticks`` newer ticks were seen.
-        while self._open and sum(1 for t in self._closed | self._open.keys()
-                                 if t > min(self._open)) >= self._depth:
-            out.append(self._close(min(self._open)))
+        while self._open:
+            oldest = min(self._open)
+            if sum(1 for t in self._closed | self._open.keys() if t > oldest) < self._depth:
+                break
+            out.append(self._close(oldest))
         return out
 
     def _close(self, stamp: int) -> Tuple[int, List[TfFrame]]:
         frames = self._open.pop(stamp)
         self._closed.add(stamp)
         # The closed stamps below every open one become the floor (kept as one number).
-        below = [s for s in self._closed if not self._open or s < min(self._open)]
+        oldest = min(self._open) if self._open else None
+        below = [s for s in self._closed if oldest is None or s < oldest]
         if below:
             self._floor = max(below)
             self._closed.difference_update(below)
