@@ -156,6 +156,30 @@ def test_rule_mode_lets_the_heading_go_at_close_quarters_and_not_at_their_edge(l
     assert out.obstacles[0].distance_m == pytest.approx(edge, abs=1e-9)
 
 
+def _follower_met(vy, y0=0.0):
+    """Two steps of a follower sailing east at 5 m/s; a target 90 m ahead at (-12, vy) m/s."""
+    g = guidance(usv_id=2, leader_id=1, params=GuidanceParams(colregs=True))
+    limits = watch(g.rules, 'limit_heading')
+    team = {1: UsvState(-60.0, 0.0, 0.0, 5.0), 2: UsvState(0.0, 0.0, 0.0, 5.0)}
+    g.step(team, [obs(7, 90.0, y0)])
+    team = {k: UsvState(s.x + 0.5, s.y, 0.0, 5.0, stamp_ns=100_000_000)
+            for k, s in team.items()}
+    return g.step(team, [obs(7, 90.0 - 1.2, y0 + vy * DT, 100_000_000)]), limits
+
+
+def test_rule_mode_repels_a_target_at_close_quarters_by_time_from_the_paper_s_radius():
+    # 90 m ahead, 89.5 m between them after a step, closing at 5 + 12 m/s: 5.3 s, under
+    # one t_r (6 s), to a collision: the field repels it from d_repel, the heading is held.
+    out, limits = _follower_met(0.0)
+    assert out.obstacles[0].distance_m > 30.0
+    assert out.force_moving[0] < 0.0 and out.w_s > 0.0
+    assert limits[-1][0][2] is False
+    # The same target 40 m to port, passing 40 m off as soon: not at close quarters, no
+    # repulsion (the field would have pushed it away from d_repel = 120 m on).
+    out, _ = _follower_met(0.0, y0=40.0)
+    assert out.force_moving == (0.0, 0.0) and out.w_s == 0.0
+
+
 def test_rule_mode_hands_the_leader_s_layer_the_team_s_extent_and_returns_its_decision():
     g = guidance(usv_id=2, leader_id=2, path=DIAGONAL, params=GuidanceParams(colregs=True))
     decisions = watch(g.rules, 'decide')

@@ -119,6 +119,10 @@ def test_bad_values_are_refused():
     for bad in (0.0, -1.0, math.inf, True, 'x'):
         with pytest.raises(ValueError, match='close_quarters_m'):
             ModeParams(close_quarters_m=bad)
+    for bad in (-0.5, math.nan, math.inf, True, 'x'):
+        with pytest.raises(ValueError, match='close_quarters_tr'):
+            ModeParams(close_quarters_tr=bad)
+    assert ModeParams(close_quarters_tr=0).close_quarters_tr == 0.0
     for bad in (1, 'yes', None):
         with pytest.raises(ValueError, match='colregs must be true or false'):
             GuidanceParams(colregs=bad)
@@ -145,8 +149,8 @@ def test_the_mode_s_rule_layer_has_the_mode_s_tunables():
     # Every field documented, the inherited ones by the rule layer's docstring (the node's
     # parameter descriptions).
     docs = ivar_docs(ModeParams)
-    assert set(docs) == {'close_quarters_m', 'domain_m', 'horizon_tr', 'act_tr', 'offsets_deg',
-                         'margin_deg', 'slow_factor', 'resume_margin'}
+    assert set(docs) == {'close_quarters_m', 'close_quarters_tr', 'domain_m', 'horizon_tr',
+                         'act_tr', 'offsets_deg', 'margin_deg', 'slow_factor', 'resume_margin'}
     assert docs['domain_m'].startswith('the closest approach between hulls')
 
 
@@ -175,3 +179,32 @@ def test_targets_of_carries_ids_and_hull_clearances_and_the_limits_hold_at_their
            y + 100.0 * math.sin(course - math.radians(50.0)))
     ref = mode.reference(x, y, course, off, 50.0)
     assert math.atan2(ref[1] - y, ref[0] - x) == pytest.approx(course - RETURN_RAD)
+
+
+def test_close_quarters_by_distance_and_by_the_time_to_a_close_approach():
+    from usv_guidance.rules.supervisor import Target
+    mode = RuleMode(ModeParams(), 6.0, CRUISE, False)  # followers use it too
+    far = 100.0
+    # By distance (between the hulls), whatever the motion: under 30 m, not at it.
+    assert mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, 29.999, None)
+    assert not mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, 30.0, None)
+    # By time: 100 m dead ahead closing at 5 + 11.6 m/s meets the hull in 6.02 s; 16.7 m/s:
+    # 5.99 s, inside one t_r (6 s).
+    assert not mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, -11.6, 0.0))
+    assert mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, -11.7, 0.0))
+    # Passing: the closest approach under 30 m counts, at 30 m not; with the hulls' radii
+    # taken off (40 m between centres, 15 m of hulls: 25 m between the hulls).
+    fast = -20.0  # 4 s to the closest approach
+    assert mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 29.9, fast, 0.0))
+    assert not mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 30.0, fast, 0.0))
+    assert mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far,
+                                  Target(1, far, 40.0, fast, 0.0, clearance_m=15.0))
+    # Opening (the closest approach is past) or lying still relative to it: not by time.
+    assert not mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, -far, 0.0, -20.0, 0.0))
+    assert not mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, 5.0, 0.0))
+    # The horizon scales with t_r, and 0 turns the time test off.
+    slow = RuleMode(ModeParams(), 12.0, CRUISE, False)
+    assert slow.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, -11.6, 0.0))
+    off = RuleMode(ModeParams(close_quarters_tr=0.0), 6.0, CRUISE, False)
+    assert not off.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, -40.0, 0.0))
+    assert off.at_close_quarters(0.0, 0.0, 5.0, 0.0, 29.0, Target(1, 29.0, 0.0, 0.0, 0.0))

@@ -174,9 +174,24 @@ def test_the_smallest_alteration_that_clears_slowing_down_and_the_last_resort():
     # Crossing close ahead: 80 deg at half speed passes astern where full speed cannot.
     assert sup._alteration(0.0, 0.0, NORTH, Target(1, 150.0, 75.0, -3.0, 0.0),
                            'crossing-give-way') == (pytest.approx(-math.radians(80.0)), 0.5)
-    # Nothing clears: 90 deg to starboard at half speed.
-    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, 60.0, 0.0, -10.0), 'head-on') == (
-        pytest.approx(-math.radians(90.0)), 0.5)
+    # Nothing clears: 90 deg to starboard at the speed that passes farthest. Head-on 60 m
+    # off, closing at 15 m/s: at full speed the miss is |(-24, 12)| = 26.8 m (4.8 s), at half
+    # speed 14.6 m, stopped 0: full speed (the old fixed last resort was half speed).
+    tg = Target(1, 0.0, 60.0, 0.0, -10.0)
+    assert sup._alteration(0.0, 0.0, NORTH, tg, 'head-on') == (
+        pytest.approx(-math.radians(90.0)), 1.0)
+    assert sup._miss(0.0, 0.0, 0.0, CRUISE, tg) == pytest.approx(math.hypot(24.0, 12.0))
+    # A target on the port bow that has turned onto the starboard alteration (the paper's
+    # erratic obstacle; the harbor encounter of issue 25): stopped, it passes 44.5 m off,
+    # 20.1 m at full speed, 21.8 m at half: all way off (Rule 8(e)).
+    tg = Target(1, -60.0, 90.0, 6.8, -4.25)
+    assert sup._alteration(0.0, 0.0, NORTH, tg, 'head-on') == (
+        pytest.approx(-math.radians(90.0)), 0.0)
+    assert [round(sup._miss(0.0, 0.0, 0.0, f * CRUISE, tg), 1) for f in (1.0, 0.5, 0.0)] == [
+        20.1, 21.8, 44.5]
+    # Being overtaken: never slower, whatever passes farther.
+    assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, -30.0, 0.0, 12.0),
+                           'overtaking-stand-on')[1] == 1.0
     # Overtaking: to port where starboard would not clear; starboard first otherwise.
     assert sup._alteration(0.0, 0.0, NORTH, Target(1, 20.0, 100.0, 0.0, 2.0),
                            'overtaking-give-way') == (pytest.approx(math.radians(30.0)), 1.0)
@@ -302,10 +317,11 @@ def test_a_held_alteration_grows_on_its_own_side():
     off, _ = sup._alteration(0.0, 0.0, NORTH, Target(1, 20.0, 150.0, 0.0, 2.0),
                              'overtaking-give-way', -math.radians(30.0))
     assert off <= -math.radians(30.0)
-    # Nothing clears: the last resort is on the held side (90 degrees, half speed).
+    # Nothing clears: the last resort is on the held side (90 degrees; at full speed, which
+    # passes 17.9 m off against 9.7 m at half speed).
     assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, 40.0, 0.0, -10.0),
                            'overtaking-give-way', math.radians(30.0)) == (
-        pytest.approx(math.radians(90.0)), 0.5)
+        pytest.approx(math.radians(90.0)), 1.0)
     # Being overtaken: the last resort at full speed, on the held side.
     assert sup._alteration(0.0, 0.0, NORTH, Target(1, 0.0, -30.0, 0.0, 12.0),
                            'overtaking-stand-on', math.radians(30.0)) == (

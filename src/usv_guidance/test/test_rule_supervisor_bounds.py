@@ -196,17 +196,20 @@ def test_the_pause_parallel_to_the_path_has_hysteresis():
 
 
 def test_a_held_half_speed_is_kept_while_it_clears():
-    # Head-on 60 m off at 10 m/s closing: nothing clears at full speed, the last resort.
+    # Crossing from starboard, 90 m to starboard and 60 m ahead at 3 m/s: 80 degrees at half
+    # speed is the smallest alteration that passes astern of it by the domain.
     sup = supervisor()
-    d = north(sup, Target(1, 0.0, 60.0, 0.0, -5.0))
-    assert (d.offset_rad, d.speed_factor) == (pytest.approx(-math.radians(90.0)), 0.5)
-    # Later the target is 500 m ahead: 90 degrees clears at either speed, the path's course at
-    # neither; the half speed is held (a readable manoeuvre: no speed back and forth).
-    tg = Target(1, 0.0, 500.0, 0.0, -5.0)
-    assert sup._clears(0.0, 0.0, 0.0, CRUISE, tg, False)
-    assert not sup._clears(0.0, 0.0, NORTH, 0.5 * CRUISE, tg, False)
-    d = north(sup, tg, yaw=0.0, speed=0.5 * CRUISE)
-    assert (d.offset_rad, d.speed_factor) == (pytest.approx(-math.radians(90.0)), 0.5)
+    d = north(sup, Target(1, 90.0, 60.0, -3.0, 0.0))
+    assert (d.offset_rad, d.speed_factor) == (pytest.approx(-math.radians(80.0)), 0.5)
+    # Later it is 60 m dead ahead: 80 degrees clears (astern) at either speed, the path's
+    # course does not; the half speed is held (a readable manoeuvre: no speed back and forth).
+    tg = Target(1, 0.0, 60.0, -3.0, 0.0)
+    c = -math.radians(80.0)  # (decided turned a quarter: the path's course is 0)
+    assert sup._clears(0.0, 0.0, c, CRUISE, east(tg), True)
+    assert sup._clears(0.0, 0.0, c, 0.5 * CRUISE, east(tg), True)
+    assert not sup._clears(0.0, 0.0, 0.0, 0.5 * CRUISE, east(tg), True)
+    d = north(sup, tg, yaw=NORTH - math.radians(80.0), speed=0.5 * CRUISE)
+    assert (d.offset_rad, d.speed_factor) == (pytest.approx(-math.radians(80.0)), 0.5)
 
 
 def test_a_crossing_give_way_vessel_keeps_astern_when_it_pauses_and_when_it_holds():

@@ -63,7 +63,7 @@ reference, the moving obstacles' repulsion radius and the largest heading swing 
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Dict, Mapping, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 from usv_guidance import potentials
@@ -76,7 +76,7 @@ from usv_guidance.params import GuidanceParams, METHODS
 from usv_guidance.path_geometry import PolylineDistance
 from usv_guidance.prediction import ObstacleTrack
 from usv_guidance.rules.mode import ModeParams, RuleMode, targets_of
-from usv_guidance.rules.supervisor import RuleDecision
+from usv_guidance.rules.supervisor import RuleDecision, Target
 from usv_guidance.tracking import KalmanTrack, TRACKERS
 from usv_guidance.waypoints import WaypointTracker
 from usv_guidance.weights import adaptive_weight, series_weights
@@ -286,14 +286,14 @@ class UsvGuidance:
         now_s = self._seconds(me.stamp_ns)
         latest = self._update_tracks(detections, now_s)
         terms = self._obstacle_terms(x, y, latest)
-        repel = p.repel_radius_m
         course = decision = None
+        near = {t.obstacle_id for t in terms}
         if self.rules is not None and me.is_finite():
-            repel = self.rules.params.close_quarters_m
             course, decision = self._rules_decide(me, team)
-        # (In the rule-aware mode only the terms at close quarters weigh the others.)
-        w_s = max((t.w_s for t in terms if self.rules is None or t.distance_m < repel),
-                  default=0.0)
+            near = self._close_quarters(me, terms)
+        # (In the rule-aware mode only the terms at close quarters repel, from the paper's
+        # d_repel, and weigh the others.)
+        w_s = max((t.w_s for t in terms if t.obstacle_id in near), default=0.0)
         outer = 1.0 if self.method == 'unweighted' or self.avoider else 1.0 - w_s
 
         gi = gw = cons = (0.0, 0.0)
@@ -322,9 +322,11 @@ class UsvGuidance:
                         -p.k_v * (me.speed * math.sin(me.yaw) - mvy))
         gmx = gmy = 0.0
         for term in terms:
+            if term.obstacle_id not in near:
+                continue
             _, tx, ty = potentials.moving_terms(x, y, term.points.tolist(),
                                                 term.weights.tolist(), p.eta_3,
-                                                repel, term.clearance_m)
+                                                p.repel_radius_m, term.clearance_m)
             gmx += tx
             gmy += ty
         gs = (0.0, 0.0)
@@ -342,7 +344,11 @@ class UsvGuidance:
             f_moving = (0.0, 0.0)  # the method avoids them (usv_guidance.methods.avoid)
         total = (f_inter[0] + f_wp[0] + f_cons[0] + f_moving[0] + f_static[0],
                  f_inter[1] + f_wp[1] + f_cons[1] + f_moving[1] + f_static[1])
-        free = gs != (0.0, 0.0) or any(t.distance_m < repel for t in terms)
+        # The heading is let go past 90 degrees off the path only with land near or a target
+        # within close_quarters_m (not for one at close quarters by time alone: the field
+        # repels it, but the vessel does not turn round for it).
+        free = gs != (0.0, 0.0) or self.rules is None or any(
+            t.distance_m < self.rules.params.close_quarters_m for t in terms)
         nominal, error = self._command(me, total, course, free)
         if self.avoider is not None and me.is_finite():
             cap = self.limits.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
@@ -366,6 +372,18 @@ class UsvGuidance:
             force_consensus=f_cons, force_total=total, obstacles=terms,
             cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index,
             nominal_command=nominal, guard_state=state, rules=decision)
+
+    def _close_quarters(self, me: UsvState, terms: Sequence[ObstacleTerm]) -> Set[int]:
+        """Return the ids of the terms the rule-aware mode lets repel (at close quarters)."""
+        vx, vy = me.speed * math.cos(me.yaw), me.speed * math.sin(me.yaw)
+        near: Set[int] = set()
+        for t in terms:
+            m = self._tracks[t.obstacle_id].motion()
+            tg = None if m is None else Target(t.obstacle_id, m.x, m.y, m.vx, m.vy,
+                                               t.clearance_m)
+            if self.rules.at_close_quarters(me.x, me.y, vx, vy, t.distance_m, tg):
+                near.add(t.obstacle_id)
+        return near
 
     def _rules_decide(self, me: UsvState,
                       team: Mapping[int, UsvState]) -> Tuple[float, Optional[RuleDecision]]:

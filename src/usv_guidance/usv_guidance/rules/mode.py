@@ -13,14 +13,20 @@ Off by default (``GuidanceParams.colregs``); on, for any method, the guidance of
    point is the reference again, which brings the leader back to its path, at no more than
    45 degrees to it (:data:`RETURN_RAD`).
    A speed factor under 1 lowers the leader's speed cap by that share.
-2. **Moving obstacles repel at close quarters only**: the repulsive terms of Eq. (7) act inside
-   ``close_quarters_m`` (between the hulls) instead of d_repel, and only those terms weigh the
-   cooperative ones by (1 - w_s). Beyond that the rules steer; the field, as the paper has it,
-   would turn the team round every target that passes within d_repel, risk or not (issue 25
-   measured U-turns in most runs). The safety guard, if on, still checks every command.
+2. **Moving obstacles repel at close quarters only**, and then as the paper has them (Eq. (7)
+   from d_repel): a target is at close quarters while it is within ``close_quarters_m``
+   between the hulls, or while, at the present velocities, the hulls would close under
+   ``close_quarters_m`` within ``close_quarters_tr`` t_r (:meth:`RuleMode.at_close_quarters`:
+   a hull closing fast, or a target that turns onto the vessel, the paper's erratic one, is
+   met by the field in time, not only once it is 30 m off). Only those terms weigh the
+   cooperative ones by (1 - w_s). Beyond that the rules steer; the field, as the paper has
+   it, would turn the team round every target that passes within d_repel, risk or not
+   (issue 25 measured U-turns in most runs). The safety guard, if on, still checks every
+   command.
 3. **No swing past 90 degrees** off the path's course: the heading the command law turns to is
    held within +-90 degrees of it, unless land is within d_io or a moving obstacle is within
-   close quarters (then the field may need any direction: those ticks are counted).
+   ``close_quarters_m`` (then the field may need any direction: those ticks are counted); a
+   target at close quarters by time alone is repelled but does not free the heading.
 4. **Followers** have no supervisor: they keep their place in the formation by the inter-USV
    terms, and so turn as the leader turns; the leader clears each target by the domain plus
    the team's extent (the farthest team mate), so the followers clear it too. Their swing is
@@ -35,7 +41,8 @@ from dataclasses import dataclass
 import math
 from typing import Dict, Mapping, Optional, Sequence, Tuple
 
-from usv_guidance.rules.supervisor import RuleDecision, RuleParams, RuleSupervisor, Target
+from usv_guidance.rules.supervisor import (cpa, RuleDecision, RuleParams, RuleSupervisor,
+                                           Target)
 from usv_msgs_py.geometry import wrap_to_pi
 
 MAX_SWING_RAD = math.pi / 2.0
@@ -54,9 +61,14 @@ class ModeParams(RuleParams):
 
     :ivar close_quarters_m: the field's moving-obstacle repulsion acts within this distance
         between the hulls [m] (the paper's d_repel otherwise).
+    :ivar close_quarters_tr: a target is at close quarters too while the closest approach
+        between the hulls, at the present velocities, is under ``close_quarters_m`` and this
+        many t_r away or less: a hull that closes fast is met by the field from the paper's
+        d_repel, not only once it is within ``close_quarters_m`` (0: by distance alone).
     """
 
     close_quarters_m: float = 30.0
+    close_quarters_tr: float = 1.0
 
     def __post_init__(self) -> None:
         """Refuse the rule layer's values out of range, and a close quarters not > 0."""
@@ -65,6 +77,10 @@ class ModeParams(RuleParams):
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
                 or v <= 0.0:
             raise ValueError(f'close_quarters_m must be a finite number > 0, got {v!r}')
+        v = self.close_quarters_tr
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                or v < 0.0:
+            raise ValueError(f'close_quarters_tr must be a finite number >= 0, got {v!r}')
 
 
 class RuleMode:
@@ -80,6 +96,7 @@ class RuleMode:
                  is_leader: bool) -> None:
         """Set up the mode; the leader gets a rule supervisor."""
         self.params = params
+        self.t_r_s = float(t_r_s)
         self.supervisor: Optional[RuleSupervisor] = (
             RuleSupervisor(params, t_r_s, cruise_mps) if is_leader else None)
         self.decision: Optional[RuleDecision] = None
@@ -95,6 +112,28 @@ class RuleMode:
         self.decision = self.supervisor.decide(x, y, yaw, speed, path_course, targets,
                                                return_course)
         return self.decision
+
+    def at_close_quarters(self, x: float, y: float, vx: float, vy: float,
+                          distance_m: float, target: Optional[Target]) -> bool:
+        """
+        Return True if a target is at close quarters: the field's repulsion acts on it.
+
+        By distance: ``distance_m`` (between the hulls) under ``close_quarters_m``. By time:
+        sailing on at the own velocity (vx, vy) [m/s] against the target's tracked motion
+        (None: no motion yet), the closest approach between the hulls is under
+        ``close_quarters_m`` within ``close_quarters_tr`` t_r. What the rules do about a target
+        (Rules 8, 16, 17) takes time the vessel has no more when the hulls meet within one
+        maneuvering response time: the field, the last line of defence, acts from the paper's
+        d_repel then (a turning target: the nominal erratic obstacle, the family).
+        """
+        p = self.params
+        if distance_m < p.close_quarters_m:
+            return True
+        if target is None or p.close_quarters_tr <= 0.0:
+            return False
+        d, t = cpa(target.x - x, target.y - y, target.vx - vx, target.vy - vy)
+        return 0.0 < t <= p.close_quarters_tr * self.t_r_s and \
+            d - target.clearance_m < p.close_quarters_m
 
     def reference(self, x: float, y: float, path_course: float, los: Tuple[float, float],
                   lookahead_m: float) -> Tuple[float, float]:

@@ -207,16 +207,20 @@ class RuleSupervisor:
         d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
         return d - tg.clearance_m < self.params.domain_m + self.extent_m and 0.0 < t <= within_s
 
+    def _miss(self, x: float, y: float, course: float, speed: float, tg: Target) -> float:
+        """Return the closest approach between the hulls sailing ``course`` at ``speed`` [m]."""
+        ux, uy = speed * math.cos(course), speed * math.sin(course)
+        return cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)[0] - tg.clearance_m
+
     def _clears(self, x: float, y: float, course: float, speed: float, tg: Target,
                 astern: bool, margin: float = 1.0) -> bool:
         """Return True if sailing ``course`` at ``speed`` clears ``tg`` (and astern if asked)."""
-        ux, uy = speed * math.cos(course), speed * math.sin(course)
-        rx, ry, wx, wy = tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy
-        d, t = cpa(rx, ry, wx, wy)
-        if d - tg.clearance_m < margin * self.params.domain_m + self.extent_m:
+        if self._miss(x, y, course, speed, tg) < margin * self.params.domain_m + self.extent_m:
             return False
         if astern:
             # At the closest approach, the own ship abaft the target's beam.
+            ux, uy = speed * math.cos(course), speed * math.sin(course)
+            t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)[1]
             ox, oy = x + ux * t, y + uy * t
             qx, qy = tg.x + tg.vx * t, tg.y + tg.vy * t
             return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
@@ -233,6 +237,16 @@ class RuleSupervisor:
         A held alteration ``held`` (signed) is only made larger, and on its own side: a
         readable manoeuvre does not swap sides. ``port_ok`` False (another target met head-on
         or crossing): being overtaken, starboard only.
+
+        The speeds tried: cruise, then ``slow_factor`` of it, then all way off (Rule 8(e):
+        "slacken her speed or take all way off by stopping"; neither when being overtaken).
+        If none of these clears: the largest alteration, on the first side, at the one of
+        these speeds with the largest closest approach between the hulls (Rule 17(b): the
+        action that best aids to avoid collision; the first of equals). The course stays the
+        readable, held one; the speed is not a fixed last resort, since against a target close
+        ahead a turn at cruise speed passes farther than one at half speed, and against one
+        that turns onto the altered course (the paper's erratic obstacle) stopping may pass
+        farthest.
         """
         either = kind == 'overtaking-give-way' or (kind == 'overtaking-stand-on' and port_ok)
         if kind == 'overtaking-stand-on' and not port_ok:
@@ -247,8 +261,9 @@ class RuleSupervisor:
             sides = (-1.0, 1.0) if kind == 'overtaking-give-way' else (-1.0,)
         astern = kind == 'crossing-give-way'
         # Being overtaken, slowing down only lets the overtaking vessel close the sooner.
-        slow = 1.0 if kind == 'overtaking-stand-on' else self.params.slow_factor
-        for factor in (1.0, slow):
+        factors = (1.0,) if kind == 'overtaking-stand-on' else (
+            1.0, self.params.slow_factor, 0.0)
+        for factor in factors:
             for deg in self.params.offsets_deg:
                 if math.radians(deg) < abs(held) - 1e-12:
                     continue
@@ -256,7 +271,9 @@ class RuleSupervisor:
                     off = side * math.radians(deg)
                     if self._clears(x, y, course + off, factor * self.cruise_mps, tg, astern):
                         return off, factor
-        return sides[0] * math.radians(self.params.offsets_deg[-1]), slow
+        off = sides[0] * math.radians(self.params.offsets_deg[-1])
+        misses = [self._miss(x, y, course + off, f * self.cruise_mps, tg) for f in factors]
+        return off, factors[misses.index(max(misses))]
 
     def decide(self, x: float, y: float, yaw: float, speed: float, path_course: float,
                targets: Sequence[Target],
