@@ -54,3 +54,16 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path):
                               + args, capture_output=True, text=True, timeout=120)
         assert proc.returncode == 2
         assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_the_rule_aware_mode_keeps_clear_of_the_paper_s_erratic_obstacle_without_the_guard():
+    # Issue 25: the nominal obstacle turns onto the starboard alteration the rules ask for;
+    # the mode met it too late (0.6-5.4 m in three of the four scenarios) before the
+    # close-quarters-by-time and last-resort changes of 2026-12-24.
+    names = ['s1_n3', 's2_n3', 's1_n6', 's2_n6']
+    rows, _ = run_batch([resolve_scenario(n) for n in names], ['unweighted', 'aw', 'eaw'], 1,
+                        None, 2, False, guard=False, colregs=True)
+    assert len(rows) == 12
+    for r in rows:
+        assert r['guard'] is False and not r['collided'] and r['reached_goal'], r
+        assert r['min_obstacle_distance_m'] >= 15.0, (r['scenario'], r['method'])
