@@ -93,6 +93,10 @@ def test_the_heading_is_held_within_90_degrees_unless_free():
     assert mode.limit_heading(-2.5, 1.0, False) == 1.0 + MAX_SWING_RAD  # the nearer side
     assert mode.swings_allowed == 0
     assert mode.limit_heading(2.5, 0.0, True) == 2.5 and mode.swings_allowed == 1
+    # Exactly 90 degrees off is not past them: not counted, free or not.
+    assert mode.limit_heading(MAX_SWING_RAD, 0.0, True) == MAX_SWING_RAD
+    assert mode.limit_heading(-MAX_SWING_RAD, 0.0, True) == -MAX_SWING_RAD
+    assert mode.swings_allowed == 1
 
 
 def test_the_reference_is_the_altered_course_or_the_los_point_at_most_45_degrees_off():
@@ -208,3 +212,23 @@ def test_close_quarters_by_distance_and_by_the_time_to_a_close_approach():
     off = RuleMode(ModeParams(close_quarters_tr=0.0), 6.0, CRUISE, False)
     assert not off.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, -40.0, 0.0))
     assert off.at_close_quarters(0.0, 0.0, 5.0, 0.0, 29.0, Target(1, 29.0, 0.0, 0.0, 0.0))
+
+
+def test_close_quarters_by_time_away_from_the_origin_and_on_its_edges():
+    from usv_guidance.rules.supervisor import Target
+    mode = RuleMode(ModeParams(), 5.0, CRUISE, False)
+    ox, oy, far = 300.0, -200.0, 100.0
+    # Sailing north-east at (3, 4) m/s; the target 100 m ahead on that line at -(12, 16):
+    # 100 m at 25 m/s, 4 s, inside one t_r (5 s); 25 m to one side of the line it passes
+    # 25 m off (under 30), 40 m to the side 40 m off.
+    ahead = (ox + 60.0, oy + 80.0)
+    side = (-0.8, 0.6)  # unit, to port of (0.6, 0.8)
+    for off, near in ((0.0, True), (25.0, True), (40.0, False)):
+        tg = Target(1, ahead[0] + off * side[0], ahead[1] + off * side[1], -12.0, -16.0)
+        assert mode.at_close_quarters(ox, oy, 3.0, 4.0, far, tg) is near, off
+    # Under a second away (35 m off at 40 m/s closing) counts; exactly one t_r away counts
+    # (100 m at 5 + 15 m/s: 5 s), a hair over it not.
+    assert mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, 35.0, Target(1, 35.0, 0.0, -35.0, 0.0))
+    assert mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far, Target(1, far, 0.0, -15.0, 0.0))
+    assert not mode.at_close_quarters(0.0, 0.0, 5.0, 0.0, far,
+                                      Target(1, far + 1e-9, 0.0, -15.0, 0.0))

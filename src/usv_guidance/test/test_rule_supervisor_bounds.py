@@ -302,3 +302,20 @@ def test_being_overtaken_a_held_turn_to_port_stays_to_port(course_deg):
     assert sup._alteration(ox, oy, c, tg, 'overtaking-stand-on') == (pytest.approx(-R35), 1.0)
     assert sup._alteration(ox, oy, c, tg, 'overtaking-stand-on', R35) == (
         pytest.approx(R35), 1.0)
+
+
+def test_the_last_resort_s_speed_is_the_one_that_passes_farthest_and_never_slower_overtaken():
+    # Nothing clears a 200 m domain: 90 degrees to starboard (east), at the speed whose closest
+    # approach is largest. A ship on the port quarter, 141 m off, at (4, 2) m/s: at 5 m/s it
+    # passes 134.2 m off, at 2.5 m/s 20.0 m, stopped 44.7 m (and at 0.2 m/s 41.9 m).
+    sup = supervisor(params=RuleParams(domain_m=200.0))
+    tg = Target(1, -100.0, -100.0, 4.0, 2.0)
+    assert [round(sup._miss(0.0, 0.0, 0.0, s, tg), 1) for s in (5.0, 2.5, 0.0, 0.2)] == [
+        134.2, 20.0, 44.7, 41.9]
+    assert sup._alteration(0.0, 0.0, NORTH, tg, 'head-on') == (-math.pi / 2, 1.0)
+    # Being overtaken by one from that quarter at (6, 2) m/s: stopped it would pass 63.2 m
+    # off, at full speed 44.7 m; an overtaken vessel does not slow down for it (Rule 17).
+    tg = Target(1, -100.0, -100.0, 6.0, 2.0)
+    assert round(sup._miss(0.0, 0.0, 0.0, 0.0, tg), 1) == 63.2
+    assert round(sup._miss(0.0, 0.0, 0.0, CRUISE, tg), 1) == 44.7
+    assert sup._alteration(0.0, 0.0, NORTH, tg, 'overtaking-stand-on') == (-math.pi / 2, 1.0)
