@@ -34,6 +34,7 @@ def test_run_metrics_fields_and_values():
     assert m['mean_cross_track_m'] == pytest.approx(10.0)
     assert m['max_heading_change_rad'] == pytest.approx(0.3)
     assert m['total_heading_change_rad'] == pytest.approx(0.3)  # mean of 0 and 0.6
+    assert m['swing_over_90_ticks'] == 0
     assert m['min_obstacle_distance_m'] == pytest.approx(0.0)
     assert m['collided'] is True
     assert m['min_inter_usv_distance_m'] == pytest.approx(20.0)
@@ -173,3 +174,18 @@ def test_nearest_distances_at_one_instant_by_hand():
                     np.array([obstacles]), np.array([[0.0, -50.0], [0.0, 150.0]]), None)
     assert m['min_obstacle_distance_m'] == pytest.approx(d_obstacle.min())
     assert m['min_inter_usv_distance_m'] == pytest.approx(d_team.min())
+
+
+def test_swings_past_90_degrees_are_counted_over_the_usvs_and_not_at_90():
+    t = np.arange(0.0, 6.0)
+    pos = np.zeros((6, 2, 2))
+    pos[:, :, 1] = 10.0 * t[:, None]
+    pos[:, 1, 0] = 20.0
+    yaw = np.full((6, 2), math.pi / 2)  # on the path's course, north
+    yaw[1, 0] = math.pi / 2 + math.pi / 2  # exactly 90 degrees off: not past it
+    yaw[2, 0] = math.pi / 2 + math.pi / 2 + 1e-6  # to port, just past
+    yaw[3, 0] = -math.pi / 2  # turned round
+    yaw[4, 1] = math.pi / 2 - 1.7  # to starboard, past
+    m = run_metrics(t, pos, yaw, np.zeros((6, 0, 2)), PATH, goal_time_s=None)
+    assert [u['swing_over_90_ticks'] for u in m['per_usv']] == [2, 1]
+    assert m['swing_over_90_ticks'] == 3

@@ -9,10 +9,14 @@ Per USV i over the samples t_0 .. t_T of a run:
 * maneuvering effort, the paper's "largest change of orientation": max_t |ssa(theta_i(t) -
   chi(t))|, chi the course of the path segment nearest to the USV, i.e. the largest swing of
   heading away from the path (a bend of the path itself costs no effort); also the total
-  absolute heading change sum_t |ssa(theta_i(t+1) - theta_i(t))|;
+  absolute heading change sum_t |ssa(theta_i(t+1) - theta_i(t))|; and the samples at which
+  that swing is more than 90 degrees (the rule-aware mode's limit, issue 25, which lets the
+  heading go only with land within d_io or a target at close quarters: this counts them);
 * minimum distance to every moving obstacle [m] and a collision flag (d_m < 10 m, Section 4.1);
 * distance travelled [m];
 * how often the safety guard replaced a command (USV-ticks), when it ran.
+
+``swing_over_90_ticks`` is summed over the USVs (USV-samples).
 
 Team values (the row fields): ``max_*`` and ``min_*`` are the extreme over the USVs; the mean
 cross-track error and the total heading change are means over the USVs; the minimum inter-USV
@@ -30,9 +34,11 @@ ROW_FIELDS = (
     'mean_centroid_cross_track_m', 'max_heading_change_rad',
     'total_heading_change_rad', 'min_obstacle_distance_m', 'collided',
     'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'distance_travelled_m',
-    'guard_acted_ticks', 'guard_emergency_ticks',
+    'guard_acted_ticks', 'guard_emergency_ticks', 'swing_over_90_ticks',
 )
 GUARD_ACTED = 2
+SWING_LIMIT_RAD = math.pi / 2.0
+"""A heading swing past this off the path's course is counted (``swing_over_90_ticks``) [rad]."""
 """Guard state indices >= this replaced the command (``safe`` 2, ``emergency`` 3)."""
 
 
@@ -67,6 +73,7 @@ def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
         'mean_cross_track_m': float(xte.mean()),
         'max_heading_change_rad': float(swing.max()),
         'total_heading_change_rad': float(turns.sum()),
+        'swing_over_90_ticks': int(np.count_nonzero(swing > SWING_LIMIT_RAD)),
         'min_obstacle_distance_m': d_min,
         'distance_travelled_m': float(steps.sum()),
     }
@@ -151,6 +158,7 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
         'distance_travelled_m': float(np.mean([u['distance_travelled_m'] for u in per])),
         'guard_acted_ticks': int(np.count_nonzero(g >= GUARD_ACTED)),
         'guard_emergency_ticks': int(np.count_nonzero(g >= GUARD_ACTED + 1)),
+        'swing_over_90_ticks': sum(u['swing_over_90_ticks'] for u in per),
         'per_usv': per,
     }
 
