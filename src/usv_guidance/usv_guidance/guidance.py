@@ -289,8 +289,10 @@ class UsvGuidance:
         course = decision = None
         near = {t.obstacle_id for t in terms}
         if self.rules is not None and me.is_finite():
-            course, decision = self._rules_decide(me, team)
-            near = self._close_quarters(me, terms)
+            targets = targets_of({k: tr.motion() for k, tr in self._tracks.items()},
+                                 self._clearance)
+            course, decision = self._rules_decide(me, team, targets)
+            near = self._close_quarters(me, terms, {t.target_id: t for t in targets})
         # (In the rule-aware mode only the terms at close quarters repel, from the paper's
         # d_repel, and weigh the others.)
         w_s = max((t.w_s for t in terms if t.obstacle_id in near), default=0.0)
@@ -373,30 +375,23 @@ class UsvGuidance:
             cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index,
             nominal_command=nominal, guard_state=state, rules=decision)
 
-    def _close_quarters(self, me: UsvState, terms: Sequence[ObstacleTerm]) -> Set[int]:
+    def _close_quarters(self, me: UsvState, terms: Sequence[ObstacleTerm],
+                        targets: Mapping[int, Target]) -> Set[int]:
         """Return the ids of the terms the rule-aware mode lets repel (at close quarters)."""
         vx, vy = me.speed * math.cos(me.yaw), me.speed * math.sin(me.yaw)
-        near: Set[int] = set()
-        for t in terms:
-            m = self._tracks[t.obstacle_id].motion()
-            tg = None if m is None else Target(t.obstacle_id, m.x, m.y, m.vx, m.vy,
-                                               t.clearance_m)
-            if self.rules.at_close_quarters(me.x, me.y, vx, vy, t.distance_m, tg):
-                near.add(t.obstacle_id)
-        return near
+        return {t.obstacle_id for t in terms if self.rules.at_close_quarters(
+            me.x, me.y, vx, vy, t.distance_m, targets.get(t.obstacle_id))}
 
-    def _rules_decide(self, me: UsvState,
-                      team: Mapping[int, UsvState]) -> Tuple[float, Optional[RuleDecision]]:
+    def _rules_decide(self, me: UsvState, team: Mapping[int, UsvState],
+                      targets: Sequence[Target]) -> Tuple[float, Optional[RuleDecision]]:
         """Return the path's course here [rad] and the leader's rule decision (followers: None)."""
         self.waypoints.update(me.x, me.y)
         (ax, ay), (bx, by) = self.path.points[self.waypoints.index - 1:self.waypoints.index + 1]
         course = math.atan2(by - ay, bx - ax) if (ax, ay) != (bx, by) else me.yaw
         extent = max((math.hypot(s.x - me.x, s.y - me.y) for k, s in team.items()
                       if k != self.usv_id and s.is_finite()), default=0.0)
-        motions = {k: tr.motion() for k, tr in self._tracks.items()}
         lx, ly = self.waypoints.los_point(me.x, me.y, self.params.los_lookahead_m)
-        decision = self.rules.decide(me.x, me.y, me.yaw, me.speed, course,
-                                     targets_of(motions, self._clearance), extent,
+        decision = self.rules.decide(me.x, me.y, me.yaw, me.speed, course, targets, extent,
                                      math.atan2(ly - me.y, lx - me.x))
         return course, decision
 

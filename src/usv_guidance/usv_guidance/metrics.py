@@ -37,9 +37,9 @@ ROW_FIELDS = (
     'guard_acted_ticks', 'guard_emergency_ticks', 'swing_over_90_ticks',
 )
 GUARD_ACTED = 2
+"""Guard state indices >= this replaced the command (``safe`` 2, ``emergency`` 3)."""
 SWING_LIMIT_RAD = math.pi / 2.0
 """A heading swing past this off the path's course is counted (``swing_over_90_ticks``) [rad]."""
-"""Guard state indices >= this replaced the command (``safe`` 2, ``emergency`` 3)."""
 
 
 def _wrap_array(a: np.ndarray) -> np.ndarray:

@@ -207,20 +207,26 @@ class RuleSupervisor:
         d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
         return d - tg.clearance_m < self.params.domain_m + self.extent_m and 0.0 < t <= within_s
 
+    def _approach(self, x: float, y: float, course: float, speed: float,
+                  tg: Target) -> Tuple[float, float]:
+        """Return (closest approach between the hulls [m], its time [s]) sailing ``course``."""
+        ux, uy = speed * math.cos(course), speed * math.sin(course)
+        d, t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)
+        return d - tg.clearance_m, t
+
     def _miss(self, x: float, y: float, course: float, speed: float, tg: Target) -> float:
         """Return the closest approach between the hulls sailing ``course`` at ``speed`` [m]."""
-        ux, uy = speed * math.cos(course), speed * math.sin(course)
-        return cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)[0] - tg.clearance_m
+        return self._approach(x, y, course, speed, tg)[0]
 
     def _clears(self, x: float, y: float, course: float, speed: float, tg: Target,
                 astern: bool, margin: float = 1.0) -> bool:
         """Return True if sailing ``course`` at ``speed`` clears ``tg`` (and astern if asked)."""
-        if self._miss(x, y, course, speed, tg) < margin * self.params.domain_m + self.extent_m:
+        miss, t = self._approach(x, y, course, speed, tg)
+        if miss < margin * self.params.domain_m + self.extent_m:
             return False
         if astern:
             # At the closest approach, the own ship abaft the target's beam.
             ux, uy = speed * math.cos(course), speed * math.sin(course)
-            t = cpa(tg.x - x, tg.y - y, tg.vx - ux, tg.vy - uy)[1]
             ox, oy = x + ux * t, y + uy * t
             qx, qy = tg.x + tg.vx * t, tg.y + tg.vy * t
             return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
