@@ -156,15 +156,30 @@ def test_rule_mode_lets_the_heading_go_at_close_quarters_and_not_at_their_edge(l
     assert out.obstacles[0].distance_m == pytest.approx(edge, abs=1e-9)
 
 
-def _follower_met(vy, y0=0.0):
-    """Two steps of a follower sailing east at 5 m/s; a target 90 m ahead at (-12, vy) m/s."""
-    g = guidance(usv_id=2, leader_id=1, params=GuidanceParams(colregs=True))
+def _follower_met(vy, y0=0.0, yaw=0.0, wide=False):
+    """
+    Two steps of a follower sailing at 5 m/s; a target 90 m ahead at (-12, vy) m/s.
+
+    The scene is drawn sailing east and turned by ``yaw`` [rad] about the origin. ``wide``: a
+    second target, of a lower id, 40 m to port and passing as far off (never at close
+    quarters), comes first.
+    """
+    c, s = math.cos(yaw), math.sin(yaw)
+
+    def turned(x, y):
+        return c * x - s * y, s * x + c * y
+
+    g = guidance(usv_id=2, leader_id=1, params=GuidanceParams(colregs=True),
+                 path=WaypointPath.from_points([(0.0, 0.0), turned(1000.0, 0.0)]))
     limits = watch(g.rules, 'limit_heading')
-    team = {1: UsvState(-60.0, 0.0, 0.0, 5.0), 2: UsvState(0.0, 0.0, 0.0, 5.0)}
-    g.step(team, [obs(7, 90.0, y0)])
-    team = {k: UsvState(s.x + 0.5, s.y, 0.0, 5.0, stamp_ns=100_000_000)
-            for k, s in team.items()}
-    return g.step(team, [obs(7, 90.0 - 1.2, y0 + vy * DT, 100_000_000)]), limits
+    seen = [(7, 0.0, y0, vy)] + ([(5, 0.0, 40.0, 0.0)] if wide else [])
+    for k, along in enumerate((0.0, 0.5)):
+        stamp = k * 100_000_000
+        team = {1: UsvState(*turned(along - 60.0, 0.0), yaw, 5.0, stamp_ns=stamp),
+                2: UsvState(*turned(along, 0.0), yaw, 5.0, stamp_ns=stamp)}
+        out = g.step(team, [obs(i, *turned(90.0 - 12.0 * k * DT, y + v * k * DT), stamp)
+                            for i, _, y, v in seen])
+    return out, limits
 
 
 def test_rule_mode_repels_a_target_at_close_quarters_by_time_from_the_paper_s_radius():
@@ -178,6 +193,15 @@ def test_rule_mode_repels_a_target_at_close_quarters_by_time_from_the_paper_s_ra
     # repulsion (the field would have pushed it away from d_repel = 120 m on).
     out, _ = _follower_met(0.0, y0=40.0)
     assert out.force_moving == (0.0, 0.0) and out.w_s == 0.0
+    # Sailing north, the same: the closing one repels (south), the passing one does not.
+    out, _ = _follower_met(0.0, yaw=math.pi / 2)
+    assert out.force_moving[1] < 0.0 and abs(out.force_moving[0]) < 1e-9
+    out, _ = _follower_met(0.0, y0=40.0, yaw=math.pi / 2)
+    assert out.force_moving == (0.0, 0.0)
+    # A target not at close quarters does not stop the ones after it from repelling.
+    out, _ = _follower_met(0.0, wide=True)
+    assert [t.obstacle_id for t in out.obstacles] == [5, 7]
+    assert out.force_moving[0] < 0.0 and abs(out.force_moving[1]) < 1e-9
 
 
 def test_rule_mode_hands_the_leader_s_layer_the_team_s_extent_and_returns_its_decision():
