@@ -154,6 +154,25 @@ def test_foxglove_layout_names_the_bag_topics(name):
     assert len({p['yAxisLabel'] for p in plots}) == len(plots) == 3
 
 
+def test_the_sea_layout_is_the_shipped_one_with_a_navigation_error_plot():
+    """usv_sea_layout.json (runs with navigation noise) cannot drift from usv_layout.json."""
+    folder = os.path.join(ROOT, 'src', 'usv_sim', 'usv_sim', 'foxglove')
+    main = json.load(open(os.path.join(folder, 'usv_layout.json')))
+    sea = json.load(open(os.path.join(folder, 'usv_sea_layout.json')))
+    nav = sea['configById'].pop('Plot!nav')
+    assert sea['configById'] == main['configById']
+    xte = main['configById']['Plot!xte']
+    assert [p['value'] for p in nav['paths']] == [
+        f'/usv_{k}/nav_error.position[0]' for k in (1, 2, 3)]
+    assert [p['color'] for p in nav['paths']] == [p['color'] for p in xte['paths']]
+    assert nav['foxglovePanelTitle'] == nav['lichtblickPanelTitle'] != ''
+
+    def leaves(node):
+        return [node] if isinstance(node, str) else leaves(node['first']) + leaves(
+            node['second'])
+    assert sorted(leaves(sea['layout'])) == sorted(list(main['configById']) + ['Plot!nav'])
+
+
 def test_bag_spans_the_run_from_its_start_time(bag):
     """Every log time lies in [start_time, end]; the start is in the bag's metadata."""
     import yaml

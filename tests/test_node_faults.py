@@ -75,7 +75,8 @@ def stop(proc):
     ('z_points:=1', 'z_points'), ('fov_radius_m:=-5.0', 'fov_radius_m'),
     ('sbmpc.speed_factors:=[0.5, 2.0]', 'sbmpc.speed_factors'),
     ('colregs.offsets_deg:=[50.0, 40.0]', 'colregs.offsets_deg'),
-    ('clearance_m:=4:wide', 'clearance_m')])
+    ('clearance_m:=4:wide', 'clearance_m'), ('team_clearance_m:=2:-3.0', 'team_clearance_m'),
+    ('guard.team_horizon_tr:=0.0', 'guard.team_horizon_tr')])
 def test_guidance_node_refuses_bad_parameters_at_start(ros_env, override, name):
     proc = subprocess.run(GUIDANCE + ['-p', override], env=ros_env, capture_output=True,
                           text=True, timeout=60)

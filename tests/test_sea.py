@@ -1,11 +1,13 @@
 """Beyond the unicycle on the ROS graph: a hull in a varying current, a wind, noisy navigation."""
 
+import json
 import math
+import os
 
 import numpy as np
 from usv_sim.record.bag import read_bag
 
-from conftest import (analyze_json, assert_bit_identical, batch_row, encounter_scenario,
+from conftest import (analyze_json, assert_bit_identical, batch_row, encounter_scenario, ROOT,
                       run_demo, trace_of)
 
 
@@ -27,7 +29,27 @@ def _sea_scenario(tmp_path):
                      'wind': {'speed_mps': 8.0, 'direction_deg': 200.0}},
         navigation={'position_noise_std_m': 1.5, 'heading_noise_std_rad': 0.02,
                     'correlation_time_s': 20.0},
-        sensing={'noise_std_m': 1.0, 'latency_s': 0.3})
+        sensing={'noise_std_m': 1.0, 'latency_s': 0.3},
+        # The guard on, counting team mates: 40 m between hull circles is inside the team's
+        # 50 m spacing, so it acts on them too (the nodes get the mates' hulls as
+        # team_clearance_m).
+        guard=True, guard_params={'team_radius_m': TEAM_RADIUS_M})
+
+
+TEAM_RADIUS_M = 40.0
+
+
+def encounter_scenario_without_team(tmp_path, scenario):
+    """Return ``scenario`` written again with the guard's team check off."""
+    import yaml
+
+    with open(scenario, encoding='utf-8') as f:
+        doc = yaml.safe_load(f)
+    doc['guard_params'] = {'team_radius_m': 0.0}
+    path = tmp_path / 'no_team.yaml'
+    with open(path, 'w', encoding='utf-8') as f:
+        yaml.safe_dump(doc, f)
+    return str(path)
 
 
 def test_a_hull_in_a_current_and_a_wind_with_noisy_navigation_is_its_batch_run(ros_env,
@@ -47,6 +69,30 @@ def test_a_hull_in_a_current_and_a_wind_with_noisy_navigation_is_its_batch_run(r
         # The odometry is the navigation's estimate: off the truth by about its noise.
         err = np.hypot(*(np.array(odom[i]) - np.array(truth[i])).T)
         assert 0.0 < np.median(err) < 6.0, i
+    # /usv_<i>/nav_error is the estimate less the truth, tick by tick (the sea layout's plot).
+    errors = {i: {} for i in ids}  # the first per stamp (a tick's inputs may be sent again)
+    for m in read_bag(bag):
+        if m.topic.endswith('/nav_error'):
+            stamp = m.msg.header.stamp.sec * 10 ** 9 + m.msg.header.stamp.nanosec
+            errors[int(m.topic.split('/')[1][4:])].setdefault(stamp, list(m.msg.position))
+    for i in ids:
+        assert len(errors[i]) == len(truth[i]) > 0
+        e = np.array([errors[i][s] for s in sorted(errors[i])])
+        d = np.array(odom[i])[:, :2] - np.array(truth[i])[:, :2]
+        assert np.array_equal(e[:, 1:3], d)
+        assert list(e[:, 0]) == [math.hypot(*r) for r in d]  # as the simulator computes it
+        assert np.all(np.abs(e[:, 3]) < 0.2)  # the heading's error: its noise (0.02 rad)
+    # Every topic the sea layout plots is in such a bag.
+    layout = json.load(open(os.path.join(ROOT, 'src', 'usv_sim', 'usv_sim', 'foxglove',
+                                         'usv_sea_layout.json')))
+    topics = {m.topic for m in read_bag(bag)}
+    for panel in layout['configById'].values():
+        for path in panel.get('paths', []):
+            assert path['value'].split('.')[0] in topics
+    # The team check acted: without it the guard acts in fewer ticks.
+    alone = encounter_scenario_without_team(tmp_path, scenario)
+    assert batch_row(scenario, 'eaw')['guard_acted_ticks'] > batch_row(
+        alone, 'eaw')['guard_acted_ticks']
     row = analyze_json(bag, ros_env)
     for key, v in batch_row(scenario, 'eaw').items():
         if key == 'scenario':

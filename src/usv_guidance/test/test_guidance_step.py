@@ -70,6 +70,23 @@ def test_hull_clearance_makes_the_field_see_the_distance_between_the_hulls():
     assert overlap.obstacles[0].distance_m == 0.0
 
 
+def test_the_guard_gets_the_team_mates_by_id_with_their_hulls_and_without_bad_states():
+    team = {3: UsvState(0.0, 40.0, 0.0, 2.0, 0.3), 1: UsvState(0.0, 0.0, 0.0, 3.0),
+            2: UsvState(30.0, -5.0, math.pi / 2, 4.0), 4: UsvState(math.nan, 0.0, 0.0)}
+    g = guidance(usv_id=1, guard=GuardParams(team_radius_m=5.0),
+                 team_clearance={2: 12.5, 4: 3.0})
+    checks = watch(g.guard, 'check')
+    g.step(team, [])
+    args = checks[-1][0]
+    assert args[5] == [(30.0, -5.0, 4.0 * math.cos(math.pi / 2), 4.0, 0.0),
+                       (0.0, 40.0, 2.0, 0.0, 0.3)]
+    assert args[6] == [12.5, 0.0]  # a mate not named is a point
+    off = guidance(usv_id=1, guard=GuardParams(team_radius_m=0.0), team_clearance={2: 12.5})
+    checks = watch(off.guard, 'check')
+    off.step(team, [])
+    assert checks[-1][0][5] == [] and checks[-1][0][6] == []
+
+
 def test_the_field_of_view_holds_its_edge_and_every_obstacle_inside_it():
     out = guidance().step({1: UsvState(0.0, 0.0, 0.0, 3.0)},
                           [obs(1, 150.5, 0.0), obs(2, 150.0, 0.0), obs(3, 0.0, -90.0)])

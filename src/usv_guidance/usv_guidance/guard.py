@@ -22,6 +22,11 @@ omega_max = 10 / t_r) and the obstacle may be turning. Every tick, when an obsta
    ``land_margin_m`` from land. Past H, both are extrapolated at their final velocities for
    another ``cpa_extension_tr`` t_r and the closest point of approach counts too: without
    it, slowing down would look safe merely because it pushes the encounter past the horizon.
+   Team mates count too when ``team_radius_m`` > 0 (beyond the paper's field, whose spacing
+   term alone does not keep hulls that turn slowly apart): each is predicted at constant
+   velocity from its reported heading and speed (its turn rate is the field's command of the
+   moment, not a maneuver it holds) over ``team_horizon_tr`` t_r, without the extension, and
+   kept ``team_radius_m`` off between the hull circles, with the same ``inside_ratio`` rule.
 4. If the nominal maneuver is safe the command passes unchanged (the guard never acts when
    nothing is near). Otherwise the guard takes the safe maneuver of least cost
    |dpsi - dpsi_nom| / pi + |v - v_nom| / v_max, plus ``port_penalty`` for a turn to port, so
@@ -64,6 +69,15 @@ class GuardParams:
     :ivar inside_ratio: inside the radius, a safe maneuver keeps this share of the present
         distance.
     :ivar land_margin_m: a maneuver must keep this far from land over the horizon [m].
+    :ivar team_radius_m: the gap kept between this USV's hull circle and a team mate's [m];
+        0 (the default) leaves team mates to the field, as the paper does. Off by default
+        because on the paper's agile point teams it does harm (docs/VESSELS.md, "A guard that
+        counts team mates": the guard then acts ten times as often and the followers close
+        to the radius, as its held maneuvers overrule the field's spacing); ``usv-sea`` sets
+        5 m on ship-sized hulls, whose slow turns the field alone does not keep apart.
+    :ivar team_horizon_tr: team mates are predicted over this many t_r (> 0; at most the
+        horizon): the field keeps re-steering them, so a long straight-line forecast of a
+        mate is a false alarm more often than a warning.
     """
 
     radius_m: float = 30.0
@@ -76,6 +90,8 @@ class GuardParams:
     port_penalty: float = 0.25
     inside_ratio: float = 0.95
     land_margin_m: float = 10.0
+    team_radius_m: float = 0.0
+    team_horizon_tr: float = 1.0
 
     def __post_init__(self) -> None:
         """Refuse values out of range, naming the field."""
@@ -85,12 +101,12 @@ class GuardParams:
                     or not math.isfinite(value):
                 raise ValueError(f'{f.name} must be a finite number, got {value!r}')
         for name in ('radius_m', 'horizon_tr', 'step_s', 'heading_span_deg',
-                     'heading_step_deg'):
+                     'heading_step_deg', 'team_horizon_tr'):
             if getattr(self, name) <= 0.0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
         if int(self.speed_levels) != self.speed_levels or self.speed_levels < 2:
             raise ValueError(f'speed_levels must be an integer >= 2, got {self.speed_levels}')
-        for name in ('port_penalty', 'land_margin_m', 'cpa_extension_tr'):
+        for name in ('port_penalty', 'land_margin_m', 'cpa_extension_tr', 'team_radius_m'):
             if getattr(self, name) < 0.0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         if not 0.0 < self.inside_ratio <= 1.0:
@@ -104,8 +120,9 @@ class GuardResult:
 
     :ivar command: the command to apply.
     :ivar state: one of :data:`GUARD_STATES`.
-    :ivar predicted_min_m: the nominal maneuver's closest predicted approach [m], the horizon
-        and its extension (inf when no obstacle is tracked).
+    :ivar predicted_min_m: the nominal maneuver's closest predicted approach [m] to any
+        motion checked (obstacles, and team mates when counted), the horizon and its
+        extension (inf when nothing is checked).
     """
 
     command: Command
@@ -197,7 +214,9 @@ class SafetyGuard:
 
     def check(self, me: UsvState, nominal: Command, nominal_dpsi: float,
               motions: Sequence[Motion],
-              clearance: Optional[Sequence[float]] = None) -> GuardResult:
+              clearance: Optional[Sequence[float]] = None,
+              team: Sequence[Motion] = (),
+              team_clearance: Optional[Sequence[float]] = None) -> GuardResult:
         """
         Return the command to apply instead of ``nominal`` (or ``nominal`` itself).
 
@@ -206,28 +225,43 @@ class SafetyGuard:
         :param clearance: per motion, the sum of the two hull radii [m] (ship-sized
             obstacles): ``radius_m`` is then kept between the hulls, centre distance less
             the clearance. None or 0: point obstacles, the guard as it was.
+        :param team: the team mates' motions (ignored when ``team_radius_m`` is 0).
+        :param team_clearance: per team mate, the sum of the two hull radii [m] (None: 0).
         """
-        if not motions:
-            return GuardResult(nominal, 'pass', math.inf)
         p, lim = self.params, self.limits
+        if p.team_radius_m <= 0.0:
+            team = ()
+        if not motions and not team:
+            return GuardResult(nominal, 'pass', math.inf)
+        c = np.concatenate([
+            np.zeros(len(motions)) if clearance is None else np.asarray(clearance, float),
+            np.zeros(len(team)) if team_clearance is None else np.asarray(team_clearance,
+                                                                          float)])
+        radius = np.array([p.radius_m] * len(motions) + [p.team_radius_m] * len(team))
+        n_obstacles = len(motions)
+        motions = list(motions) + [m._replace(turn_rate=0.0) for m in team]
         obstacles, ob_vel, owner = self.obstacle_paths(motions)
-        c = np.zeros(len(motions)) if clearance is None else np.asarray(clearance, dtype=float)
         now = np.array([math.hypot(m.x - me.x, m.y - me.y) for m in motions]) - c
-        need = c[owner] + np.minimum(p.radius_m, p.inside_ratio * now[owner])
+        need = c[owner] + np.minimum(radius[owner], p.inside_ratio * now[owner])
         t_ext = p.cpa_extension_tr * lim.t_r_s
+        # Team rows: only the times within team_horizon_tr, and no extension past them.
+        mate = owner >= n_obstacles
+        late = mate[:, None] & (self.times[None, :] > p.team_horizon_tr * lim.t_r_s)
 
         def margins(dpsi: np.ndarray,
                     speed: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
             # (K, T, 2) vs (H, T, 2): the worst (distance - need) over hypotheses and times.
             paths = self.rollout(me, dpsi, speed)
             d = np.hypot(paths[:, None, :, 0] - obstacles[None, :, :, 0],
-                         paths[:, None, :, 1] - obstacles[None, :, :, 1]).min(axis=2)
+                         paths[:, None, :, 1] - obstacles[None, :, :, 1])
+            d = (np.where(late[None], math.inf, d) if mate.any() else d).min(axis=2)
             # Past the horizon: closest approach at constant velocities within t_ext.
             r = paths[:, None, -1, :] - obstacles[None, :, -1, :]
             v = self.final_velocity(me, dpsi, speed)[:, None, :] - ob_vel[None, :, :]
             vv = np.maximum(np.einsum('khj,khj->kh', v, v), 1e-12)
             t_cpa = np.clip(-np.einsum('khj,khj->kh', r, v) / vv, 0.0, t_ext)
-            d = np.minimum(d, np.hypot(*(r + v * t_cpa[..., None]).transpose(2, 0, 1)))
+            past = np.hypot(*(r + v * t_cpa[..., None]).transpose(2, 0, 1))
+            d = np.minimum(d, np.where(mate[None], math.inf, past))
             return (d - need[None, :]).min(axis=1), d.min(axis=1), paths
 
         v_nom = min(max(nominal.speed, 0.0), lim.v_max_mps)

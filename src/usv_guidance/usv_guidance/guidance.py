@@ -53,8 +53,9 @@ Both respect a_max = 20 / t_r and omega_max = 10 / t_r (Section 4.1). The leader
 leader_speed_ratio * v_max, so the followers can close up; the followers' cap is v_max.
 
 Safety guard (beyond the paper, off unless asked): :class:`usv_guidance.guard.SafetyGuard`
-checks the command against the tracked obstacles and replaces it only when it would bring the
-USV inside the guard's radius; the output says what it did.
+checks the command against the tracked obstacles (and the team mates, ``team_radius_m``) and
+replaces it only when it would bring the USV inside the guard's radius; the output says what
+it did.
 
 Rule-aware mode (beyond the paper, ``GuidanceParams.colregs``, off unless asked): the leader's
 reference, the moving obstacles' repulsion radius and the largest heading swing change as
@@ -63,7 +64,7 @@ reference, the moving obstacles' repulsion radius and the largest heading swing 
 
 from dataclasses import dataclass
 import math
-from typing import Dict, Mapping, Optional, Sequence, Set, Tuple, Union
+from typing import Dict, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 from usv_guidance import potentials
@@ -74,7 +75,7 @@ from usv_guidance.methods.sbmpc import SbmpcParams
 from usv_guidance.methods.vo import VoParams
 from usv_guidance.params import GuidanceParams, METHODS
 from usv_guidance.path_geometry import PolylineDistance
-from usv_guidance.prediction import ObstacleTrack
+from usv_guidance.prediction import Motion, ObstacleTrack
 from usv_guidance.rules.mode import ModeParams, RuleMode, targets_of
 from usv_guidance.rules.supervisor import RuleDecision, Target
 from usv_guidance.tracking import KalmanTrack, TRACKERS
@@ -151,7 +152,8 @@ class UsvGuidance:
                  land: Optional[LandField] = None, guard: Optional[GuardParams] = None,
                  clearance: Optional[Mapping[int, float]] = None,
                  mode: Optional[ModeParams] = None, sbmpc: Optional[SbmpcParams] = None,
-                 vo: Optional[VoParams] = None) -> None:
+                 vo: Optional[VoParams] = None,
+                 team_clearance: Optional[Mapping[int, float]] = None) -> None:
         """
         Set up the guidance of USV ``usv_id``.
 
@@ -165,6 +167,8 @@ class UsvGuidance:
             defaults).
         :param sbmpc: SB-MPC's tunables (``method: sbmpc``; None: the defaults).
         :param vo: the velocity obstacle's tunables (``method: vo``; None: the defaults).
+        :param team_clearance: per team mate's id, the sum of this USV's and the mate's hull
+            radii [m], for the guard's team check (a mate not named, or None: points).
         :raises ValueError: unknown method or non-positive dt.
         """
         if method not in METHODS:
@@ -180,6 +184,8 @@ class UsvGuidance:
         self.land = land
         self._clearance: Dict[int, float] = {int(k): float(v)
                                              for k, v in (clearance or {}).items()}
+        self._team_clearance: Dict[int, float] = {int(k): float(v)
+                                                  for k, v in (team_clearance or {}).items()}
         self._tracks: Dict[int, Union[ObstacleTrack, KalmanTrack]] = {}
         self._origin_ns: Optional[int] = None
         self.guard: Optional[SafetyGuard] = None
@@ -365,8 +371,11 @@ class UsvGuidance:
             # (A state of its own that is not finite has the gentle stop already; the guard
             # cannot roll out from an unknown state.)
             motions = [self._tracks[t.obstacle_id].motion() for t in terms]
+            mates = self._mates(team)
             verdict = self.guard.check(me, nominal, error, motions,
-                                       [t.clearance_m for t in terms])
+                                       [t.clearance_m for t in terms],
+                                       [m for _, m in mates],
+                                       [self._team_clearance.get(k, 0.0) for k, _ in mates])
             command, state = verdict.command, verdict.state
         return GuidanceOutput(
             command=command, w_s=float(w_s), force_inter=f_inter,
@@ -374,6 +383,14 @@ class UsvGuidance:
             force_consensus=f_cons, force_total=total, obstacles=terms,
             cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index,
             nominal_command=nominal, guard_state=state, rules=decision)
+
+    def _mates(self, team: Mapping[int, UsvState]) -> List[Tuple[int, Motion]]:
+        """Return (id, motion) of the team mates for the guard, by id; none if it skips them."""
+        if self.guard is None or self.guard.params.team_radius_m <= 0.0:
+            return []
+        return [(k, Motion(s.x, s.y, s.speed * math.cos(s.yaw), s.speed * math.sin(s.yaw),
+                           s.yaw_rate))
+                for k, s in sorted(team.items()) if k != self.usv_id and s.is_finite()]
 
     def _close_quarters(self, me: UsvState, terms: Sequence[ObstacleTerm],
                         targets: Mapping[int, Target]) -> Set[int]:

@@ -33,7 +33,8 @@ field of :class:`usv_guidance.rules.mode.ModeParams` as ``colregs.<field>`` (the
 mode's, on with ``colregs``), and
 ``clearance_m``, the hull clearance per obstacle (:func:`usv_msgs_py.domain.format_clearance`:
 ``'id:metres ...'``, the sums of this USV's and each obstacle's hull radii; ``''``: points, as
-in the paper), all read at start-up.
+in the paper) and ``team_clearance_m``, the same per team mate (for the guard's team check),
+all read at start-up.
 """
 
 from dataclasses import fields
@@ -116,6 +117,13 @@ class GuidanceNode(Node):
             self.clearance = parse_clearance(text)
         except ValueError as exc:
             raise ParameterError(f"parameter 'clearance_m': {exc}") from None
+        text = declare(self, 'team_clearance_m', '',
+                       "hull clearance per team mate for the guard, 'id:metres ...' "
+                       "('': points)")
+        try:
+            self.team_clearance = parse_clearance(text)
+        except ValueError as exc:
+            raise ParameterError(f"parameter 'team_clearance_m': {exc}") from None
         if self.method not in METHODS:
             raise ParameterError(f"parameter 'method': expected one of {', '.join(METHODS)}, "
                                  f'got {self.method!r}')
@@ -172,6 +180,7 @@ class GuidanceNode(Node):
             self.guidance = UsvGuidance(self.usv_id, self.leader_id, self.limits, self.method,
                                         self.params, path, self.dt_s, self.land,
                                         self.guard_params, self.clearance or None,
+                                        team_clearance=self.team_clearance or None,
                                         **self.methods)
         else:
             self.guidance.set_path(path)

@@ -63,5 +63,5 @@ def test_the_hull_clearances_read_back_bit_for_bit():
     assert parse_clearance(text) == clearance and parse_clearance('') == {}
     assert format_clearance({}) == ''
     for bad in ('4', '4:x', 'x:1.0', '-1:2.0', '4:-1.0', '4:nan', '4:1.0 4:2.0', '4;1.0'):
-        with pytest.raises(ValueError, match='clearance_m'):
+        with pytest.raises(ValueError, match='clearances'):
             parse_clearance(bad)

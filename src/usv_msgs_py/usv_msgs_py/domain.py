@@ -173,7 +173,7 @@ def parse_clearance(text: str) -> Dict[int, float]:
         except ValueError:
             k, v = -1, math.nan
         if not sep or k < 0 or not (math.isfinite(v) and v >= 0.0) or k in out:
-            raise ValueError(f"clearance_m must be 'id:metres' items (ids once, metres >= 0), "
+            raise ValueError(f"clearances must be 'id:metres' items (ids once, metres >= 0), "
                              f'got {item!r}')
         out[k] = v
     return out

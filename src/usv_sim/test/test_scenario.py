@@ -123,6 +123,9 @@ def test_the_methods_tunables_from_the_scenario_a_params_file_and_to_the_nodes(t
     assert ros['sbmpc.period_s'] == 3.0 and ros['sbmpc.speed_factors'] == [0.5, 1.0]
     assert ros['vo.margin_m'] == 30.0 and ros['guard.radius_m'] == sc.guard_params.radius_m
     assert ros['clearance_m'] == '1:0.0'  # the paper's points: one obstacle, no hulls
+    assert ros['team_clearance_m'] == ' '.join(  # and its team mates, points too
+        f'{u}:0.0' for u in sc.usv_ids if u != 2)
+    assert ros['guard.team_radius_m'] == 0.0  # the guard leaves them to the field
 
 
 def test_the_rule_aware_mode_s_tunables_from_the_scenario_a_params_file_and_to_the_nodes(

@@ -60,6 +60,8 @@ def test_the_summary_of_a_condition():
     (['--currents', '9'], '--currents'),
     (['--trials', '0'], '--trials'),
     (['--scenarios', 'nowhere'], 'nowhere'),
+    (['--team-radius', '-1'], '--team-radius'),
+    (['--team-radius', 'nan'], '--team-radius'),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
     assert sea.main(argv + ['--out', str(tmp_path / 'out')]) == 2
@@ -177,3 +179,25 @@ def test_the_team_spacing_on_a_hull_is_at_least_its_turning_circle_plus_its_leng
         conditions.tactical_diameter_m(otter) + spec_of(otter).length_m)
     with pytest.raises(ValueError, match='unknown spacing wide'):
         conditions.team_spacing_m(50.0, ship, 'wide')
+
+
+def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_mates():
+    ship = 'cybership2_25m'
+    length = spec_of(ship).length_m
+    for name, d_ij in (('s1_n3', 50.0), ('s1_n6', 35.0)):
+        base = load_scenario(name)
+        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True, 'hulls')
+        assert sc.guidance.d_ij_m == pytest.approx(d_ij + length)
+        assert conditions.team_spacing_m(d_ij, 'otter', 'hulls') == pytest.approx(
+            d_ij + spec_of('otter').length_m)
+        assert conditions.team_spacing_m(d_ij, 'unicycle', 'hulls') == d_ij
+        # On a hull the guard keeps TEAM_RADIUS_M between the mates' hull circles, which
+        # each guidance gets as its team clearance; the unicycle keeps the paper's guard.
+        assert sc.guard_params.team_radius_m == conditions.TEAM_RADIUS_M > 0.0
+        assert sc.team_clearance(1) == {u.usv_id: length for u in sc.usvs if u.usv_id != 1}
+        ref = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True)
+        assert ref.guard_params == base.guard_params and ref.guard_params.team_radius_m == 0
+        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, team_radius_m=0.0)
+        assert off.guard_params == base.guard_params
+        on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True, team_radius_m=2.5)
+        assert on.guard_params.team_radius_m == 2.5

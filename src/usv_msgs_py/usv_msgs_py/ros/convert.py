@@ -25,7 +25,7 @@ from std_msgs.msg import ColorRGBA, Header
 from usv_msgs_py import display
 from usv_msgs_py.domain import (Command, ObstacleObservation, STOP_STAMP_NS, UsvState,
                                 WaypointPath)
-from usv_msgs_py.geometry import quaternion_to_yaw, yaw_to_quaternion
+from usv_msgs_py.geometry import quaternion_to_yaw, wrap_to_pi, yaw_to_quaternion
 from usv_msgs_py.names import base_link_frame, FRAME_MAP, obstacle_frame
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -250,6 +250,20 @@ def safety_message(values: Sequence[float], stamp_ns: int, usv_id: int) -> Joint
         raise ValueError(f'expected {len(SAFETY_NAMES)} safety values, got {len(values)}')
     return JointState(header=header(stamp_ns, base_link_frame(usv_id)),
                       name=list(SAFETY_NAMES), position=[float(v) for v in values])
+
+
+NAV_ERROR_NAMES = ('position_error_m', 'east_error_m', 'north_error_m', 'heading_error_rad')
+"""Names of a USV's per-tick navigation error (``/usv_<i>/nav_error``, with navigation noise):
+the estimate less the truth, as distance, east and north [m] and heading wrapped to
+[-pi, pi) [rad] (REP 103: positive is the estimate counter-clockwise of the truth)."""
+
+
+def nav_error_message(estimate: UsvState, truth: UsvState, usv_id: int) -> JointState:
+    """Return a tick's navigation error of a USV (:data:`NAV_ERROR_NAMES`), the truth's stamp."""
+    dx, dy = estimate.x - truth.x, estimate.y - truth.y
+    values = (math.hypot(dx, dy), dx, dy, wrap_to_pi(estimate.yaw - truth.yaw))
+    return JointState(header=header(truth.stamp_ns, base_link_frame(usv_id)),
+                      name=list(NAV_ERROR_NAMES), position=[float(v) for v in values])
 
 
 def diagnostics_values(msg: JointState) -> dict:

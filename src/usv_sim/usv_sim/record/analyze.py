@@ -185,6 +185,12 @@ def load_run(path: str) -> Run:
                                for s in stamps]).reshape(len(stamps), len(oids), 2),
     }
     nan = float('nan')
+    if not truncated:
+        # The run's last tick is observed, not stepped: the batch runner's trace has no
+        # guidance outputs there, and the nodes' answers to it are never applied. Counted
+        # alike (the guard's ticks of a bag and of its batch run agree).
+        for i in diags:
+            diags[i].pop(stamps[-1], None)
     for key in ('w_s', 'cross_track_m', 'cmd_speed', 'cmd_yaw_rate', 'guard'):
         arrays[key] = np.array([[diags.get(i, {}).get(s, {}).get(key, nan) for i in ids]
                                 for s in stamps])

@@ -7,7 +7,7 @@
 
 Writes ``DIR/planner.yaml``, ``DIR/sim.yaml`` and ``DIR/guidance_<i>.yaml`` (one per USV, the
 scenario's guidance parameters, t_r and v_max, the guard's and the methods' tunables and the
-hull clearance per obstacle), and prints the USV ids on stdout, one per
+hull clearance per obstacle and per team mate), and prints the USV ids on stdout, one per
 line, for ``scripts/demo.sh``. The values come from the very scenario object the batch runner
 uses, so the graph and a batch run are configured alike. ``--params FILE`` applies a parameter
 file (``usv-tune``'s) over the scenario's guidance parameters, for every node (the simulator
@@ -63,7 +63,9 @@ def node_parameters(scenario: Scenario, method: str, trial: int,
             **common, 'usv_id': u.usv_id, 'leader_id': scenario.leader_id, 'team': team,
             'method': method, 't_r_s': u.limits.t_r_s, 'v_max_mps': u.limits.v_max_mps,
             'dt_s': scenario.dt_s, 'map_yaml': scenario.map_yaml,
-            'clearance_m': format_clearance(scenario.clearance(u.usv_id)), **guidance}}}
+            'clearance_m': format_clearance(scenario.clearance(u.usv_id)),
+            'team_clearance_m': format_clearance(scenario.team_clearance(u.usv_id)),
+            **guidance}}}
     return out
 
 

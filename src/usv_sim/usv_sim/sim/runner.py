@@ -105,7 +105,8 @@ def make_guidance(scenario: Scenario, method: str, path: WaypointPath,
                                   scenario.guidance, path, scenario.dt_s, land, guard_params,
                                   scenario.clearance(u.usv_id) or None,
                                   mode=scenario.colregs_params, sbmpc=scenario.sbmpc_params,
-                                  vo=scenario.vo_params)
+                                  vo=scenario.vo_params,
+                                  team_clearance=scenario.team_clearance(u.usv_id) or None)
             for u in scenario.usvs}
 
 

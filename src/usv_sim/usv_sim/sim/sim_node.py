@@ -13,7 +13,9 @@ mate, and the collision distance, for a plot that means something over the whole
 ``/obstacles/odom`` (ground truth, one Odometry per obstacle, child ``obstacle_<k>``),
 with navigation noise (scenario key ``navigation``) ``/usv_<i>/ground_truth`` (the true state,
 child ``usv_<i>/ground_truth``: ``odom`` then carries what the USV's navigation reports, as a
-vessel's odometry does; pose, trail and safety stay the truth),
+vessel's odometry does; pose, trail and safety stay the truth) and ``/usv_<i>/nav_error``
+(JointState of :data:`usv_msgs_py.ros.convert.NAV_ERROR_NAMES`: the estimate less the truth,
+for the sea layout's plot),
 ``/obstacles/markers`` and, after stepping, ``/usv_<i>/cmd_applied`` (the command it actually
 applied, failsafe included). It subscribes ``/usv_<i>/cmd_vel`` (TwistStamped).
 
@@ -129,6 +131,8 @@ class TickPublisher:
         self.safety = per_usv(JointState, names.TOPIC_SAFETY)
         self.truth = (per_usv(Odometry, names.TOPIC_GROUND_TRUTH)
                       if scenario.navigation.enabled else {})
+        self.nav_error = (per_usv(JointState, names.TOPIC_NAV_ERROR)
+                          if scenario.navigation.enabled else {})
 
     def odometry_frames(self, obstacle_ids: List[int]) -> List[str]:
         """Return the child frame of every odometry a tick publishes (a tick's /tf frames)."""
@@ -153,6 +157,7 @@ class TickPublisher:
                 msg = convert.state_to_odometry(obs.truth[i], i)
                 msg.child_frame_id = names.ground_truth_frame(i)
                 self.truth[i].publish(msg)
+                self.nav_error[i].publish(convert.nav_error_message(states[i], obs.truth[i], i))
 
     def tick(self, obs: Observation, tick: int, last: bool) -> None:
         """Publish a tick: clock, inputs, poses, safety, trails (now and then), obstacles."""

@@ -3,7 +3,7 @@
 
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
-            [--spacing paper] [--trials 8] [--nominal] [--seed 918] [--jobs N]
+            [--spacing paper] [--team-radius M] [--trials 8] [--nominal] [--seed 918] [--jobs N]
             [--out out/sea] [--json]
 
 Every combination of the lists is a condition; each runs ``--trials`` held-out trials
@@ -27,7 +27,11 @@ a paper scenario becomes a scenario of a vessel
   the scenario's; ``turning`` widens d_ij to the vessel's tactical diameter plus its length
   where that is larger, and the formation's start with it as far as the water there allows
   (docs/VESSELS.md: it keeps the 25 m ships' hulls apart more often, but the wider team is
-  then hit by the obstacle in S1);
+  then hit by the obstacle in S1); ``hulls`` keeps the scenario's d_ij between the hull
+  circles;
+- the guard (with ``--guard on``) counts team mates on a hull: ``--team-radius`` (default
+  :data:`TEAM_RADIUS_M` m on a hull, 0 on the unicycle) is the gap it keeps between their
+  hull circles (``GuardParams.team_radius_m``);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
@@ -52,7 +56,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
-from usv_sim.lab.experiments.sea_conditions import hull_radius_m, sea_scenario, SIDES, SPACINGS
+from usv_sim.lab.experiments.sea_conditions import (hull_radius_m, sea_scenario, SIDES, SPACINGS,
+                                                    TEAM_RADIUS_M)
 from usv_sim.lab.progress import Progress
 from usv_sim.sim.scenario import load_scenario, Scenario, ScenarioError
 from usv_sim.sim.vessels.catalog import CATALOG
@@ -213,8 +218,12 @@ def main(argv: Optional[List[str]] = None) -> int:
                    help='unweighted, aw, eaw, sbmpc, vo (comma-separated)')
     p.add_argument('--guard', default='on', help='off, on or off,on')
     p.add_argument('--spacing', default='paper', choices=SPACINGS,
-                   help="the team's spacing on a hull: paper (the scenario's d_ij) or "
-                        'turning (at least the tactical diameter plus the length)')
+                   help="the team's spacing on a hull: paper (the scenario's d_ij), "
+                        'turning (at least the tactical diameter plus the length) or hulls '
+                        '(d_ij between the hull circles)')
+    p.add_argument('--team-radius', type=float, default=None, metavar='M',
+                   help="the guard's gap to team mates' hulls [m] (default: "
+                        f'{TEAM_RADIUS_M:g} on a hull, 0 on the unicycle; 0: off)')
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
@@ -230,6 +239,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         currents = [float(c) for c in args.currents.split(',')]
         if any(not 0.0 <= c <= 5.0 for c in currents):
             raise ValueError(f'--currents: each in [0, 5] m/s, got {args.currents}')
+        if args.team_radius is not None and not (math.isfinite(args.team_radius)
+                                                 and args.team_radius >= 0.0):
+            raise ValueError(f'--team-radius: a finite number >= 0, got {args.team_radius}')
         if args.trials < 1:
             raise ValueError(f'--trials: at least 1, got {args.trials}')
         bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
@@ -242,7 +254,8 @@ def main(argv: Optional[List[str]] = None) -> int:
             for c in currents:
                 for side in (sides if c else sides[:1]):
                     for noise in noises:
-                        sc = sea_scenario(base, vessel, c, side, noise, args.spacing)
+                        sc = sea_scenario(base, vessel, c, side, noise, args.spacing,
+                                          args.team_radius)
                         j = _same_as(sc, seen)
                         if j is None:
                             j = len(payloads)

@@ -3,7 +3,7 @@
 from dataclasses import replace
 import functools
 import math
-from typing import Tuple
+from typing import Optional, Tuple
 
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.runner import check_scenario, scenario_path
@@ -30,7 +30,10 @@ def hull_radius_m(vessel: str) -> float:
     return 0.0 if vessel == UNICYCLE else 0.5 * spec_of(vessel).length_m
 
 
-SPACINGS = ('paper', 'turning')
+TEAM_RADIUS_M = 5.0
+"""The guard's ``team_radius_m`` on a hull (0 on the unicycle, the paper's point team)."""
+
+SPACINGS = ('paper', 'turning', 'hulls')
 """The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
 
 
@@ -52,12 +55,16 @@ def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper') -> float:
     and the Otter (19.9 m + 2 m) sail the paper's spacing; the 25 m CyberShip II gets
     70.4 + 25 = 95.4 m. Measured (docs/VESSELS.md, 32 held-out runs): the 25 m ships' hulls
     touched in 6 runs instead of 23, but the wider team was then within 10 m of the obstacle
-    in 6 of S1's 16 (none at the paper's spacing): not the default.
+    in 6 of S1's 16 (none at the paper's spacing): not the default. ``hulls``: the paper's
+    d_ij kept between the hull circles, d_ij plus the length (the 25 m CyberShip II: 75 m,
+    S1 with six: 60 m), as the obstacles' distances count between hulls.
     """
     if spacing not in SPACINGS:
         raise ValueError(f"unknown spacing {spacing} (known: {', '.join(SPACINGS)})")
     if spacing == 'paper' or vessel == UNICYCLE:
         return d_ij_m
+    if spacing == 'hulls':
+        return d_ij_m + 2.0 * hull_radius_m(vessel)
     return max(d_ij_m, tactical_diameter_m(vessel) + 2.0 * hull_radius_m(vessel))
 
 
@@ -88,12 +95,15 @@ def route_bearing_deg(scenario: Scenario) -> float:
 
 
 def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
-                 noise: bool, spacing: str = 'paper') -> Scenario:
+                 noise: bool, spacing: str = 'paper',
+                 team_radius_m: Optional[float] = None) -> Scenario:
     """
     Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
 
     :param spacing: the team's spacing (:func:`team_spacing_m`); a wider one scales the
         formation's offsets and the inter-USV field's d_ij alike.
+    :param team_radius_m: the guard's gap to team mates' hulls [m] (None:
+        :data:`TEAM_RADIUS_M` on a hull, 0 on the unicycle).
     """
     usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
     d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing)
@@ -122,5 +132,9 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
            f'-{"noise" if noise else "exact"}'
     if d_ij != base.guidance.d_ij_m:
         name += f'-dij{d_ij:.0f}'
+    if team_radius_m is None:
+        team_radius_m = 0.0 if vessel == UNICYCLE else TEAM_RADIUS_M
+    guard = replace(base.guard_params, team_radius_m=float(team_radius_m))
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
-                   sensing=sensing, navigation=navigation, guidance=guidance)
+                   sensing=sensing, navigation=navigation, guidance=guidance,
+                   guard_params=guard)

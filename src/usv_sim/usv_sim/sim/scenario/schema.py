@@ -274,6 +274,11 @@ class Scenario:
         own = next(u.hull_radius_m for u in self.usvs if u.usv_id == usv_id)
         return {o.config.obstacle_id: own + o.hull_radius_m for o in self.obstacles}
 
+    def team_clearance(self, usv_id: int) -> Dict[int, float]:
+        """Return, per team mate's id, USV ``usv_id``'s and the mate's hull radii summed [m]."""
+        own = next(u.hull_radius_m for u in self.usvs if u.usv_id == usv_id)
+        return {u.usv_id: own + u.hull_radius_m for u in self.usvs if u.usv_id != usv_id}
+
     def clearance_matrix(self) -> Optional[List[List[float]]]:
         """Return the (n, m) hull clearances, team x obstacles in order; None if all points."""
         rows = [[u.hull_radius_m + o.hull_radius_m for o in self.obstacles] for u in self.usvs]
