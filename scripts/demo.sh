@@ -194,7 +194,7 @@ else
   echo "demo: figures:   not made (USV_FIGURES=0)"
 fi
 echo "demo: replay:    open the .mcap in Foxglove or Lichtblick and import the layout" \
-  "src/usv_sim/usv_sim/foxglove/usv_layout.json"
+  "src/usv_sim/usv_sim/foxglove/usv_layout.json (with navigation noise: usv_sea_layout.json)"
 if [ -n "$died" ]; then
   echo "demo: the run completed, but guidance node(s) died:$died (failsafe applied)" >&2
   exit 1
