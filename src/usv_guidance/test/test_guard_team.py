@@ -99,3 +99,13 @@ def test_team_params_are_checked_by_name():
         GuardParams(team_horizon_tr=0.0)
     with pytest.raises(ValueError, match='team_horizon_tr'):
         GuardParams(team_horizon_tr=math.nan)
+
+
+def test_the_team_horizon_includes_its_last_step_and_a_small_radius_counts():
+    # A mate stopped 30.9 m ahead: at 5 m/s the USV is 0.9 m off it at exactly 1 t_r (6 s),
+    # 3.4 m off half a second before; a 1 m radius is broken at the horizon's last step only.
+    mate = Motion(0.0, 30.9, 0.0, 0.0, 0.0)
+    g = guard(team_radius_m=1.0)
+    assert g.times[11] == LIMITS.t_r_s
+    verdict = g.check(ME, STRAIGHT, 0.0, [], team=[mate])
+    assert verdict.state == 'safe' and verdict.predicted_min_m == pytest.approx(0.9)
