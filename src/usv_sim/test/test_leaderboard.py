@@ -106,3 +106,23 @@ def test_the_otter_set_is_issue_26s_condition():
     assert {u.vessel for u in sc.usvs} == {'otter'} and len(sc.usvs) == 3
     assert math.hypot(*sc.current_mps) == pytest.approx(0.5)
     assert sc.navigation.position_noise_std_m > 0 and sc.sensing.noise_std_m > 0
+
+
+def test_the_25_m_ship_set_is_the_otter_condition_with_the_ship_and_its_team_check(
+        tmp_path, monkeypatch):
+    from usv_sim.lab.experiments.sea_conditions import sea_scenario, TEAM_RADIUS_M
+
+    assert leaderboard.SHIP[1] == 'cybership2_25m'
+    assert leaderboard.SHIP[:1] + leaderboard.SHIP[2:] == leaderboard.OTTER[:1] + \
+        leaderboard.OTTER[2:]
+    sc = sea_scenario(load_scenario(leaderboard.SHIP[0]), *leaderboard.SHIP[1:])
+    assert {u.vessel for u in sc.usvs} == {'cybership2_25m'}
+    assert sc.guard_params.team_radius_m == TEAM_RADIUS_M
+    calls = []
+    monkeypatch.setattr(leaderboard, 'hull_rows', lambda cond, methods, *a: calls.append(
+        cond) or [_row(m) for m in methods])
+    monkeypatch.setattr(leaderboard, 'step_cost_us', lambda m, colregs=False: 1.0)
+    assert leaderboard.main(['--sets', 'cybership2_25m', '--methods', 'eaw', '--colregs', '',
+                             '--out', str(tmp_path)]) == 0
+    assert calls == [leaderboard.SHIP] * 2  # guard off and on
+    assert '## cybership2_25m' in (tmp_path / 'LEADERBOARD.md').read_text()

@@ -2,7 +2,7 @@
 ``usv-leaderboard``: every method, with and without the guard, on the standard sets; one page.
 
     usv-leaderboard [--methods unweighted,aw,eaw,sbmpc,vo] [--colregs eaw]
-                    [--sets harbor,dnv,otter] [--trials 5] [--seed 918] [--jobs N]
+                    [--sets harbor,dnv,otter,cybership2_25m] [--trials 5] [--seed 918] [--jobs N]
                     [--out out/leaderboard] [--doc FILE] [--reuse]
 
 The sets: ``harbor``, the paper's S1 and S2 (n = 3) on their held-out trials 1..N, drawn from
@@ -12,14 +12,16 @@ scorecard); ``otter``, the paper's S1 (n = 3) sailed by three Otter hulls (Fosse
 model, its autopilot) in a 0.5 m/s cross current with noisy navigation and detections, on
 held-out trials 1..N drawn from lambda (``usv-sea``'s condition of issue 26,
 :func:`usv_sim.lab.experiments.sea_conditions.sea_scenario`; on a hull S2 is S1, which differs
-only in the t_r and v_max the hull now sets). Every method runs with the rule-aware mode off (the
+only in the t_r and v_max the hull now sets); ``cybership2_25m``, the same condition sailed by
+three 25 m CyberShip II hulls (Skjetne et al. 2004, Froude-scaled; t_r = 274 s, the guard
+counting team mates as ``usv-sea`` has it). Every method runs with the rule-aware mode off (the
 paper's field for the paper's three); the methods of ``--colregs`` (default EAW; ``''``:
 none) run a second time with it on (``guidance.colregs``). Per set, method, mode and guard:
 runs, collisions (hulls within the 10 m margin) with the 95 % upper bound of their rate
 (one-sided Clopper-Pearson), the closest approach's 1st and 10th percentiles over the runs,
 COLREGs kept (DNV: give-way and stand-on verdicts of the scorecard), the largest heading
 swing and the largest XTE (means with 95 % Student t intervals), time to goal (harbor,
-otter) or time lost (DNV), and the compute of one guidance step (the median over a nominal
+hull sets) or time lost (DNV), and the compute of one guidance step (the median over a nominal
 S1 run in this process). Writes ``leaderboard.json`` and ``LEADERBOARD.md`` to ``--out``
 (and to ``--doc``), prints the page, which ends with where EAW, with the rule-aware mode and
 without, is ahead of SB-MPC and VO and where behind (only where the 95 % intervals are
@@ -45,10 +47,12 @@ from usv_sim.sim.runner import cached_map, make_guidance, scenario_path
 from usv_sim.sim.scenario import apply_params, load_scenario, resolve_scenario
 from usv_sim.sim.world import World
 
-SETS = ('harbor', 'dnv', 'otter')
+SETS = ('harbor', 'dnv', 'otter', 'cybership2_25m')
 HARBOR = ('s1_n3', 's2_n3')
 OTTER = ('s1_n3', 'otter', 0.5, 'cross', True)
 """The otter set's condition: base scenario, vessel, current [m/s], side, noise on."""
+SHIP = ('s1_n3', 'cybership2_25m', 0.5, 'cross', True)
+"""The cybership2_25m set's condition: the otter set's, sailed by the 25 m CyberShip II."""
 SEED = 918
 """Held-out: no tuning or calibration of this project used it."""
 
@@ -106,7 +110,19 @@ def harbor_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
 def otter_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
                jobs: int, colregs: bool = False) -> List[Dict[str, object]]:
     """Return the otter set's rows: trials 1..trials of :data:`OTTER`, per method."""
-    base, vessel, current, side, noise = OTTER
+    return hull_rows(OTTER, methods, guard, trials, seed, jobs, colregs)
+
+
+def cybership2_25m_rows(methods: Sequence[str], guard: bool, trials: int, seed: int,
+                        jobs: int, colregs: bool = False) -> List[Dict[str, object]]:
+    """Return the cybership2_25m set's rows: trials 1..trials of :data:`SHIP`, per method."""
+    return hull_rows(SHIP, methods, guard, trials, seed, jobs, colregs)
+
+
+def hull_rows(condition: tuple, methods: Sequence[str], guard: bool, trials: int, seed: int,
+              jobs: int, colregs: bool = False) -> List[Dict[str, object]]:
+    """Return trials 1..trials of a hull set's ``condition`` (as :data:`OTTER`), per method."""
+    base, vessel, current, side, noise = condition
     payload = make_payload(sea_scenario(load_scenario(base), vessel, current, side, noise))
     specs = [RunSpec(0, m, t, seed, guard=guard,
                      overrides=(('colregs', True),) if colregs else ())
@@ -259,7 +275,8 @@ def set_rows(set_name: str, methods: Sequence[str], guard: bool, colregs: bool,
     if set_name == 'dnv':
         folder = f'dnv{"-colregs" if colregs else ""}{"-guard" if guard else ""}'
         return dnv_rows(methods, guard, args.jobs, os.path.join(args.out, folder), colregs)
-    rows_of = harbor_rows if set_name == 'harbor' else otter_rows
+    rows_of = {'harbor': harbor_rows, 'otter': otter_rows,
+               'cybership2_25m': cybership2_25m_rows}[set_name]
     return rows_of(methods, guard, args.trials, args.seed, args.jobs, colregs), []
 
 
