@@ -75,9 +75,9 @@ class GuardParams:
         counts team mates": the guard then acts ten times as often and the followers close
         to the radius, as its held maneuvers overrule the field's spacing); ``usv-sea`` sets
         5 m on ship-sized hulls, whose slow turns the field alone does not keep apart.
-    :ivar team_horizon_tr: team mates are predicted over this many t_r (> 0; at most the
-        horizon): the field keeps re-steering them, so a long straight-line forecast of a
-        mate is a false alarm more often than a warning.
+    :ivar team_horizon_tr: team mates are predicted over this many t_r (> 0; past
+        ``horizon_tr``, the whole horizon): the field keeps re-steering them, so a long
+        straight-line forecast of a mate is a false alarm more often than a warning.
     """
 
     radius_m: float = 30.0
