@@ -33,20 +33,23 @@ def _sea_scenario(tmp_path):
         # The guard on, counting team mates: 40 m between hull circles is inside the team's
         # 50 m spacing, so it acts on them too (the nodes get the mates' hulls as
         # team_clearance_m).
-        guard=True, guard_params={'team_radius_m': TEAM_RADIUS_M})
+        guard=True, guard_params={'team_radius_m': TEAM_RADIUS_M},
+        # The followers' spacing term looks ahead (usv-sea's 0.1 t_r on a hull; here 0.5 t_r,
+        # 29 s, so that the look-ahead moves the team within the 40 s run).
+        guidance={'spacing_lookahead_tr': 0.5})
 
 
 TEAM_RADIUS_M = 40.0
 
 
-def encounter_scenario_without_team(tmp_path, scenario):
-    """Return ``scenario`` written again with the guard's team check off."""
+def rewritten(tmp_path, scenario, key, value):
+    """Return ``scenario`` written again with its top-level ``key`` set to ``value``."""
     import yaml
 
     with open(scenario, encoding='utf-8') as f:
         doc = yaml.safe_load(f)
-    doc['guard_params'] = {'team_radius_m': 0.0}
-    path = tmp_path / 'no_team.yaml'
+    doc[key] = value
+    path = tmp_path / f'without_{key}.yaml'
     with open(path, 'w', encoding='utf-8') as f:
         yaml.safe_dump(doc, f)
     return str(path)
@@ -90,11 +93,14 @@ def test_a_hull_in_a_current_and_a_wind_with_noisy_navigation_is_its_batch_run(r
         for path in panel.get('paths', []):
             assert path['value'].split('.')[0] in topics
     # The team check acted: without it the guard acts in fewer ticks.
-    alone = encounter_scenario_without_team(tmp_path, scenario)
-    assert batch_row(scenario, 'eaw')['guard_acted_ticks'] > batch_row(
-        alone, 'eaw')['guard_acted_ticks']
+    ours = batch_row(scenario, 'eaw')
+    alone = rewritten(tmp_path, scenario, 'guard_params', {'team_radius_m': 0.0})
+    assert ours['guard_acted_ticks'] > batch_row(alone, 'eaw')['guard_acted_ticks']
+    # The look-ahead moved the team: the bag's equality above covers the nodes' parameter.
+    paper = batch_row(rewritten(tmp_path, scenario, 'guidance', {}), 'eaw')
+    assert paper['distance_travelled_m'] != ours['distance_travelled_m']
     row = analyze_json(bag, ros_env)
-    for key, v in batch_row(scenario, 'eaw').items():
+    for key, v in ours.items():
         if key == 'scenario':
             continue
         got = row[key] if row[key] is not None else math.nan

@@ -453,3 +453,34 @@ def test_both_command_laws_by_hand(law):
     assert cmd.yaw_rate == pytest.approx(rate)
     accel = max(-LIMITS.a_max, min(LIMITS.a_max, along))
     assert cmd.speed == pytest.approx(3.0 + accel * 0.1, rel=1e-12)
+
+
+def test_spacing_lookahead_weighs_each_mate_at_the_closest_approach_within_the_horizon():
+    # t_r = 6 s and 2 t_r: a 12 s horizon. The lead closes at 4 m/s from 60 m ahead (it
+    # would reach 12 m within the horizon); the mate to the east opens (present distance).
+    p = GuidanceParams(spacing_lookahead_tr=2.0)
+    me = state(0.0, 0.0, NORTH, 4.0)
+    lead = state(0.0, 60.0, NORTH, 0.0)
+    mate = state(40.0, 0.0, 0.0, 3.0)
+    out = make(2, 'unweighted', params=p).step({1: lead, 2: me, 3: mate}, [])
+    want = -_eq5_gradient((0.0, 0.0), [(0.0, 12.0), (40.0, 0.0)], p)
+    assert out.force_inter == pytest.approx(tuple(want), rel=1e-9)
+    # Pushed back harder than the paper's field on the present distance, which pulls it on.
+    paper = make(2, 'unweighted').step({1: lead, 2: me, 3: mate}, []).force_inter
+    assert out.force_inter[1] < 0.0 < paper[1]
+    present = -_eq5_gradient((0.0, 0.0), [(0.0, 60.0), (40.0, 0.0)], p)
+    assert paper == pytest.approx(tuple(present))
+
+
+def test_spacing_lookahead_without_a_velocity_of_its_own_uses_the_present_distance():
+    p = GuidanceParams(spacing_lookahead_tr=2.0)
+    lead = state(0.0, 60.0, NORTH, 0.0)
+    for me in (state(0.0, 0.0, math.nan, 4.0), state(0.0, 0.0, NORTH, math.inf)):
+        out = make(2, 'unweighted', params=p).step({1: lead, 2: me}, [])
+        assert out.force_inter == pytest.approx(
+            tuple(-_eq5_gradient((0.0, 0.0), [(0.0, 60.0)], p)))
+
+
+def test_spacing_lookahead_must_not_be_negative():
+    with pytest.raises(ValueError, match='spacing_lookahead_tr'):
+        GuidanceParams(spacing_lookahead_tr=-0.1)

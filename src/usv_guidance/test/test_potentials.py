@@ -1,5 +1,8 @@
 """Each analytic gradient of Eqs. (5)-(8) equals a central finite difference of its potential."""
 
+import math
+
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 from usv_guidance import potentials
@@ -172,3 +175,33 @@ def test_coincident_points_push_east_and_the_cut_off_is_at_rho_min():
 def test_eq6_pulls_toward_a_waypoint_off_both_axes():
     u, g = potentials.waypoint_attraction(np.array([1.0, 2.0]), np.array([7.0, -6.0]), 0.5)
     assert u == pytest.approx(0.5 * 0.5 * 100.0) and g == pytest.approx([-3.0, 4.0])
+
+
+def test_closest_offset_known_values():
+    # Head-on at 2 m/s relative, 100 m apart: the horizon cuts the approach (30 s: 40 m) or
+    # the pair meets within it (60 s: at t* = 50 s, the offset is zero).
+    assert potentials.closest_offset(100.0, 0.0, -2.0, 0.0, 30.0) == (40.0, 0.0)
+    assert potentials.closest_offset(100.0, 0.0, -2.0, 0.0, 60.0) == (0.0, 0.0)
+    # Crossing: the closest approach (t* = 25 s) is inside the horizon, 10 m abeam.
+    assert potentials.closest_offset(10.0, -50.0, 0.0, 2.0, 30.0) == (10.0, 0.0)
+    # Opening, at rest relative to each other, or no horizon: the present offset.
+    assert potentials.closest_offset(10.0, -50.0, 0.0, -2.0, 30.0) == (10.0, -50.0)
+    assert potentials.closest_offset(10.0, -50.0, 0.0, 0.0, 30.0) == (10.0, -50.0)
+    assert potentials.closest_offset(100.0, 0.0, -2.0, 0.0, 0.0) == (100.0, 0.0)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.tuples(*[st.floats(-200.0, 200.0)] * 4), st.floats(0.0, 100.0))
+def test_closest_offset_is_the_nearest_point_of_the_horizon(pair, horizon):
+    dx, dy, dvx, dvy = pair
+    ox, oy = potentials.closest_offset(dx, dy, dvx, dvy, horizon)
+    # On the pair's relative line within the horizon, and no sampled instant is nearer.
+    vv = dvx * dvx + dvy * dvy
+    if vv > 0.0:
+        at = ((ox - dx) * dvx + (oy - dy) * dvy) / vv
+        assert -1e-9 <= at <= horizon + 1e-9
+        assert (ox, oy) == pytest.approx((dx + at * dvx, dy + at * dvy), abs=1e-6)
+    t = np.linspace(0.0, horizon, 401)
+    nearest = np.hypot(dx + t * dvx, dy + t * dvy).min()
+    assert math.hypot(ox, oy) <= nearest + 1e-6 * (1.0 + nearest)
+    assert math.hypot(ox, oy) <= math.hypot(dx, dy) + 1e-9

@@ -318,7 +318,7 @@ class UsvGuidance:
             peers = [team[k] for k in sorted(team) if k != self.usv_id and team[k].is_finite()]
             if peers:
                 _, gix, giy = potentials.inter_usv_terms(
-                    x, y, [(s.x, s.y) for s in peers], p.eta_11, p.eta_12, p.d_ij_m)
+                    x, y, self._spacing_points(me, peers), p.eta_11, p.eta_12, p.d_ij_m)
                 gi = (gix, giy)
             if peers and math.isfinite(me.yaw + me.speed):
                 # Eq. (13)'s Laplacian damping: match the team mates' mean velocity (not
@@ -383,6 +383,28 @@ class UsvGuidance:
             force_consensus=f_cons, force_total=total, obstacles=terms,
             cross_track_m=self._cross_track(x, y), waypoint_index=self.waypoints.index,
             nominal_command=nominal, guard_state=state, rules=decision)
+
+    def _spacing_points(self, me: UsvState,
+                        peers: Sequence[UsvState]) -> List[Tuple[float, float]]:
+        """
+        Return the team mates' points Eq. (5) is evaluated at, in the map frame [m].
+
+        The mates' present positions (the paper), or with ``spacing_lookahead_tr`` > 0 each
+        mate placed so that its offset from this USV is the pair's offset at their closest
+        approach within that many t_r (both at constant velocity; a velocity that is not
+        finite, the present positions).
+        """
+        horizon = self.params.spacing_lookahead_tr * self.limits.t_r_s
+        if horizon <= 0.0 or not math.isfinite(me.yaw + me.speed):
+            return [(s.x, s.y) for s in peers]
+        vx, vy = me.speed * math.cos(me.yaw), me.speed * math.sin(me.yaw)
+        out = []
+        for s in peers:
+            dx, dy = potentials.closest_offset(
+                me.x - s.x, me.y - s.y, vx - s.speed * math.cos(s.yaw),
+                vy - s.speed * math.sin(s.yaw), horizon)
+            out.append((me.x - dx, me.y - dy))
+        return out
 
     def _mates(self, team: Mapping[int, UsvState]) -> List[Tuple[int, Motion]]:
         """Return (id, motion) of the team mates for the guard, by id; none if it skips them."""

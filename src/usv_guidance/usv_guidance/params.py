@@ -43,6 +43,12 @@ class GuidanceParams:
     :ivar d_io_m: d_io, influence distance of land in Eq. (8) [m].
     :ivar k_v: velocity-consensus gain of the followers, the Laplacian damping of Eq. (13),
         on the mean velocity difference to the team mates [1/s].
+    :ivar spacing_lookahead_tr: beyond the paper, for slow hulls (0, the default: the
+        paper's Eq. (5) on the present distance): a follower weighs each team mate at the
+        pair's closest approach within this many t_r ahead, both at constant velocity
+        (``usv_guidance.potentials.closest_offset``), so a pair closing in is held apart
+        before the hulls, which need about t_r / 10 to turn one radian at omega_max = 10 / t_r,
+        could answer the present distance. ``usv-sea`` sets 0.1 on a hull.
     :ivar command_law: force to command (Section 3.2.3): ``paper`` (default), the target
         orientation is the direction of F and ||F|| the acceleration, its component along the
         heading applied (see usv_guidance.guidance); ``velocity``, the target orientation is
@@ -91,6 +97,7 @@ class GuidanceParams:
     d_ij_m: float = 50.0
     d_io_m: float = 60.0
     k_v: float = 0.3
+    spacing_lookahead_tr: float = 0.0
     command_law: str = 'paper'
     heading_authority_mps2: float = 0.1616
     k_heading: float = 1.0
@@ -132,7 +139,7 @@ class GuidanceParams:
             if getattr(self, name) <= 0.0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
         for name in ('eta_11', 'eta_12', 'eta_2', 'eta_3', 'eta_4', 'k_v',
-                     'collision_distance_m'):
+                     'spacing_lookahead_tr', 'collision_distance_m'):
             if getattr(self, name) < 0.0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         if not 0.0 < self.repel_ratio < 1.0:

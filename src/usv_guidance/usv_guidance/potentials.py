@@ -49,6 +49,22 @@ def inter_usv_terms(x: float, y: float, others: Iterable[Sequence[float]], eta_1
     return u, gx, gy
 
 
+def closest_offset(dx: float, dy: float, dvx: float, dvy: float,
+                   horizon_s: float) -> Tuple[float, float]:
+    """
+    Return the offset r_i - r_j [m] at the pair's closest approach within ``horizon_s`` [s].
+
+    Both move at constant velocity, (dvx, dvy) = v_i - v_j [m/s]: the offset at time
+    t* = clip(-(r . v) / |v|^2, 0, horizon_s), the present one for a pair that is opening or
+    at rest relative to each other (t* = 0) or with no horizon.
+    """
+    vv = dvx * dvx + dvy * dvy
+    if horizon_s <= 0.0 or vv <= 0.0:
+        return dx, dy
+    t = min(max(-(dx * dvx + dy * dvy) / vv, 0.0), horizon_s)
+    return dx + t * dvx, dy + t * dvy
+
+
 def waypoint_terms(x: float, y: float, wx: float, wy: float, eta_2: float) -> Terms:
     """Waypoint attraction of Eq. (6): U = 1/2 eta_2 ||r_h - w_p||^2, grad = eta_2 (r - w)."""
     dx, dy = x - wx, y - wy

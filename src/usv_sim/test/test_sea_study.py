@@ -1,5 +1,6 @@
 """usv-sea: how a paper scenario becomes a vessel's, the summary, and bad input."""
 
+from dataclasses import replace
 import math
 
 import pytest
@@ -62,6 +63,8 @@ def test_the_summary_of_a_condition():
     (['--scenarios', 'nowhere'], 'nowhere'),
     (['--team-radius', '-1'], '--team-radius'),
     (['--team-radius', 'nan'], '--team-radius'),
+    (['--lookahead', '-0.1'], '--lookahead'),
+    (['--lookahead', 'inf'], '--lookahead'),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
     assert sea.main(argv + ['--out', str(tmp_path / 'out')]) == 2
@@ -167,7 +170,7 @@ def test_the_team_spacing_on_a_hull_is_at_least_its_turning_circle_plus_its_leng
         # --spacing paper (the default): the scenario's; the Otter and the unicycle keep it
         # under turning too.
         paper = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
-        assert paper.guidance == base.guidance and paper.usvs[1].offset_m == \
+        assert paper.guidance.d_ij_m == base.guidance.d_ij_m and paper.usvs[1].offset_m == \
             base.usvs[1].offset_m
         for vessel in (otter, 'unicycle'):
             same = conditions.sea_scenario(base, vessel, 0.5, 'cross', True, 'turning')
@@ -201,3 +204,23 @@ def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_
         assert off.guard_params == base.guard_params
         on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True, team_radius_m=2.5)
         assert on.guard_params.team_radius_m == 2.5
+
+
+def test_on_a_hull_the_followers_spacing_looks_ahead():
+    base = load_scenario('s1_n3')
+    assert base.guidance.spacing_lookahead_tr == 0.0  # the paper's Eq. (5)
+    for ship in ('otter', 'cybership2_25m'):
+        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
+        assert sc.guidance.spacing_lookahead_tr == conditions.SPACING_LOOKAHEAD_TR > 0.0
+        assert sc.guidance == replace(base.guidance, spacing_lookahead_tr=0.1)
+        # The guard's team forecast over the same t_r / 10 (a hull's; off: the paper's guard).
+        assert sc.guard_params == replace(base.guard_params, team_radius_m=5.0,
+                                          team_horizon_tr=conditions.TEAM_HORIZON_TR)
+        assert conditions.TEAM_HORIZON_TR == 0.1
+        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, spacing_lookahead_tr=0)
+        assert off.guidance == base.guidance
+    assert conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True).guidance == \
+        base.guidance
+    on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True,
+                                 spacing_lookahead_tr=0.3)
+    assert on.guidance.spacing_lookahead_tr == 0.3

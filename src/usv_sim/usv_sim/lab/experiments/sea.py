@@ -3,7 +3,8 @@
 
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
-            [--spacing paper] [--team-radius M] [--trials 8] [--nominal] [--seed 918] [--jobs N]
+            [--spacing paper] [--team-radius M] [--lookahead TR] [--trials 8] [--nominal]
+            [--seed 918] [--jobs N]
             [--out out/sea] [--json]
 
 Every combination of the lists is a condition; each runs ``--trials`` held-out trials
@@ -32,6 +33,9 @@ a paper scenario becomes a scenario of a vessel
 - the guard (with ``--guard on``) counts team mates on a hull: ``--team-radius`` (default
   :data:`TEAM_RADIUS_M` m on a hull, 0 on the unicycle) is the gap it keeps between their
   hull circles (``GuardParams.team_radius_m``);
+- on a hull the followers' spacing term looks ahead: ``--lookahead`` (default
+  :data:`SPACING_LOOKAHEAD_TR` t_r on a hull, 0 on the unicycle) weighs each team mate at
+  the pair's closest approach within that many t_r (``GuidanceParams.spacing_lookahead_tr``);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
@@ -56,7 +60,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
-from usv_sim.lab.experiments.sea_conditions import (hull_radius_m, sea_scenario, SIDES, SPACINGS,
+from usv_sim.lab.experiments.sea_conditions import (hull_radius_m, sea_scenario, SIDES,
+                                                    SPACING_LOOKAHEAD_TR, SPACINGS,
                                                     TEAM_RADIUS_M)
 from usv_sim.lab.progress import Progress
 from usv_sim.sim.scenario import load_scenario, Scenario, ScenarioError
@@ -224,6 +229,10 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--team-radius', type=float, default=None, metavar='M',
                    help="the guard's gap to team mates' hulls [m] (default: "
                         f'{TEAM_RADIUS_M:g} on a hull, 0 on the unicycle; 0: off)')
+    p.add_argument('--lookahead', type=float, default=None, metavar='TR',
+                   help="the followers' spacing look-ahead in t_r (default: "
+                        f'{SPACING_LOOKAHEAD_TR:g} on a hull, 0 on the unicycle; 0: the '
+                        "paper's Eq. (5) on the present distance)")
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
@@ -242,6 +251,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.team_radius is not None and not (math.isfinite(args.team_radius)
                                                  and args.team_radius >= 0.0):
             raise ValueError(f'--team-radius: a finite number >= 0, got {args.team_radius}')
+        if args.lookahead is not None and not (math.isfinite(args.lookahead)
+                                               and args.lookahead >= 0.0):
+            raise ValueError(f'--lookahead: a finite number >= 0, got {args.lookahead}')
         if args.trials < 1:
             raise ValueError(f'--trials: at least 1, got {args.trials}')
         bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
@@ -255,7 +267,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                 for side in (sides if c else sides[:1]):
                     for noise in noises:
                         sc = sea_scenario(base, vessel, c, side, noise, args.spacing,
-                                          args.team_radius)
+                                          args.team_radius, args.lookahead)
                         j = _same_as(sc, seen)
                         if j is None:
                             j = len(payloads)

@@ -32,6 +32,21 @@ def hull_radius_m(vessel: str) -> float:
 
 TEAM_RADIUS_M = 5.0
 """The guard's ``team_radius_m`` on a hull (0 on the unicycle, the paper's point team)."""
+TEAM_HORIZON_TR = 0.1
+"""The guard's ``team_horizon_tr`` on a hull: a mate's constant velocity is a forecast only
+for as long as the hull takes to turn one radian (t_r / 10, :data:`SPACING_LOOKAHEAD_TR`);
+over GuardParams' one t_r (274 s on the 25 m CyberShip II) it foresaw contacts the field was
+already steering away from, and the guard acted in a third of the ticks. Chosen from the
+development seed's runs (918), then measured on fresh ones (docs/VESSELS.md)."""
+
+SPACING_LOOKAHEAD_TR = 0.1
+"""``GuidanceParams.spacing_lookahead_tr`` on a hull (0 on the unicycle, the paper's field).
+
+A follower weighs each team mate at their closest approach within 0.1 t_r, the time the
+hull takes to turn one radian at the paper's omega_max = 10 / t_r (the 25 m CyberShip II:
+27 s; the Otter: 6 s): a pair that is closing in is held apart by the spacing term while
+the hulls can still answer it. Fixed by that reasoning before any run with it; measured in
+docs/VESSELS.md."""
 
 SPACINGS = ('paper', 'turning', 'hulls')
 """The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
@@ -96,7 +111,8 @@ def route_bearing_deg(scenario: Scenario) -> float:
 
 def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                  noise: bool, spacing: str = 'paper',
-                 team_radius_m: Optional[float] = None) -> Scenario:
+                 team_radius_m: Optional[float] = None,
+                 spacing_lookahead_tr: Optional[float] = None) -> Scenario:
     """
     Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
 
@@ -104,12 +120,18 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         formation's offsets and the inter-USV field's d_ij alike.
     :param team_radius_m: the guard's gap to team mates' hulls [m] (None:
         :data:`TEAM_RADIUS_M` on a hull, 0 on the unicycle).
+    :param spacing_lookahead_tr: the followers' look-ahead of the spacing term, in t_r
+        (None: :data:`SPACING_LOOKAHEAD_TR` on a hull, the scenario's on the unicycle).
     """
     usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
     d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing)
     if d_ij != guidance.d_ij_m:
         guidance = replace(guidance, d_ij_m=d_ij)
         usvs = _widened(replace(base, guidance=guidance), d_ij / base.guidance.d_ij_m)
+    if spacing_lookahead_tr is None and vessel != UNICYCLE:
+        spacing_lookahead_tr = SPACING_LOOKAHEAD_TR
+    if spacing_lookahead_tr is not None:
+        guidance = replace(guidance, spacing_lookahead_tr=float(spacing_lookahead_tr))
     if vessel != UNICYCLE:
         v_max = min(max(u.limits.v_max_mps for u in usvs),
                     CRUISE_SHARE * spec_of(vessel).v_max_mps)
@@ -135,6 +157,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
     if team_radius_m is None:
         team_radius_m = 0.0 if vessel == UNICYCLE else TEAM_RADIUS_M
     guard = replace(base.guard_params, team_radius_m=float(team_radius_m))
+    if vessel != UNICYCLE and team_radius_m > 0.0:
+        guard = replace(guard, team_horizon_tr=TEAM_HORIZON_TR)
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
                    sensing=sensing, navigation=navigation, guidance=guidance,
                    guard_params=guard)
