@@ -188,6 +188,9 @@ def test_closest_offset_known_values():
     assert potentials.closest_offset(10.0, -50.0, 0.0, -2.0, 30.0) == (10.0, -50.0)
     assert potentials.closest_offset(10.0, -50.0, 0.0, 0.0, 30.0) == (10.0, -50.0)
     assert potentials.closest_offset(100.0, 0.0, -2.0, 0.0, 0.0) == (100.0, 0.0)
+    # A short horizon and a slow closing speed count (0.5 s at 2 m/s; 100 s at 0.5 m/s).
+    assert potentials.closest_offset(100.0, 0.0, -2.0, 0.0, 0.5) == (99.0, 0.0)
+    assert potentials.closest_offset(100.0, 0.0, -0.5, 0.0, 100.0) == (50.0, 0.0)
 
 
 @settings(max_examples=200, deadline=None)
@@ -205,3 +208,43 @@ def test_closest_offset_is_the_nearest_point_of_the_horizon(pair, horizon):
     nearest = np.hypot(dx + t * dvx, dy + t * dvy).min()
     assert math.hypot(ox, oy) <= nearest + 1e-6 * (1.0 + nearest)
     assert math.hypot(ox, oy) <= math.hypot(dx, dy) + 1e-9
+
+
+def test_the_team_equilibrium_of_eq5():
+    # Two and three vessels settle at d_ij exactly (a pair, an equilateral triangle).
+    for n in (2, 3):
+        p = potentials.team_equilibrium(n, 50.0, 2.0, 0.002)
+        d = [math.dist(p[i], p[j]) for i in range(n) for j in range(i + 1, n)]
+        assert d == pytest.approx([50.0] * len(d), abs=1e-4)
+    # Six cannot all keep d_ij: the nearest pairs settle closer (at 35 m, five round a
+    # centre vessel, each 24.9 m from it).
+    p = potentials.team_equilibrium(6, 35.0, 2.0, 0.002)
+    assert potentials.nearest_pair_m(p) == pytest.approx(24.9, abs=0.05)
+    d = sorted(math.dist(p[i], p[j]) for i in range(6) for j in range(i + 1, 6))
+    assert d[:5] == pytest.approx([d[0]] * 5, abs=1e-3) and d[5] > d[0] + 1.0
+    # It is a rest point: every vessel's Eq. (5) gradient vanishes there, and it is centred.
+    for i in range(6):
+        _, g = potentials.inter_usv(p[i], np.delete(p, i, axis=0), 2.0, 0.002, 35.0)
+        assert np.hypot(*g) < 1e-6
+    assert p.mean(axis=0) == pytest.approx([0.0, 0.0], abs=1e-9)
+    # No lower potential nearby: small random displacements only raise it.
+    base = _team_potential(p, 35.0)
+    for _ in range(20):
+        assert _team_potential(p + RNG.normal(0.0, 0.5, p.shape), 35.0) > base
+    assert potentials.team_equilibrium(1, 35.0, 2.0, 0.002).shape == (1, 2)
+    assert potentials.nearest_pair_m([[0.0, 0.0], [3.0, 4.0], [10.0, 0.0]]) == 5.0
+
+
+def _team_potential(p, d_ij):
+    return sum(potentials.inter_usv(p[i], p[i + 1:], 2.0, 0.002, d_ij)[0]
+               for i in range(len(p) - 1))
+
+
+def test_the_array_form_of_eq7_counts_the_hulls_clearance():
+    r, pts, w = np.array([0.0, 0.0]), np.array([[100.0, 0.0]]), np.array([1.0])
+    u0, g0 = potentials.moving_repulsion(r, pts, w, 0.02, 120.0)
+    u, g = potentials.moving_repulsion(r, pts, w, 0.02, 120.0, clearance=30.0)
+    # 70 m between the hulls instead of 100 m: a larger gap to d_repel, pushed harder west.
+    assert u0 == pytest.approx(0.5 * 0.02 * 20.0 ** 2) and u == pytest.approx(
+        0.5 * 0.02 * 50.0 ** 2)
+    assert g == pytest.approx([0.02 * 50.0, 0.0]) and g0 == pytest.approx([0.02 * 20.0, 0.0])

@@ -150,3 +150,49 @@ def static_repulsion(r: np.ndarray, points: np.ndarray, eta_4: float,
     """Eq. (8), array form: (U, grad_r U) summed over land points (k, 2)."""
     return _array(static_terms(float(r[0]), float(r[1]), np.asarray(points).tolist(), eta_4,
                                d_io))
+
+
+def team_equilibrium(n: int, d_ij: float, eta_11: float, eta_12: float) -> np.ndarray:
+    """
+    Return the positions (n, 2) [m] at which Eq. (5) summed over all pairs is least.
+
+    The paper's field pulls every pair toward d_ij, which n > 3 points cannot all keep: the
+    nearest pairs settle closer (six at d_ij = 35 m: 24.9 m). Two deterministic starts, the
+    regular n-gon of side d_ij and the (n-1)-gon round a centre point, each descended by
+    BFGS with the analytic gradient; the one of lower potential is returned (centred).
+    """
+    from scipy.optimize import minimize
+
+    if n < 2:
+        return np.zeros((max(n, 0), 2))
+
+    def energy(z: np.ndarray) -> Tuple[float, np.ndarray]:
+        p = z.reshape(n, 2)
+        u, g = 0.0, np.zeros((n, 2))
+        for i in range(n):
+            others = np.delete(p, i, axis=0)
+            ui, gi = inter_usv(p[i], others, eta_11, eta_12, d_ij)
+            u += 0.5 * ui  # each pair counted from both ends
+            g[i] = gi
+        return u, g.ravel()
+
+    def polygon(k: int) -> np.ndarray:
+        a = 2.0 * math.pi * np.arange(k) / k
+        r = d_ij / (2.0 * math.sin(math.pi / k)) if k > 1 else 0.0
+        return np.column_stack([r * np.cos(a), r * np.sin(a)])
+
+    starts = [polygon(n)]
+    if n > 3:
+        starts.append(np.vstack([polygon(n - 1), [[0.0, 0.0]]]))
+    best = min((minimize(energy, s.ravel(), jac=True, method='BFGS',
+                         options={'gtol': 1e-9, 'maxiter': 2000}) for s in starts),
+               key=lambda r: r.fun)
+    p = best.x.reshape(n, 2)
+    return p - p.mean(axis=0)
+
+
+def nearest_pair_m(points: np.ndarray) -> float:
+    """Return the smallest distance [m] between two of ``points`` (k, 2), k >= 2."""
+    p = np.asarray(points, dtype=float)
+    d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
+    return float(d[np.triu_indices(len(p), 1)].min())

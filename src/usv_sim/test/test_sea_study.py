@@ -224,3 +224,24 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
     on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True,
                                  spacing_lookahead_tr=0.3)
     assert on.guidance.spacing_lookahead_tr == 0.3
+
+
+def test_equilibrium_spacing_keeps_one_hull_length_between_the_nearest_at_rest():
+    from usv_guidance.potentials import nearest_pair_m, team_equilibrium
+    ship = 'cybership2_25m'
+    length = spec_of(ship).length_m
+    # Three vessels settle at d_ij: the paper's 50 m already leaves 25 m of water.
+    for vessel in (ship, 'otter', 'unicycle'):
+        assert conditions.team_spacing_m(50.0, vessel, 'equilibrium', 3) == 50.0
+    assert conditions.team_spacing_m(35.0, 'otter', 'equilibrium', 6) == 35.0
+    # Six 25 m ships at 35 m would touch at rest; the rule widens d_ij just enough.
+    d = conditions.team_spacing_m(35.0, ship, 'equilibrium', 6)
+    assert 75.0 < d < 85.0
+    assert nearest_pair_m(team_equilibrium(6, d, 2.0, 0.002)) >= 2.0 * length
+    assert nearest_pair_m(team_equilibrium(6, d - 0.02, 2.0, 0.002)) < 2.0 * length
+    sc = conditions.sea_scenario(load_scenario('s1_n6'), ship, 0.5, 'cross', True,
+                                 'equilibrium')
+    assert sc.guidance.d_ij_m == d and sc.name.endswith(f'-dij{d:.0f}')
+    three = conditions.sea_scenario(load_scenario('s1_n3'), ship, 0.5, 'cross', True,
+                                    'equilibrium')
+    assert three == conditions.sea_scenario(load_scenario('s1_n3'), ship, 0.5, 'cross', True)

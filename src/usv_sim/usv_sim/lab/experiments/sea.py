@@ -29,7 +29,9 @@ a paper scenario becomes a scenario of a vessel
   where that is larger, and the formation's start with it as far as the water there allows
   (docs/VESSELS.md: it keeps the 25 m ships' hulls apart more often, but the wider team is
   then hit by the obstacle in S1); ``hulls`` keeps the scenario's d_ij between the hull
-  circles;
+  circles; ``equilibrium`` widens d_ij until the field's own rest (Eq. (5) over all pairs,
+  which settles more than three vessels closer than d_ij) keeps one hull length of water
+  between the nearest hull circles (three vessels and the Otter: the paper's d_ij);
 - the guard (with ``--guard on``) counts team mates on a hull: ``--team-radius`` (default
   :data:`TEAM_RADIUS_M` m on a hull, 0 on the unicycle) is the gap it keeps between their
   hull circles (``GuardParams.team_radius_m``);
@@ -224,8 +226,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--guard', default='on', help='off, on or off,on')
     p.add_argument('--spacing', default='paper', choices=SPACINGS,
                    help="the team's spacing on a hull: paper (the scenario's d_ij), "
-                        'turning (at least the tactical diameter plus the length) or hulls '
-                        '(d_ij between the hull circles)')
+                        'turning (at least the tactical diameter plus the length), hulls '
+                        '(d_ij between the hull circles) or equilibrium (one hull length of '
+                        "water between the nearest at the field's rest)")
     p.add_argument('--team-radius', type=float, default=None, metavar='M',
                    help="the guard's gap to team mates' hulls [m] (default: "
                         f'{TEAM_RADIUS_M:g} on a hull, 0 on the unicycle; 0: off)')

@@ -5,6 +5,7 @@ import functools
 import math
 from typing import Optional, Tuple
 
+from usv_guidance.potentials import nearest_pair_m, team_equilibrium
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.runner import check_scenario, scenario_path
 from usv_sim.sim.scenario import Scenario, ScenarioError, UsvSpec
@@ -48,8 +49,40 @@ hull takes to turn one radian at the paper's omega_max = 10 / t_r (the 25 m Cybe
 the hulls can still answer it. Fixed by that reasoning before any run with it; measured in
 docs/VESSELS.md."""
 
-SPACINGS = ('paper', 'turning', 'hulls')
+SPACINGS = ('paper', 'turning', 'hulls', 'equilibrium')
 """The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
+
+
+@functools.lru_cache(maxsize=None)
+def equilibrium_spacing_m(n: int, d_ij_m: float, length_m: float, eta_11: float,
+                          eta_12: float) -> float:
+    """
+    Return the smallest d_ij >= ``d_ij_m`` [m] keeping one hull length between the nearest.
+
+    At the field's equilibrium for ``n`` hulls of ``length_m``, the nearest pair keeps one
+    hull length of water between its hull circles. The paper's Eq. (5) over all pairs
+    settles n > 3 vessels with their nearest pairs closer than d_ij
+    (:func:`usv_guidance.potentials.team_equilibrium`): six at 35 m settle 24.9 m apart,
+    where two 25 m hulls touch. One hull length is what three 25 m ships at the
+    paper's 50 m keep (50 - 25 m): the rule gives three vessels the paper's d_ij exactly and
+    six what three keep. Bisection to 0.01 m on the nearest pair, which grows with d_ij.
+    Measured (docs/VESSELS.md): six 25 m ships at 79.3 m still touched in 1 of 4
+    development runs (the formation breathes about its rest), so it is not the default.
+    """
+    need = 2.0 * length_m
+
+    def nearest(d: float) -> float:
+        return nearest_pair_m(team_equilibrium(n, d, eta_11, eta_12))
+
+    if n < 2 or nearest(d_ij_m) >= need - 1e-6:
+        return d_ij_m
+    lo, hi = d_ij_m, 2.0 * d_ij_m
+    while nearest(hi) < need:
+        lo, hi = hi, 2.0 * hi
+    while hi - lo > 0.01:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if nearest(mid) < need else (lo, mid)
+    return hi
 
 
 @functools.lru_cache(maxsize=None)
@@ -58,7 +91,8 @@ def tactical_diameter_m(vessel: str) -> float:
     return float(turning_circle(vessel)['tactical_diameter_m'])
 
 
-def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper') -> float:
+def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper', n: int = 3,
+                   eta: Tuple[float, float] = (2.0, 0.002)) -> float:
     """
     Return the team's spacing d_ij [m] for a scenario's ``d_ij_m`` sailed by ``vessel``.
 
@@ -72,7 +106,9 @@ def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper') -> float:
     touched in 6 runs instead of 23, but the wider team was then within 10 m of the obstacle
     in 6 of S1's 16 (none at the paper's spacing): not the default. ``hulls``: the paper's
     d_ij kept between the hull circles, d_ij plus the length (the 25 m CyberShip II: 75 m,
-    S1 with six: 60 m), as the obstacles' distances count between hulls.
+    S1 with six: 60 m), as the obstacles' distances count between hulls. ``equilibrium``:
+    :func:`equilibrium_spacing_m` for a team of ``n`` (``eta``: Eq. (5)'s eta_11, eta_12),
+    the paper's d_ij for three vessels and for the Otter, 79.3 m for six 25 m ships.
     """
     if spacing not in SPACINGS:
         raise ValueError(f"unknown spacing {spacing} (known: {', '.join(SPACINGS)})")
@@ -80,6 +116,8 @@ def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper') -> float:
         return d_ij_m
     if spacing == 'hulls':
         return d_ij_m + 2.0 * hull_radius_m(vessel)
+    if spacing == 'equilibrium':
+        return equilibrium_spacing_m(n, d_ij_m, 2.0 * hull_radius_m(vessel), *eta)
     return max(d_ij_m, tactical_diameter_m(vessel) + 2.0 * hull_radius_m(vessel))
 
 
@@ -124,7 +162,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         (None: :data:`SPACING_LOOKAHEAD_TR` on a hull, the scenario's on the unicycle).
     """
     usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
-    d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing)
+    d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing, len(base.usvs),
+                          (guidance.eta_11, guidance.eta_12))
     if d_ij != guidance.d_ij_m:
         guidance = replace(guidance, d_ij_m=d_ij)
         usvs = _widened(replace(base, guidance=guidance), d_ij / base.guidance.d_ij_m)
