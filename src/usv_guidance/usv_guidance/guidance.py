@@ -17,7 +17,9 @@ the (1 - w_s) of the cooperative terms uses the largest w_s,k (the nearest obsta
 Leader and followers (Section 3.3): the leader feels only the attraction of Eq. (6), the moving
 obstacles and the land; the followers feel the leader and every other follower (Eq. (5)) and
 match their velocity to the team's (the Laplacian damping of Eq. (13), gain k_v), and the
-moving obstacles and the land.
+moving obstacles and the land. Beyond the paper, for slow hulls: with ``spacing_lookahead_tr``
+> 0 a follower weighs each team mate in Eq. (5) at the pair's closest approach within that
+many t_r (:meth:`UsvGuidance._spacing_points`), not at the present distance.
 
 LOS (Section 3): the leader's Eq. (6) attracts it to the lookahead LOS point on the path
 (:meth:`usv_guidance.waypoints.WaypointTracker.los_point`), not to the next waypoint, so the

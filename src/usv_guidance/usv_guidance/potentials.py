@@ -154,12 +154,14 @@ def static_repulsion(r: np.ndarray, points: np.ndarray, eta_4: float,
 
 def team_equilibrium(n: int, d_ij: float, eta_11: float, eta_12: float) -> np.ndarray:
     """
-    Return the positions (n, 2) [m] at which Eq. (5) summed over all pairs is least.
+    Return n points (n, 2) [m] at rest under Eq. (5) summed over all pairs, centred.
 
     The paper's field pulls every pair toward d_ij, which n > 3 points cannot all keep: the
-    nearest pairs settle closer (six at d_ij = 35 m: 24.9 m). Two deterministic starts, the
-    regular n-gon of side d_ij and the (n-1)-gon round a centre point, each descended by
-    BFGS with the analytic gradient; the one of lower potential is returned (centred).
+    nearest pairs settle closer (six at d_ij = 35 m: 24.9 m). Every vessel is one point of
+    the sum (the leader, which feels no Eq. (5), is where the followers' rest puts it). Two
+    deterministic starts, the regular n-gon of side d_ij and the (n-1)-gon round a centre
+    point, each descended by BFGS with the analytic gradient: the rest point of the lower
+    potential is returned (a local minimum; the least of all is not guaranteed).
     """
     from scipy.optimize import minimize
 
