@@ -232,6 +232,7 @@ def test_the_team_equilibrium_of_eq5():
     for _ in range(20):
         assert _team_potential(p + RNG.normal(0.0, 0.5, p.shape), 35.0) > base
     assert potentials.team_equilibrium(1, 35.0, 2.0, 0.002).shape == (1, 2)
+    assert potentials.team_equilibrium(0, 35.0, 2.0, 0.002).shape == (0, 2)
     assert potentials.nearest_pair_m([[0.0, 0.0], [3.0, 4.0], [10.0, 0.0]]) == 5.0
 
 
