@@ -6,6 +6,7 @@ from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 from usv_guidance import potentials
+from usv_guidance.metrics import nearest_distances
 
 RNG = np.random.default_rng(7)
 
@@ -219,7 +220,7 @@ def test_the_team_equilibrium_of_eq5():
     # Six cannot all keep d_ij: the nearest pairs settle closer (at 35 m, five round a
     # centre vessel, each 24.9 m from it).
     p = potentials.team_equilibrium(6, 35.0, 2.0, 0.002)
-    assert potentials.nearest_pair_m(p) == pytest.approx(24.9, abs=0.05)
+    assert _nearest(p) == pytest.approx(24.9, abs=0.05)
     d = sorted(math.dist(p[i], p[j]) for i in range(6) for j in range(i + 1, 6))
     assert d[:5] == pytest.approx([d[0]] * 5, abs=1e-3) and d[5] > d[0] + 1.0
     # It is a rest point: every vessel's Eq. (5) gradient vanishes there, and it is centred.
@@ -233,7 +234,6 @@ def test_the_team_equilibrium_of_eq5():
         assert _team_potential(p + RNG.normal(0.0, 0.5, p.shape), 35.0) > base
     assert potentials.team_equilibrium(1, 35.0, 2.0, 0.002).shape == (1, 2)
     assert potentials.team_equilibrium(0, 35.0, 2.0, 0.002).shape == (0, 2)
-    assert potentials.nearest_pair_m([[0.0, 0.0], [3.0, 4.0], [10.0, 0.0]]) == 5.0
 
 
 def _team_potential(p, d_ij):
@@ -249,3 +249,7 @@ def test_the_array_form_of_eq7_counts_the_hulls_clearance():
     assert u0 == pytest.approx(0.5 * 0.02 * 20.0 ** 2) and u == pytest.approx(
         0.5 * 0.02 * 50.0 ** 2)
     assert g == pytest.approx([0.02 * 50.0, 0.0]) and g0 == pytest.approx([0.02 * 20.0, 0.0])
+
+
+def _nearest(p):
+    return float(nearest_distances(p, np.empty((0, 2)))[1].min())

@@ -191,10 +191,3 @@ def team_equilibrium(n: int, d_ij: float, eta_11: float, eta_12: float) -> np.nd
                key=lambda r: r.fun)
     p = best.x.reshape(n, 2)
     return p - p.mean(axis=0)
-
-
-def nearest_pair_m(points: np.ndarray) -> float:
-    """Return the smallest distance [m] between two of ``points`` (k, 2), k >= 2."""
-    p = np.asarray(points, dtype=float)
-    d = np.hypot(p[:, None, 0] - p[None, :, 0], p[:, None, 1] - p[None, :, 1])
-    return float(d[np.triu_indices(len(p), 1)].min())

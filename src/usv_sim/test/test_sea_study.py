@@ -227,7 +227,12 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
 
 
 def test_equilibrium_spacing_keeps_one_hull_length_between_the_nearest_at_rest():
-    from usv_guidance.potentials import nearest_pair_m, team_equilibrium
+    import numpy as np
+    from usv_guidance.metrics import nearest_distances
+    from usv_guidance.potentials import team_equilibrium
+
+    def nearest_pair_m(p):
+        return float(nearest_distances(p, np.empty((0, 2)))[1].min())
     ship = 'cybership2_25m'
     length = spec_of(ship).length_m
     # Three vessels settle at d_ij: the paper's 50 m already leaves 25 m of water.

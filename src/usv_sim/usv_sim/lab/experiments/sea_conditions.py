@@ -5,7 +5,10 @@ import functools
 import math
 from typing import Optional, Tuple
 
-from usv_guidance.potentials import nearest_pair_m, team_equilibrium
+import numpy as np
+from usv_guidance.metrics import nearest_distances
+from usv_guidance.params import GuidanceParams
+from usv_guidance.potentials import team_equilibrium
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.runner import check_scenario, scenario_path
 from usv_sim.sim.scenario import Scenario, ScenarioError, UsvSpec
@@ -72,7 +75,8 @@ def equilibrium_spacing_m(n: int, d_ij_m: float, length_m: float, eta_11: float,
     need = 2.0 * length_m
 
     def nearest(d: float) -> float:
-        return nearest_pair_m(team_equilibrium(n, d, eta_11, eta_12))
+        _, mates = nearest_distances(team_equilibrium(n, d, eta_11, eta_12), np.empty((0, 2)))
+        return float(mates.min())
 
     if n < 2 or nearest(d_ij_m) >= need - 1e-6:
         return d_ij_m
@@ -92,7 +96,7 @@ def tactical_diameter_m(vessel: str) -> float:
 
 
 def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper', n: int = 3,
-                   eta: Tuple[float, float] = (2.0, 0.002)) -> float:
+                   eta: Optional[Tuple[float, float]] = None) -> float:
     """
     Return the team's spacing d_ij [m] for a scenario's ``d_ij_m`` sailed by ``vessel``.
 
@@ -107,7 +111,8 @@ def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper', n: int = 
     in 6 of S1's 16 (none at the paper's spacing): not the default. ``hulls``: the paper's
     d_ij kept between the hull circles, d_ij plus the length (the 25 m CyberShip II: 75 m,
     S1 with six: 60 m), as the obstacles' distances count between hulls. ``equilibrium``:
-    :func:`equilibrium_spacing_m` for a team of ``n`` (``eta``: Eq. (5)'s eta_11, eta_12),
+    :func:`equilibrium_spacing_m` for a team of ``n`` (``eta``: Eq. (5)'s eta_11, eta_12;
+    None: GuidanceParams' defaults),
     the paper's d_ij for three vessels and for the Otter, 79.3 m for six 25 m ships.
     """
     if spacing not in SPACINGS:
@@ -117,6 +122,8 @@ def team_spacing_m(d_ij_m: float, vessel: str, spacing: str = 'paper', n: int = 
     if spacing == 'hulls':
         return d_ij_m + 2.0 * hull_radius_m(vessel)
     if spacing == 'equilibrium':
+        if eta is None:
+            eta = (GuidanceParams().eta_11, GuidanceParams().eta_12)
         return equilibrium_spacing_m(n, d_ij_m, 2.0 * hull_radius_m(vessel), *eta)
     return max(d_ij_m, tactical_diameter_m(vessel) + 2.0 * hull_radius_m(vessel))
 
