@@ -111,6 +111,27 @@ def test_params_refuse_bad_values_by_name():
             GuidanceParams(**kwargs)
 
 
+@pytest.mark.parametrize('name, bad, good', [
+    ('repel_ratio', 0.0, 0.001), ('z_points', 1, 2), ('z_points', 2.5, 3),
+    ('track_window', 3, 4), ('track_window', 4.5, 5), ('prediction_reach', 0.0, 1.0),
+    ('prediction_reach', 1.5, 1.0), ('leader_speed_ratio', 0.0, 1.0),
+    ('leader_speed_ratio', 1.5, 1.0), ('k_v', True, 0.0), ('k_v', '0.3', 0.3),
+    ('colregs', 1, True), ('command_law', 'fast', 'velocity'),
+])
+def test_each_range_end_is_refused_or_accepted_by_name(name, bad, good):
+    with pytest.raises(ValueError, match=f'^{name} must be'):
+        GuidanceParams(**{name: bad})
+    assert getattr(GuidanceParams(**{name: good}), name) == good
+    # The checks go on past a choice or a switch: a bad number after them is still refused.
+    with pytest.raises(ValueError, match='track_accel_std'):
+        GuidanceParams(command_law='velocity', colregs=True, track_accel_std=0.0)
+
+
+def test_a_refused_choice_names_every_known_value():
+    with pytest.raises(ValueError, match='command_law must be one of paper, velocity'):
+        GuidanceParams(command_law='fast')
+
+
 coord = st.floats(-1e6, 1e6, allow_nan=False)
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 # Any float at all, NaN and both infinities included, one draw in four.
@@ -484,3 +505,23 @@ def test_spacing_lookahead_without_a_velocity_of_its_own_uses_the_present_distan
 def test_spacing_lookahead_must_not_be_negative():
     with pytest.raises(ValueError, match='spacing_lookahead_tr'):
         GuidanceParams(spacing_lookahead_tr=-0.1)
+
+
+def test_spacing_lookahead_in_any_geometry_is_the_closest_approach_by_hand():
+    # Headings off the axes (every velocity component counts) and a horizon of 0.6 s, under
+    # a second: 0.1 t_r of t_r = 6 s.
+    from usv_guidance.potentials import closest_offset
+    p = GuidanceParams(spacing_lookahead_tr=0.1)
+    me = state(0.0, 0.0, 1.0, 5.0)
+    lead = state(30.0, 40.0, 2.5, 6.0)
+    mate = state(-20.0, 10.0, -0.7, 4.0)
+    out = make(2, 'unweighted', params=p).step({1: lead, 2: me, 3: mate}, [])
+    v = np.array([5.0 * math.cos(1.0), 5.0 * math.sin(1.0)])
+    points = []
+    for s in (lead, mate):
+        off = closest_offset(-s.x, -s.y, *(v - s.speed * np.array([math.cos(s.yaw),
+                                                                   math.sin(s.yaw)])), 0.6)
+        points.append((-off[0], -off[1]))
+    assert points[0] != (30.0, 40.0) and points[1] != (-20.0, 10.0)
+    want = -_eq5_gradient((0.0, 0.0), points, p)
+    assert out.force_inter == pytest.approx(tuple(want), rel=1e-9)
