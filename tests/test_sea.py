@@ -35,8 +35,10 @@ def _sea_scenario(tmp_path):
         # team_clearance_m).
         guard=True, guard_params={'team_radius_m': TEAM_RADIUS_M},
         # The followers' spacing term looks ahead (usv-sea's 0.1 t_r on a hull; here 0.5 t_r,
-        # 29 s, so that the look-ahead moves the team within the 40 s run).
-        guidance={'spacing_lookahead_tr': 0.5})
+        # 29 s, so that the look-ahead moves the team within the 40 s run), and the guidance
+        # estimates its drift (usv-sea's 60 s window; here 10 s, so that the guard rolls out
+        # with it for most of the run).
+        guidance={'spacing_lookahead_tr': 0.5, 'drift_window_s': 10.0})
 
 
 TEAM_RADIUS_M = 40.0
@@ -99,6 +101,10 @@ def test_a_hull_in_a_current_and_a_wind_with_noisy_navigation_is_its_batch_run(r
     # The look-ahead moved the team: the bag's equality above covers the nodes' parameter.
     paper = batch_row(rewritten(tmp_path, scenario, 'guidance', {}), 'eaw')
     assert paper['distance_travelled_m'] != ours['distance_travelled_m']
+    # So did the drift estimate (in the guard's rollout): the bag's equality covers it too.
+    still = batch_row(rewritten(tmp_path, scenario, 'guidance', {'spacing_lookahead_tr': 0.5}),
+                      'eaw')
+    assert still['distance_travelled_m'] != ours['distance_travelled_m']
     row = analyze_json(bag, ros_env)
     for key, v in ours.items():
         if key == 'scenario':

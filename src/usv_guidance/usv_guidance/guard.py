@@ -16,6 +16,8 @@ omega_max = 10 / t_r) and the obstacle may be turning. Every tick, when an obsta
 2. A maneuver is (heading change dpsi, target speed v): the USV turns toward theta + dpsi at
    its full turn rate omega_max and changes speed toward v at a_max, both held to H. The
    nominal maneuver is the one the field commands (its target heading change and speed).
+   In a current the rollout drifts with the own drift estimate (``drift``), so it is over
+   ground, as the tracks are.
 3. A maneuver is safe when, over H, it keeps every obstacle (each hypothesis) at least
    ``radius_m`` away, or, for an obstacle already closer than that, at least
    ``inside_ratio`` of the present distance (it must not close in further), and keeps
@@ -155,13 +157,15 @@ class SafetyGuard:
         steps = max(1, int(math.ceil(params.horizon_tr * limits.t_r_s / params.step_s)))
         self.times = params.step_s * np.arange(1, steps + 1)
 
-    def rollout(self, me: UsvState, dpsi: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    def rollout(self, me: UsvState, dpsi: np.ndarray, speed: np.ndarray,
+                drift: Tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
         """
         Return the positions (K, T, 2) [m] of K maneuvers at the horizon's times.
 
         The heading moves toward theta + dpsi at omega_max, the speed toward ``speed`` at
-        a_max; positions by the midpoint rule over ``step_s``. :meth:`final_velocity` gives
-        the velocity at the horizon's end.
+        a_max; positions by the midpoint rule over ``step_s``, plus ``drift`` [m/s] (east,
+        north: the own drift over ground, ``usv_guidance.drift``) times the time.
+        :meth:`final_velocity` gives the velocity at the horizon's end.
         """
         lim, dt = self.limits, self.params.step_s
         t_mid = self.times - 0.5 * dt
@@ -172,15 +176,19 @@ class SafetyGuard:
         out = np.empty(psi.shape + (2,))
         out[..., 0] = me.x + np.cumsum(vel * np.cos(psi) * dt, axis=1)
         out[..., 1] = me.y + np.cumsum(vel * np.sin(psi) * dt, axis=1)
+        if drift != (0.0, 0.0):
+            out[..., 0] += drift[0] * self.times
+            out[..., 1] += drift[1] * self.times
         return out
 
-    def final_velocity(self, me: UsvState, dpsi: np.ndarray, speed: np.ndarray) -> np.ndarray:
-        """Return the velocity (K, 2) [m/s] of K maneuvers at the horizon's end."""
+    def final_velocity(self, me: UsvState, dpsi: np.ndarray, speed: np.ndarray,
+                       drift: Tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+        """Return the velocity (K, 2) [m/s] of K maneuvers at the horizon's end (over ground)."""
         lim, t = self.limits, float(self.times[-1])
         psi = me.yaw + np.clip(np.asarray(dpsi, dtype=float), -lim.w_max * t, lim.w_max * t)
         dv = np.asarray(speed, dtype=float) - max(me.speed, 0.0)
         vel = max(me.speed, 0.0) + np.clip(dv, -lim.a_max * t, lim.a_max * t)
-        return np.stack([vel * np.cos(psi), vel * np.sin(psi)], axis=1)
+        return np.stack([vel * np.cos(psi) + drift[0], vel * np.sin(psi) + drift[1]], axis=1)
 
     def obstacle_paths(self, motions: Sequence[Motion]) -> Tuple[np.ndarray, np.ndarray,
                                                                  np.ndarray]:
@@ -216,7 +224,8 @@ class SafetyGuard:
               motions: Sequence[Motion],
               clearance: Optional[Sequence[float]] = None,
               team: Sequence[Motion] = (),
-              team_clearance: Optional[Sequence[float]] = None) -> GuardResult:
+              team_clearance: Optional[Sequence[float]] = None,
+              drift: Tuple[float, float] = (0.0, 0.0)) -> GuardResult:
         """
         Return the command to apply instead of ``nominal`` (or ``nominal`` itself).
 
@@ -227,6 +236,10 @@ class SafetyGuard:
             the clearance. None or 0: point obstacles, the guard as it was.
         :param team: the team mates' motions (ignored when ``team_radius_m`` is 0).
         :param team_clearance: per team mate, the sum of the two hull radii [m] (None: 0).
+        :param drift: the own drift over ground [m/s] (east, north; ``usv_guidance.drift``),
+            added to every maneuver's rollout: ``motions`` are over ground, as the radar
+            tracks them, and ``team`` is given over ground too (the mates' heading and speed
+            plus the same drift). (0, 0): predictions along heading at the log's speed.
         """
         p, lim = self.params, self.limits
         if p.team_radius_m <= 0.0:
@@ -251,13 +264,13 @@ class SafetyGuard:
         def margins(dpsi: np.ndarray,
                     speed: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
             # (K, T, 2) vs (H, T, 2): the worst (distance - need) over hypotheses and times.
-            paths = self.rollout(me, dpsi, speed)
+            paths = self.rollout(me, dpsi, speed, drift)
             d = np.hypot(paths[:, None, :, 0] - obstacles[None, :, :, 0],
                          paths[:, None, :, 1] - obstacles[None, :, :, 1])
             d = (np.where(late[None], math.inf, d) if mate.any() else d).min(axis=2)
             # Past the horizon: closest approach at constant velocities within t_ext.
             r = paths[:, None, -1, :] - obstacles[None, :, -1, :]
-            v = self.final_velocity(me, dpsi, speed)[:, None, :] - ob_vel[None, :, :]
+            v = self.final_velocity(me, dpsi, speed, drift)[:, None, :] - ob_vel[None, :, :]
             vv = np.maximum(np.einsum('khj,khj->kh', v, v), 1e-12)
             t_cpa = np.clip(-np.einsum('khj,khj->kh', r, v) / vv, 0.0, t_ext)
             past = np.hypot(*(r + v * t_cpa[..., None]).transpose(2, 0, 1))

@@ -62,6 +62,11 @@ it did.
 Rule-aware mode (beyond the paper, ``GuidanceParams.colregs``, off unless asked): the leader's
 reference, the moving obstacles' repulsion radius and the largest heading swing change as
 :mod:`usv_guidance.rules.mode` says; with it off every step is the paper's, bit for bit.
+
+Drift (beyond the paper, ``GuidanceParams.drift_window_s``, off unless asked): the own drift
+in a current (:mod:`usv_guidance.drift`) enters the guard's rollout, and the rule layer and
+the avoiders see the targets in the water's frame; the field itself, which acts on positions,
+is unchanged.
 """
 
 from dataclasses import dataclass
@@ -70,6 +75,7 @@ from typing import Dict, List, Mapping, Optional, Sequence, Set, Tuple, Union
 
 import numpy as np
 from usv_guidance import potentials
+from usv_guidance.drift import DriftEstimator
 from usv_guidance.guard import GuardParams, SafetyGuard
 from usv_guidance.land import LandField
 from usv_guidance.methods.avoid import Avoider, AVOIDERS
@@ -190,6 +196,8 @@ class UsvGuidance:
                                                   for k, v in (team_clearance or {}).items()}
         self._tracks: Dict[int, Union[ObstacleTrack, KalmanTrack]] = {}
         self._origin_ns: Optional[int] = None
+        self._drift = DriftEstimator(params.drift_window_s) if params.drift_window_s > 0.0 \
+            else None
         self.guard: Optional[SafetyGuard] = None
         if guard is not None:
             self.guard = SafetyGuard(guard, limits, params.k_heading,
@@ -292,13 +300,14 @@ class UsvGuidance:
         if self._origin_ns is None:
             self._origin_ns = int(me.stamp_ns) - int(me.stamp_ns) % TIME_ORIGIN_NS
         now_s = self._seconds(me.stamp_ns)
+        drift = (0.0, 0.0) if self._drift is None else self._drift.update(
+            now_s, me.x, me.y, me.yaw, me.speed)
         latest = self._update_tracks(detections, now_s)
         terms = self._obstacle_terms(x, y, latest)
         course = decision = None
         near = {t.obstacle_id for t in terms}
         if self.rules is not None and me.is_finite():
-            targets = targets_of({k: tr.motion() for k, tr in self._tracks.items()},
-                                 self._clearance)
+            targets = targets_of(self._water_motions(drift), self._clearance)
             course, decision = self._rules_decide(me, team, targets)
             near = self._close_quarters(me, terms, {t.target_id: t for t in targets})
         # (In the rule-aware mode only the terms at close quarters repel, from the paper's
@@ -362,8 +371,7 @@ class UsvGuidance:
         nominal, error = self._command(me, total, course, free)
         if self.avoider is not None and me.is_finite():
             cap = self.limits.v_max_mps * (p.leader_speed_ratio if self.is_leader else 1.0)
-            targets = targets_of({k: tr.motion() for k, tr in self._tracks.items()},
-                                 self._clearance)
+            targets = targets_of(self._water_motions(drift), self._clearance)
             nominal, dpsi = self.avoider.command(me, total, nominal, now_s, targets,
                                                  self.limits, cap, p.k_heading, self.dt_s,
                                                  self.land.distance if self.land else None)
@@ -373,11 +381,12 @@ class UsvGuidance:
             # (A state of its own that is not finite has the gentle stop already; the guard
             # cannot roll out from an unknown state.)
             motions = [self._tracks[t.obstacle_id].motion() for t in terms]
-            mates = self._mates(team)
+            mates = self._mates(team, drift)
             verdict = self.guard.check(me, nominal, error, motions,
                                        [t.clearance_m for t in terms],
                                        [m for _, m in mates],
-                                       [self._team_clearance.get(k, 0.0) for k, _ in mates])
+                                       [self._team_clearance.get(k, 0.0) for k, _ in mates],
+                                       drift)
             command, state = verdict.command, verdict.state
         return GuidanceOutput(
             command=command, w_s=float(w_s), force_inter=f_inter,
@@ -408,13 +417,34 @@ class UsvGuidance:
             out.append((me.x - dx, me.y - dy))
         return out
 
-    def _mates(self, team: Mapping[int, UsvState]) -> List[Tuple[int, Motion]]:
-        """Return (id, motion) of the team mates for the guard, by id; none if it skips them."""
+    def _mates(self, team: Mapping[int, UsvState],
+               drift: Tuple[float, float] = (0.0, 0.0)) -> List[Tuple[int, Motion]]:
+        """
+        Return (id, motion) of the team mates for the guard, by id; none if it skips them.
+
+        A mate's motion is its heading and speed through the water plus the own ``drift``
+        [m/s] (the same water): over ground, as the guard's rollout is.
+        """
         if self.guard is None or self.guard.params.team_radius_m <= 0.0:
             return []
-        return [(k, Motion(s.x, s.y, s.speed * math.cos(s.yaw), s.speed * math.sin(s.yaw),
-                           s.yaw_rate))
+        return [(k, Motion(s.x, s.y, s.speed * math.cos(s.yaw) + drift[0],
+                           s.speed * math.sin(s.yaw) + drift[1], s.yaw_rate))
                 for k, s in sorted(team.items()) if k != self.usv_id and s.is_finite()]
+
+    def _water_motions(self, drift: Tuple[float, float]) -> Dict[int, Motion]:
+        """
+        Return the tracked obstacles' motions in the water's frame, by id.
+
+        The tracks are over ground; the rule layer and the avoiders predict the own vessel
+        along heading at the log's speed, through the water, so the targets' velocities lose
+        the own ``drift`` [m/s]: every relative motion is then the one over ground, and a
+        target's course is the one through the same water, nearer its heading than its
+        course over ground (Rules 13-15 judge by the heading).
+        """
+        if drift == (0.0, 0.0):
+            return {k: tr.motion() for k, tr in self._tracks.items()}
+        return {k: m._replace(vx=m.vx - drift[0], vy=m.vy - drift[1])
+                for k, m in ((k, tr.motion()) for k, tr in self._tracks.items())}
 
     def _close_quarters(self, me: UsvState, terms: Sequence[ObstacleTerm],
                         targets: Mapping[int, Target]) -> Set[int]:

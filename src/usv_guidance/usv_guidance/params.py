@@ -49,6 +49,14 @@ class GuidanceParams:
         (``usv_guidance.potentials.closest_offset``), so a pair closing in is held apart
         before the hulls, which need about t_r / 10 to turn one radian at omega_max = 10 / t_r,
         could answer the present distance. ``usv-sea`` sets 0.1 on a hull.
+    :ivar drift_window_s: beyond the paper, for a current (0, the default: none, the
+        paper's still water): the own drift, velocity over ground less heading times log
+        speed, is estimated over this window of the own track [s]
+        (``usv_guidance.drift``), and the predictions against tracked obstacles (the guard's,
+        the rule layer's, the avoiders') account for it: the guard rolls the own maneuvers
+        and the team mates out over ground, the rule layer and the avoiders weigh the targets
+        in the water's frame (their velocity less the drift). ``usv-sea`` sets 60 s wherever
+        there is a current or a hull.
     :ivar command_law: force to command (Section 3.2.3): ``paper`` (default), the target
         orientation is the direction of F and ||F|| the acceleration, its component along the
         heading applied (see usv_guidance.guidance); ``velocity``, the target orientation is
@@ -98,6 +106,7 @@ class GuidanceParams:
     d_io_m: float = 60.0
     k_v: float = 0.3
     spacing_lookahead_tr: float = 0.0
+    drift_window_s: float = 0.0
     command_law: str = 'paper'
     heading_authority_mps2: float = 0.1616
     k_heading: float = 1.0
@@ -139,7 +148,7 @@ class GuidanceParams:
             if getattr(self, name) <= 0.0:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
         for name in ('eta_11', 'eta_12', 'eta_2', 'eta_3', 'eta_4', 'k_v',
-                     'spacing_lookahead_tr', 'collision_distance_m'):
+                     'spacing_lookahead_tr', 'drift_window_s', 'collision_distance_m'):
             if getattr(self, name) < 0.0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         if not 0.0 < self.repel_ratio < 1.0:

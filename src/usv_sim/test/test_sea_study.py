@@ -65,6 +65,8 @@ def test_the_summary_of_a_condition():
     (['--team-radius', 'nan'], '--team-radius'),
     (['--lookahead', '-0.1'], '--lookahead'),
     (['--lookahead', 'inf'], '--lookahead'),
+    (['--drift-window', '-1'], '--drift-window'),
+    (['--drift-window', 'nan'], '--drift-window'),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
     assert sea.main(argv + ['--out', str(tmp_path / 'out')]) == 2
@@ -212,18 +214,39 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
     for ship in ('otter', 'cybership2_25m'):
         sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
         assert sc.guidance.spacing_lookahead_tr == conditions.SPACING_LOOKAHEAD_TR > 0.0
-        assert sc.guidance == replace(base.guidance, spacing_lookahead_tr=0.1)
+        assert sc.guidance == replace(base.guidance, spacing_lookahead_tr=0.1,
+                                      drift_window_s=conditions.DRIFT_WINDOW_S)
         # The guard's team forecast over the same t_r / 10 (a hull's; off: the paper's guard).
         assert sc.guard_params == replace(base.guard_params, team_radius_m=5.0,
                                           team_horizon_tr=conditions.TEAM_HORIZON_TR)
         assert conditions.TEAM_HORIZON_TR == 0.1
-        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, spacing_lookahead_tr=0)
+        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, spacing_lookahead_tr=0,
+                                      drift_window_s=0)
         assert off.guidance == base.guidance
-    assert conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True).guidance == \
+    assert conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', True).guidance == \
         base.guidance
     on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True,
                                  spacing_lookahead_tr=0.3)
     assert on.guidance.spacing_lookahead_tr == 0.3
+
+
+def test_on_a_hull_or_in_a_current_the_guidance_estimates_its_drift():
+    base = load_scenario('s1_n3')
+    assert base.guidance.drift_window_s == 0.0  # the paper's still water
+    assert conditions.DRIFT_WINDOW_S == 60.0
+    for vessel, current, window in (('unicycle', 0.0, 0.0), ('unicycle', 0.5, 60.0),
+                                    ('unicycle', 1.0, 60.0), ('otter', 0.0, 60.0),
+                                    ('cybership2_25m', 0.5, 60.0)):
+        sc = conditions.sea_scenario(base, vessel, current, 'head', False)
+        assert sc.guidance.drift_window_s == window, (vessel, current)
+    # The unicycle in still water keeps the scenario's guidance to the bit (RESULTS.md's).
+    assert conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', False).guidance == \
+        base.guidance
+    for vessel in ('unicycle', 'otter'):
+        sc = conditions.sea_scenario(base, vessel, 0.5, 'cross', True, drift_window_s=20.0)
+        assert sc.guidance.drift_window_s == 20.0
+        off = conditions.sea_scenario(base, vessel, 0.5, 'cross', True, drift_window_s=0.0)
+        assert off.guidance.drift_window_s == 0.0
 
 
 def test_equilibrium_spacing_keeps_one_hull_length_between_the_nearest_at_rest():

@@ -498,3 +498,20 @@ def test_the_unicycle_drifts_at_its_leeway_and_the_wind_key(tmp_path):
     sc = load_scenario(_scenario(tmp_path, environment={
         'wind': {'speed_mps': 8.0, 'direction_deg': 270.0}}))
     assert sc.wind_mps == pytest.approx((8.0, 0.0), abs=1e-12)  # a westerly blows east
+
+
+@pytest.mark.parametrize('name', ['unicycle', 'otter', 'cybership2_25m'])
+def test_the_guidance_s_drift_estimate_from_a_vessel_s_own_states_is_the_current(name):
+    # What a vessel reports (position over ground; heading and speed through the water) is
+    # what usv_guidance.drift needs: held on a heading across a 0.5 m/s current, every model's
+    # estimate settles on the current (a hull's steady sway and the chords aside).
+    from usv_guidance.drift import DriftEstimator
+
+    spec = None if name == 'unicycle' else catalog.spec_of(name)
+    limits = LIMITS if spec is None else UsvLimits(60.0, 0.9 * spec.v_max_mps)
+    v, st = make(name), UsvState(0.0, 0.0, 0.0, 0.0)
+    est, current = DriftEstimator(60.0), (0.0, 0.5)
+    for k in range(6000):  # 600 s, a heading of east at 90 % of the top speed
+        st = v.step(st, Command(limits.v_max_mps, -st.yaw), limits, 0.1, current)
+        d = est.update(0.1 * (k + 1), st.x, st.y, st.yaw, st.speed)
+    assert d == pytest.approx(current, abs=0.02)

@@ -3,8 +3,8 @@
 
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
-            [--spacing paper] [--team-radius M] [--lookahead TR] [--trials 8] [--nominal]
-            [--seed 918] [--jobs N]
+            [--spacing paper] [--team-radius M] [--lookahead TR] [--drift-window S]
+            [--trials 8] [--nominal] [--seed 918] [--jobs N]
             [--out out/sea] [--json]
 
 Every combination of the lists is a condition; each runs ``--trials`` held-out trials
@@ -38,6 +38,10 @@ a paper scenario becomes a scenario of a vessel
 - on a hull the followers' spacing term looks ahead: ``--lookahead`` (default
   :data:`SPACING_LOOKAHEAD_TR` t_r on a hull, 0 on the unicycle) weighs each team mate at
   the pair's closest approach within that many t_r (``GuidanceParams.spacing_lookahead_tr``);
+- on a hull or in a current the guidance estimates its own drift: ``--drift-window``
+  (default :data:`DRIFT_WINDOW_S` s there, 0 on the unicycle in still water) is the window
+  of ``GuidanceParams.drift_window_s``; the guard's rollout then drifts, and the rule layer
+  and the avoiders see the targets in the water's frame;
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
@@ -62,7 +66,8 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
-from usv_sim.lab.experiments.sea_conditions import (hull_radius_m, sea_scenario, SIDES,
+from usv_sim.lab.experiments.sea_conditions import (DRIFT_WINDOW_S, hull_radius_m,
+                                                    sea_scenario, SIDES,
                                                     SPACING_LOOKAHEAD_TR, SPACINGS,
                                                     TEAM_RADIUS_M)
 from usv_sim.lab.progress import Progress
@@ -236,6 +241,10 @@ def main(argv: Optional[List[str]] = None) -> int:
                    help="the followers' spacing look-ahead in t_r (default: "
                         f'{SPACING_LOOKAHEAD_TR:g} on a hull, 0 on the unicycle; 0: the '
                         "paper's Eq. (5) on the present distance)")
+    p.add_argument('--drift-window', type=float, default=None, metavar='S',
+                   help='the window of the own drift estimate [s] (default: '
+                        f'{DRIFT_WINDOW_S:g} on a hull or in a current, 0 on the unicycle in '
+                        'still water; 0: predictions along heading at the log speed)')
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
@@ -257,6 +266,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.lookahead is not None and not (math.isfinite(args.lookahead)
                                                and args.lookahead >= 0.0):
             raise ValueError(f'--lookahead: a finite number >= 0, got {args.lookahead}')
+        if args.drift_window is not None and not (math.isfinite(args.drift_window)
+                                                  and args.drift_window >= 0.0):
+            raise ValueError(f'--drift-window: a finite number >= 0, got {args.drift_window}')
         if args.trials < 1:
             raise ValueError(f'--trials: at least 1, got {args.trials}')
         bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
@@ -270,7 +282,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                 for side in (sides if c else sides[:1]):
                     for noise in noises:
                         sc = sea_scenario(base, vessel, c, side, noise, args.spacing,
-                                          args.team_radius, args.lookahead)
+                                          args.team_radius, args.lookahead,
+                                          args.drift_window)
                         j = _same_as(sc, seen)
                         if j is None:
                             j = len(payloads)

@@ -52,6 +52,14 @@ hull takes to turn one radian at the paper's omega_max = 10 / t_r (the 25 m Cybe
 the hulls can still answer it. Fixed by that reasoning before any run with it; measured in
 docs/VESSELS.md."""
 
+DRIFT_WINDOW_S = 60.0
+"""``GuidanceParams.drift_window_s`` on a hull or in a current (0 on the unicycle in still
+water, the paper's setting): the own drift over the last 60 s of the own track enters the
+guard's rollout, and the rule layer and the avoiders see the targets in the water's frame.
+60 s because under :data:`NOISE`'s GNSS-like error (1.5 m, 20 s) the estimate's error is
+then 0.035 m/s per axis (``usv_guidance.drift``), and a harbor's current changes over
+minutes. Fixed by that reasoning before any run with it; measured in docs/VESSELS.md."""
+
 SPACINGS = ('paper', 'turning', 'hulls', 'equilibrium')
 """The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
 
@@ -157,7 +165,8 @@ def route_bearing_deg(scenario: Scenario) -> float:
 def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                  noise: bool, spacing: str = 'paper',
                  team_radius_m: Optional[float] = None,
-                 spacing_lookahead_tr: Optional[float] = None) -> Scenario:
+                 spacing_lookahead_tr: Optional[float] = None,
+                 drift_window_s: Optional[float] = None) -> Scenario:
     """
     Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
 
@@ -167,6 +176,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         :data:`TEAM_RADIUS_M` on a hull, 0 on the unicycle).
     :param spacing_lookahead_tr: the followers' look-ahead of the spacing term, in t_r
         (None: :data:`SPACING_LOOKAHEAD_TR` on a hull, the scenario's on the unicycle).
+    :param drift_window_s: the window of the own drift's estimate [s] (None:
+        :data:`DRIFT_WINDOW_S` on a hull or in a current, the scenario's otherwise).
     """
     usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
     d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing, len(base.usvs),
@@ -178,6 +189,10 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         spacing_lookahead_tr = SPACING_LOOKAHEAD_TR
     if spacing_lookahead_tr is not None:
         guidance = replace(guidance, spacing_lookahead_tr=float(spacing_lookahead_tr))
+    if drift_window_s is None and (vessel != UNICYCLE or current_mps != 0.0):
+        drift_window_s = DRIFT_WINDOW_S
+    if drift_window_s is not None:
+        guidance = replace(guidance, drift_window_s=float(drift_window_s))
     if vessel != UNICYCLE:
         v_max = min(max(u.limits.v_max_mps for u in usvs),
                     CRUISE_SHARE * spec_of(vessel).v_max_mps)
