@@ -60,6 +60,34 @@ def test_the_window_slides_onto_a_new_current():
     assert d == pytest.approx((0.0, 0.8), abs=1e-9)  # 60 s on, the window holds the new one
 
 
+def test_the_window_starts_at_the_newest_sample_at_least_w_old():
+    # Samples every second, W = 2 s, the log speed changing every step; a drift of 0.2 m/s
+    # north to t = 5 s, 0.6 m/s after. At t = 6 the window is [4, 6] (a sample exactly W old
+    # starts it): half of each; at t = 8, [6, 8]: the new drift alone.
+    est, x, y = DriftEstimator(2.0), 0.0, 0.0
+    out, u_prev = {}, 0.0
+    for k in range(9):
+        u = 1.0 + 0.3 * k + 0.2 * (k % 3)
+        if k:
+            x += 0.5 * (u_prev + u)
+            y += 0.2 if k <= 5 else 0.6
+        out[k] = est.update(float(k), x, y, 0.0, u)
+        u_prev = u
+    assert out[1] == out[0] == (0.0, 0.0)  # the track spans 1 s of the 2
+    assert out[2] == pytest.approx((0.0, 0.2), abs=1e-12)
+    assert out[6] == pytest.approx((0.0, 0.4), abs=1e-12)
+    assert out[7] == pytest.approx((0.0, 0.6), abs=1e-12)
+    assert out[8] == pytest.approx((0.0, 0.6), abs=1e-12)
+
+
+def test_a_window_shorter_than_a_step_spans_one_step():
+    est = DriftEstimator(0.5)  # a window under one second, and one under a step
+    assert est.update(0.0, 0.0, 0.0, 0.0, 1.0) == (0.0, 0.0)
+    assert est.update(1.0, 1.0, 0.3, 0.0, 1.0) == pytest.approx((0.0, 0.3))
+    assert est.update(2.0, 2.0, 0.0, 0.0, 1.0) == pytest.approx((0.0, -0.3))
+    assert est.update(3.0, 3.5, 0.0, 0.0, 2.0) == pytest.approx((0.0, 0.0))
+
+
 def test_the_heading_s_mean_goes_the_short_way_round_across_pi():
     est = DriftEstimator(10.0)
     x = 0.0

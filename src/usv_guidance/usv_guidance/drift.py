@@ -49,10 +49,9 @@ class DriftEstimator:
                 and window_s > 0.0):
             raise ValueError(f'window_s must be a finite number > 0, got {window_s!r}')
         self.window_s = float(window_s)
-        # Per sample: time [s], position [m], and the through-water displacement from the
-        # previous sample [m] (0 for the first).
-        self._track: Deque[Tuple[float, float, float, float, float]] = deque()
-        self._last: Tuple[float, float] = (math.nan, math.nan)  # yaw, speed of the newest
+        # Per sample: time [s], position [m], heading [rad], log speed [m/s], and the
+        # through-water displacement from the previous sample [m] (0 for the first).
+        self._track: Deque[Tuple[float, float, float, float, float, float, float]] = deque()
         self._water = [0.0, 0.0]  # the through-water displacement over the track [m]
         self.drift: Vector = (0.0, 0.0)
 
@@ -65,24 +64,25 @@ class DriftEstimator:
         """
         if not all(math.isfinite(v) for v in (t_s, x, y, yaw, speed)):
             return self.drift
-        if self._track and t_s <= self._track[-1][0]:
+        if not self._track:
+            self._track.append((t_s, x, y, yaw, speed, 0.0, 0.0))
             return self.drift
-        wx = wy = 0.0
-        if self._track:
-            dt = t_s - self._track[-1][0]
-            yaw0, speed0 = self._last
-            mean_yaw = yaw0 + 0.5 * wrap_to_pi(yaw - yaw0)
-            mean_speed = 0.5 * (speed0 + speed)
-            wx, wy = mean_speed * math.cos(mean_yaw) * dt, mean_speed * math.sin(mean_yaw) * dt
-        self._track.append((t_s, x, y, wx, wy))
+        t_prev, _, _, yaw0, speed0 = self._track[-1][:5]
+        if t_s <= t_prev:
+            return self.drift
+        dt = t_s - t_prev
+        mean_yaw = yaw0 + 0.5 * wrap_to_pi(yaw - yaw0)
+        mean_speed = 0.5 * (speed0 + speed)
+        wx, wy = mean_speed * math.cos(mean_yaw) * dt, mean_speed * math.sin(mean_yaw) * dt
+        self._track.append((t_s, x, y, yaw, speed, wx, wy))
         self._water[0] += wx
         self._water[1] += wy
-        self._last = (yaw, speed)
-        # Keep the newest sample at least W old as the window's start.
-        while len(self._track) > 2 and self._track[1][0] <= t_s - self.window_s:
+        # The window starts at the newest sample at least W old (the newest sample itself
+        # never is: W > 0, so the track keeps two).
+        while self._track[1][0] <= t_s - self.window_s:
             self._track.popleft()
-            self._water[0] -= self._track[0][3]
-            self._water[1] -= self._track[0][4]
+            self._water[0] -= self._track[0][5]
+            self._water[1] -= self._track[0][6]
         t0, x0, y0 = self._track[0][:3]
         span = t_s - t0
         if span < self.window_s:
