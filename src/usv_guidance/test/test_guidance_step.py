@@ -282,3 +282,20 @@ def test_the_avoider_gets_the_cap_the_clock_and_the_land_and_the_guard_its_headi
             acted += 1
             assert gargs[1] is command and gargs[2] == dpsi  # the guard checks what it steers
     assert len(calls) == 5 and acted >= 1
+
+
+def test_the_guard_looks_out_to_its_lookout_and_the_field_to_d():
+    # d = 150 m (the default); obstacles at 100, 400 and 900 m, in id order 9, 7, 8.
+    me = {1: UsvState(0.0, 0.0, 0.0, 3.0)}
+    seen = [obs(9, 100.0, 0.0), obs(7, 0.0, 400.0), obs(8, -900.0, 0.0)]
+    for lookout, watched in ((0.0, [9]), (100.0, [9]), (400.0, [7, 9]), (1000.0, [7, 8, 9])):
+        g = guidance(guard=GuardParams(lookout_m=lookout), clearance={7: 20.0})
+        checks = watch(g.guard, 'check')
+        out = g.step(me, seen)
+        assert [t.obstacle_id for t in out.obstacles] == [9]  # the field: within d only
+        (args, _, _), = checks
+        assert [(m.x, m.y) for m in args[3]] == [
+            {7: (0.0, 400.0), 8: (-900.0, 0.0), 9: (100.0, 0.0)}[k] for k in watched]
+        assert args[4] == [20.0 if k == 7 else 0.0 for k in watched]
+    with pytest.raises(ValueError, match='lookout_m must be >= 0'):
+        GuardParams(lookout_m=-1.0)

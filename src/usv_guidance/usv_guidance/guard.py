@@ -80,6 +80,11 @@ class GuardParams:
     :ivar team_horizon_tr: team mates are predicted over this many t_r (> 0; past
         ``horizon_tr``, the whole horizon): the field keeps re-steering them, so a long
         straight-line forecast of a mate is a false alarm more often than a warning.
+    :ivar lookout_m: the guard checks every obstacle detected within this range of the USV
+        [m] (centre distance), or within the field's d if that is larger; 0 (the default):
+        within d, what the field sees. A hull that turns slowly needs warning from farther
+        than the paper's d (docs/VESSELS.md: the 25 m CyberShip II meets an 8 m/s obstacle
+        13 s after it enters d = 130 m); ``usv-sea`` sets its radar's range on a ship.
     """
 
     radius_m: float = 30.0
@@ -94,6 +99,7 @@ class GuardParams:
     land_margin_m: float = 10.0
     team_radius_m: float = 0.0
     team_horizon_tr: float = 1.0
+    lookout_m: float = 0.0
 
     def __post_init__(self) -> None:
         """Refuse values out of range, naming the field."""
@@ -108,7 +114,8 @@ class GuardParams:
                 raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
         if int(self.speed_levels) != self.speed_levels or self.speed_levels < 2:
             raise ValueError(f'speed_levels must be an integer >= 2, got {self.speed_levels}')
-        for name in ('port_penalty', 'land_margin_m', 'cpa_extension_tr', 'team_radius_m'):
+        for name in ('port_penalty', 'land_margin_m', 'cpa_extension_tr', 'team_radius_m',
+                     'lookout_m'):
             if getattr(self, name) < 0.0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         if not 0.0 < self.inside_ratio <= 1.0:

@@ -380,10 +380,11 @@ class UsvGuidance:
         if self.guard is not None and me.is_finite():
             # (A state of its own that is not finite has the gentle stop already; the guard
             # cannot roll out from an unknown state.)
-            motions = [self._tracks[t.obstacle_id].motion() for t in terms]
+            watched = self._watched(x, y, latest, self.guard.params.lookout_m)
+            motions = [self._tracks[oid].motion() for oid in watched]
             mates = self._mates(team, drift)
             verdict = self.guard.check(me, nominal, error, motions,
-                                       [t.clearance_m for t in terms],
+                                       [self._clearance.get(oid, 0.0) for oid in watched],
                                        [m for _, m in mates],
                                        [self._team_clearance.get(k, 0.0) for k, _ in mates],
                                        drift)
@@ -416,6 +417,18 @@ class UsvGuidance:
                 vy - s.speed * math.sin(s.yaw), horizon)
             out.append((me.x - dx, me.y - dy))
         return out
+
+    def _watched(self, x: float, y: float, latest: Mapping[int, ObstacleObservation],
+                 lookout_m: float) -> List[int]:
+        """
+        Return the ids of the obstacles the guard checks this tick, sorted.
+
+        Those detected this tick within ``lookout_m`` of (x, y), or within the field's d if
+        that is larger (centre distances): with ``lookout_m`` 0, exactly the field's terms.
+        """
+        limit = max(lookout_m, self.params.fov_radius_m)
+        return [oid for oid in sorted(latest)
+                if math.hypot(x - latest[oid].x, y - latest[oid].y) <= limit]
 
     def _mates(self, team: Mapping[int, UsvState],
                drift: Tuple[float, float] = (0.0, 0.0)) -> List[Tuple[int, Motion]]:

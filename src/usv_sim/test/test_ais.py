@@ -72,3 +72,28 @@ def test_the_scenario_keys(tmp_path):
                      ({'guidance': {'colregs': 'yes'}}, 'guidance.colregs')):
         with pytest.raises(ScenarioError, match=key.replace('.', r'\.')):
             load_scenario(short_scenario(tmp_path, **bad))
+
+
+def test_a_radar_range_of_its_own_detects_beyond_the_field_s_d(tmp_path):
+    from usv_sim.sim.runner import scenario_path
+    from usv_sim.sim.world import World
+
+    sc = load_scenario(short_scenario(tmp_path, sensing={'radar_range_m': 5000.0}))
+    assert sc.sensing.radar_range_m == 5000.0
+    assert load_scenario('s1_n3').sensing.radar_range_m == 0.0  # the paper's d
+    with pytest.raises(ScenarioError, match=r'sensing\.radar_range_m'):
+        load_scenario(short_scenario(tmp_path, sensing={'radar_range_m': -1.0}))
+    base = load_scenario('s1_n3')
+    path = scenario_path(base)
+    near, far = World(base, path).observe(), World(sc, path).observe()
+    d = base.guidance.fov_radius_m
+    for i, s in far.truth.items():
+        for o_id, o in far.obstacles:
+            r = math.hypot(o.x - s.x, o.y - s.y)
+            seen_far = [det.obstacle_id for det in far.detections[i]]
+            seen_near = [det.obstacle_id for det in near.detections[i]]
+            assert (o_id in seen_far) == (r <= 5000.0)
+            assert (o_id in seen_near) == (r <= d)
+    # At the start every obstacle is beyond d and within 5 km: the radar alone sees them.
+    assert all(near.detections[i] == [] for i in near.truth)
+    assert all(len(far.detections[i]) == len(far.obstacles) for i in far.truth)

@@ -67,6 +67,8 @@ def test_the_summary_of_a_condition():
     (['--lookahead', 'inf'], '--lookahead'),
     (['--drift-window', '-1'], '--drift-window'),
     (['--drift-window', 'nan'], '--drift-window'),
+    (['--radar-range', '-5'], '--radar-range'),
+    (['--radar-range', 'inf'], '--radar-range'),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
     assert sea.main(argv + ['--out', str(tmp_path / 'out')]) == 2
@@ -202,7 +204,8 @@ def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_
         assert sc.team_clearance(1) == {u.usv_id: length for u in sc.usvs if u.usv_id != 1}
         ref = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True)
         assert ref.guard_params == base.guard_params and ref.guard_params.team_radius_m == 0
-        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, team_radius_m=0.0)
+        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, team_radius_m=0.0,
+                                      radar_m=0.0)
         assert off.guard_params == base.guard_params
         on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True, team_radius_m=2.5)
         assert on.guard_params.team_radius_m == 2.5
@@ -212,20 +215,21 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
     base = load_scenario('s1_n3')
     assert base.guidance.spacing_lookahead_tr == 0.0  # the paper's Eq. (5)
     for ship in ('otter', 'cybership2_25m'):
-        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', True)
+        sc = conditions.sea_scenario(base, ship, 0.5, 'cross', False)
         assert sc.guidance.spacing_lookahead_tr == conditions.SPACING_LOOKAHEAD_TR > 0.0
         assert sc.guidance == replace(base.guidance, spacing_lookahead_tr=0.1,
                                       drift_window_s=conditions.DRIFT_WINDOW_S)
         # The guard's team forecast over the same t_r / 10 (a hull's; off: the paper's guard).
         assert sc.guard_params == replace(base.guard_params, team_radius_m=5.0,
-                                          team_horizon_tr=conditions.TEAM_HORIZON_TR)
+                                          team_horizon_tr=conditions.TEAM_HORIZON_TR,
+                                          lookout_m=conditions.radar_range_m(ship))
         assert conditions.TEAM_HORIZON_TR == 0.1
-        off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, spacing_lookahead_tr=0,
+        off = conditions.sea_scenario(base, ship, 0.5, 'cross', False, spacing_lookahead_tr=0,
                                       drift_window_s=0)
         assert off.guidance == base.guidance
-    assert conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', True).guidance == \
+    assert conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', False).guidance == \
         base.guidance
-    on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True,
+    on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', False,
                                  spacing_lookahead_tr=0.3)
     assert on.guidance.spacing_lookahead_tr == 0.3
 
@@ -247,6 +251,46 @@ def test_on_a_hull_or_in_a_current_the_guidance_estimates_its_drift():
         assert sc.guidance.drift_window_s == 20.0
         off = conditions.sea_scenario(base, vessel, 0.5, 'cross', True, drift_window_s=0.0)
         assert off.guidance.drift_window_s == 0.0
+
+
+def test_a_ship_sized_hull_detects_with_a_ship_s_radar_and_its_guard_looks_out_as_far():
+    base = load_scenario('s1_n3')
+    assert conditions.RADAR_RANGE_M == 1852.0 and conditions.SHIP_LENGTH_M == 20.0
+    assert spec_of('cybership2_25m').length_m >= 20.0 > spec_of('otter').length_m
+    ship = conditions.sea_scenario(base, 'cybership2_25m', 0.5, 'cross', True)
+    assert ship.sensing.radar_range_m == ship.guard_params.lookout_m == 1852.0
+    assert ship.guidance.fov_radius_m == base.guidance.fov_radius_m  # the field keeps d
+    assert ship.sensing == replace(conditions.sea_scenario(base, 'cybership2_25m', 0.5,
+                                                           'cross', True, radar_m=0).sensing,
+                                   radar_range_m=1852.0)
+    for vessel in ('otter', 'unicycle'):
+        sc = conditions.sea_scenario(base, vessel, 0.5, 'cross', True)
+        assert sc.sensing.radar_range_m == 0.0 and sc.guard_params.lookout_m == 0.0
+    wide = conditions.sea_scenario(base, 'otter', 0.0, 'cross', False, radar_m=500.0)
+    assert wide.sensing.radar_range_m == wide.guard_params.lookout_m == 500.0
+    off = conditions.sea_scenario(base, 'cybership2_25m', 0.0, 'cross', False, radar_m=0.0)
+    assert off.sensing == base.sensing and off.guard_params.lookout_m == 0.0
+
+
+def test_noisy_detections_are_tracked_by_the_imm_and_exact_ones_by_the_paper_s_cubic():
+    base = load_scenario('s1_n3')
+    assert base.guidance.prediction_model == 'cubic' and conditions.NOISY_TRACKER == 'imm'
+    for vessel in ('unicycle', 'otter', 'cybership2_25m'):
+        noisy = conditions.sea_scenario(base, vessel, 0.5, 'cross', True)
+        assert noisy.guidance.prediction_model == 'imm'
+        assert noisy.guidance.track_meas_std_m == conditions.NOISE['noise_std_m'] == 2.0
+        exact = conditions.sea_scenario(base, vessel, 0.5, 'cross', False)
+        assert exact.guidance.prediction_model == 'cubic'
+        assert exact.guidance.track_meas_std_m == base.guidance.track_meas_std_m
+    kf = conditions.sea_scenario(base, 'otter', 0.0, 'cross', True, tracker='kf')
+    assert kf.guidance.prediction_model == 'kf' and kf.guidance.track_meas_std_m == 2.0
+    cubic = conditions.sea_scenario(base, 'otter', 0.0, 'cross', True, tracker='cubic')
+    assert cubic.guidance.prediction_model == 'cubic'
+    assert cubic.guidance.track_meas_std_m == base.guidance.track_meas_std_m
+    # Exact detections and a tracker asked for: the scenario's detection noise stays.
+    asked = conditions.sea_scenario(base, 'otter', 0.0, 'cross', False, tracker='imm')
+    assert asked.guidance.prediction_model == 'imm'
+    assert asked.guidance.track_meas_std_m == base.guidance.track_meas_std_m
 
 
 def test_equilibrium_spacing_keeps_one_hull_length_between_the_nearest_at_rest():

@@ -21,7 +21,8 @@ detection within d, as a ship's AIS receiver has it: every target within ``ais_r
 the report is of where the target was that long ago, stamped then; its position is taken
 back along its present course and speed, exact for a target holding both). Within d the
 radar's detection is the report, as before. The guidance's field still acts only within d;
-the tracks (EAW's prediction, the guard, the rule-aware mode) take every report.
+the tracks (EAW's prediction, the rule-aware mode) take every report, the guard those within
+its ``lookout_m`` (default d).
 """
 
 from dataclasses import dataclass
@@ -45,6 +46,11 @@ class SensingConfig:
     :ivar ais_latency_s: age of an AIS report when it arrives [s].
     :ivar latency_s: age of a detection within d when it arrives [s]: it is delivered that
         many seconds (rounded to ticks) after it was made, stamped when it was made.
+    :ivar radar_range_m: the radar's range [m] (beyond the paper; 0, the default: the
+        field's d, ``fov_radius_m``, as the paper detects). A ship's radar sees a small craft
+        at nautical miles (IMO MSC.192(79), Table 2: a 10 m vessel without a radar reflector
+        at 2 NM, X-band, clutter-free); the field still acts only within d, and "d" in this
+        module's text is this range where it is set.
     """
 
     noise_std_m: float = 0.0
@@ -54,6 +60,7 @@ class SensingConfig:
     ais_drop_probability: float = 0.0
     ais_latency_s: float = 0.0
     latency_s: float = 0.0
+    radar_range_m: float = 0.0
 
 
 @dataclass(frozen=True)

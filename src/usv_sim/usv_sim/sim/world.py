@@ -223,7 +223,8 @@ class World:
                     for i, s in estimates.items()}
         ob_states = [o.state for o in self.obstacles]
         ob_ids = [o.obstacle_id for o in self.obstacles]
-        fov = self.scenario.guidance.fov_radius_m
+        # The radar's range: the field's d unless the sensing sets one of its own.
+        fov = self.scenario.sensing.radar_range_m or self.scenario.guidance.fov_radius_m
         if self._latency_ticks > 0:
             detections = self._delayed_detections(truth, ob_states, ob_ids, fov, errors)
         else:

@@ -4,6 +4,7 @@
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
             [--spacing paper] [--team-radius M] [--lookahead TR] [--drift-window S]
+            [--radar-range M] [--tracker cubic|kf|imm]
             [--trials 8] [--nominal] [--seed 918] [--jobs N]
             [--out out/sea] [--json]
 
@@ -42,6 +43,11 @@ a paper scenario becomes a scenario of a vessel
   (default :data:`DRIFT_WINDOW_S` s there, 0 on the unicycle in still water) is the window
   of ``GuidanceParams.drift_window_s``; the guard's rollout then drifts, and the rule layer
   and the avoiders see the targets in the water's frame;
+- a ship-sized hull (:data:`SHIP_LENGTH_M` m or longer) detects with a ship's radar of
+  :data:`RADAR_RANGE_M` m (``--radar-range``), and its guard looks out as far; the field
+  keeps the paper's d;
+- noise on, the guidance tracks with :data:`NOISY_TRACKER` (``--tracker``; the paper's cubic
+  fit with exact detections);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
   of 0.02 rad (1.1 deg), both Gauss-Markov with a 20 s correlation time; the radar's
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
@@ -64,10 +70,12 @@ import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 
 from usv_guidance.params import METHODS, PAPER_METHODS
+from usv_guidance.tracking import TRACKERS
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
 from usv_sim.lab.experiments.sea_conditions import (DRIFT_WINDOW_S, hull_radius_m,
-                                                    sea_scenario, SIDES,
+                                                    NOISY_TRACKER, RADAR_RANGE_M, sea_scenario,
+                                                    SHIP_LENGTH_M, SIDES,
                                                     SPACING_LOOKAHEAD_TR, SPACINGS,
                                                     TEAM_RADIUS_M)
 from usv_sim.lab.progress import Progress
@@ -245,6 +253,13 @@ def main(argv: Optional[List[str]] = None) -> int:
                    help='the window of the own drift estimate [s] (default: '
                         f'{DRIFT_WINDOW_S:g} on a hull or in a current, 0 on the unicycle in '
                         'still water; 0: predictions along heading at the log speed)')
+    p.add_argument('--radar-range', type=float, default=None, metavar='M',
+                   help="the radar's range and the guard's look-out [m] (default: "
+                        f'{RADAR_RANGE_M:g} on a hull of {SHIP_LENGTH_M:g} m or longer, the '
+                        "scenario's d otherwise; 0: d)")
+    p.add_argument('--tracker', default=None, choices=('cubic',) + TRACKERS,
+                   help="the guidance's prediction model (default: "
+                        f"{NOISY_TRACKER} with noise on, the scenario's cubic otherwise)")
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
@@ -269,6 +284,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         if args.drift_window is not None and not (math.isfinite(args.drift_window)
                                                   and args.drift_window >= 0.0):
             raise ValueError(f'--drift-window: a finite number >= 0, got {args.drift_window}')
+        if args.radar_range is not None and not (math.isfinite(args.radar_range)
+                                                 and args.radar_range >= 0.0):
+            raise ValueError(f'--radar-range: a finite number >= 0, got {args.radar_range}')
         if args.trials < 1:
             raise ValueError(f'--trials: at least 1, got {args.trials}')
         bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
@@ -283,7 +301,8 @@ def main(argv: Optional[List[str]] = None) -> int:
                     for noise in noises:
                         sc = sea_scenario(base, vessel, c, side, noise, args.spacing,
                                           args.team_radius, args.lookahead,
-                                          args.drift_window)
+                                          args.drift_window, args.radar_range,
+                                          args.tracker)
                         j = _same_as(sc, seen)
                         if j is None:
                             j = len(payloads)

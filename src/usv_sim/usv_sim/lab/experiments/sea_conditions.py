@@ -9,6 +9,7 @@ import numpy as np
 from usv_guidance.metrics import nearest_distances
 from usv_guidance.params import GuidanceParams
 from usv_guidance.potentials import team_equilibrium
+from usv_guidance.tracking import TRACKERS
 from usv_msgs_py.domain import UsvLimits
 from usv_sim.sim.runner import check_scenario, scenario_path
 from usv_sim.sim.scenario import Scenario, ScenarioError, UsvSpec
@@ -59,6 +60,37 @@ guard's rollout, and the rule layer and the avoiders see the targets in the wate
 60 s because under :data:`NOISE`'s GNSS-like error (1.5 m, 20 s) the estimate's error is
 then 0.035 m/s per axis (``usv_guidance.drift``), and a harbor's current changes over
 minutes. Fixed by that reasoning before any run with it; measured in docs/VESSELS.md."""
+
+NOISY_TRACKER = 'imm'
+"""The guidance's tracker with ``--noise on`` (``GuidanceParams.prediction_model``; its
+detection noise ``track_meas_std_m`` the noise's 2 m): the interacting multiple model of
+constant velocity and the coordinated turn (``usv_guidance.tracking``), for EAW's prediction
+and the guard alike. The paper's cubic fit of 20 detections over 2 s differentiates 2 m of
+detection noise into velocity errors of tens of m/s (on the development seed a straight
+8 m/s obstacle was estimated at (-31, -6), (29, -6) and (2, 1) m/s within a minute), and a
+guard that reads it may judge a maneuver safe against an obstacle it believes stopped. Fixed
+by that reasoning (exact detections keep the cubic, which is then exact on a straight line)
+before any run with it."""
+
+SHIP_LENGTH_M = 20.0
+"""A hull this long or longer carries a ship's radar (:data:`RADAR_RANGE_M`)."""
+RADAR_RANGE_M = 1852.0
+"""A ship's radar range in ``usv-sea`` [m]: 1 nautical mile, half of what IMO's performance
+standard asks of an X-band radar for a 10 m craft without a radar reflector in clutter-free
+conditions (MSC.192(79), Table 2: 2 NM, antenna 15 m above the sea), for a harbor's clutter
+and a lower antenna. The detection (``sensing.radar_range_m``) and the guard's look-out
+(``GuardParams.lookout_m``) reach that far; the field keeps the paper's d. Smaller hulls (the
+Otter) keep the paper's d for both. Fixed by that standard before any run with it; why a
+ship needs it: docs/VESSELS.md (the 25 m CyberShip II meets an 8 m/s obstacle 13 s after it
+enters d)."""
+
+
+def radar_range_m(vessel: str) -> float:
+    """Return a vessel's radar range in ``usv-sea`` [m] (0: the scenario's d)."""
+    if vessel == UNICYCLE or spec_of(vessel).length_m < SHIP_LENGTH_M:
+        return 0.0
+    return RADAR_RANGE_M
+
 
 SPACINGS = ('paper', 'turning', 'hulls', 'equilibrium')
 """The team's spacing on a hull (``--spacing``, :func:`team_spacing_m`)."""
@@ -166,7 +198,9 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                  noise: bool, spacing: str = 'paper',
                  team_radius_m: Optional[float] = None,
                  spacing_lookahead_tr: Optional[float] = None,
-                 drift_window_s: Optional[float] = None) -> Scenario:
+                 drift_window_s: Optional[float] = None,
+                 radar_m: Optional[float] = None,
+                 tracker: Optional[str] = None) -> Scenario:
     """
     Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
 
@@ -178,6 +212,10 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         (None: :data:`SPACING_LOOKAHEAD_TR` on a hull, the scenario's on the unicycle).
     :param drift_window_s: the window of the own drift's estimate [s] (None:
         :data:`DRIFT_WINDOW_S` on a hull or in a current, the scenario's otherwise).
+    :param radar_m: the radar's range and the guard's look-out [m] (None:
+        :func:`radar_range_m`; 0: the scenario's d).
+    :param tracker: the guidance's ``prediction_model`` (None: :data:`NOISY_TRACKER` with
+        noise on, the scenario's otherwise).
     """
     usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
     d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing, len(base.usvs),
@@ -206,6 +244,12 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
     direction = math.radians(route_bearing_deg(base) + SIDES[side])
     current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
     sensing, navigation = base.sensing, base.navigation
+    if tracker is None and noise:
+        tracker = NOISY_TRACKER
+    if tracker is not None and tracker != guidance.prediction_model:
+        guidance = replace(guidance, prediction_model=tracker)
+        if tracker in TRACKERS and noise:
+            guidance = replace(guidance, track_meas_std_m=NOISE['noise_std_m'])
     if noise:
         navigation = NOISE['navigation']
         sensing = replace(sensing, noise_std_m=NOISE['noise_std_m'],
@@ -218,6 +262,10 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
     if team_radius_m is None:
         team_radius_m = 0.0 if vessel == UNICYCLE else TEAM_RADIUS_M
     guard = replace(base.guard_params, team_radius_m=float(team_radius_m))
+    radar = radar_range_m(vessel) if radar_m is None else float(radar_m)
+    if radar > 0.0:
+        sensing = replace(sensing, radar_range_m=radar)
+        guard = replace(guard, lookout_m=radar)
     if vessel != UNICYCLE and team_radius_m > 0.0:
         guard = replace(guard, team_horizon_tr=TEAM_HORIZON_TR)
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,

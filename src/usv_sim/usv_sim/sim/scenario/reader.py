@@ -304,7 +304,7 @@ def load_scenario(name_or_path: str) -> Scenario:
         raise top.error('obstacles', f'obstacle ids must be unique, got {oids}')
     sensing = top.sub('sensing', ('noise_std_m', 'drop_probability', 'ais_range_m',
                                   'ais_noise_std_m', 'ais_drop_probability', 'ais_latency_s',
-                                  'latency_s'))
+                                  'latency_s', 'radar_range_m'))
     path_file = top.raw('path_file')
     if path_file is not None:
         path_file = top.string('path_file')
@@ -339,7 +339,8 @@ def load_scenario(name_or_path: str) -> Scenario:
             ais_drop_probability=sensing.number('ais_drop_probability', 0.0, lo=0.0,
                                                 hi=0.999),
             ais_latency_s=sensing.number('ais_latency_s', 0.0, lo=0.0, hi=60.0),
-            latency_s=sensing.number('latency_s', 0.0, lo=0.0, hi=60.0)),
+            latency_s=sensing.number('latency_s', 0.0, lo=0.0, hi=60.0),
+            radar_range_m=sensing.number('radar_range_m', 0.0, lo=0.0)),
         navigation=NavigationConfig(
             position_noise_std_m=nav.number('position_noise_std_m', 0.0, lo=0.0, hi=1000.0),
             heading_noise_std_rad=nav.number('heading_noise_std_rad', 0.0, lo=0.0, hi=math.pi),

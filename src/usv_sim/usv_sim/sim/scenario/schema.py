@@ -55,8 +55,10 @@ Schema (defaults in brackets)::
                                    horizon, offsets, ... and close_quarters_m)
     sensing: {noise_std_m [0], drop_probability [0],     the radar-like detection within d
               ais_range_m [0: off], ais_noise_std_m [0], ais_drop_probability [0],
-              ais_latency_s [0], latency_s [0]}   AIS reports beyond d; latency_s delays
-                                   the detections within d (usv_sim.sim.sensing)
+              ais_latency_s [0], latency_s [0],
+              radar_range_m [0: d]}   AIS reports beyond d; latency_s delays
+                                   the detections within d; radar_range_m detects
+                                   farther than the field's d (usv_sim.sim.sensing)
     navigation: {position_noise_std_m [0], heading_noise_std_rad [0],
                  correlation_time_s [0: white]}   own GNSS and compass errors, a
                                    Gauss-Markov process per USV (usv_sim.sim.sensing)
