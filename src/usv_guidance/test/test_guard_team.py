@@ -109,3 +109,40 @@ def test_the_team_horizon_includes_its_last_step_and_a_small_radius_counts():
     assert g.times[11] == LIMITS.t_r_s
     verdict = g.check(ME, STRAIGHT, 0.0, [], team=[mate])
     assert verdict.state == 'safe' and verdict.predicted_min_m == pytest.approx(0.9)
+
+
+def test_a_held_maneuver_is_kept_while_safe_for_hold_s_then_the_field_again():
+    buoy = [Motion(0.0, 40.0, 0.0, 0.0, 0.0)]  # 40 m ahead: straight on is unsafe
+    g = guard(hold_s=10.0)
+    first = g.check(ME, STRAIGHT, 0.0, buoy)
+    assert first.state == 'safe' and first.command.yaw_rate < 0.0  # starboard first
+    psi, speed, until = g._held
+    assert until == ME.stamp_ns + 10 * 10 ** 9 and speed == first.command.speed
+    assert psi < NORTH  # the chosen heading, in the map frame
+    away = Command(speed=5.0, yaw_rate=-1.0)  # the field now turns hard to starboard: safe
+    later = UsvState(0.0, 0.0, NORTH, 5.0, 0.0, ME.stamp_ns + 4 * 10 ** 9)
+    assert guard().check(later, away, -math.pi / 2, buoy).state == 'pass'  # no hold
+    kept = g.check(later, away, -math.pi / 2, buoy)
+    assert kept.state == 'safe' and kept.command.speed == first.command.speed
+    assert kept.command.yaw_rate == pytest.approx(first.command.yaw_rate, abs=1e-12)
+    # Turned part of the way to the held heading: steered for the rest of it (k_heading 1).
+    turned = UsvState(0.0, 0.0, psi + 0.2, 5.0, 0.0, later.stamp_ns)
+    assert g.check(turned, away, -math.pi / 2, buoy).command.yaw_rate == pytest.approx(-0.2)
+    # After hold_s the field's command is judged afresh, and passes.
+    done = UsvState(0.0, 0.0, NORTH, 5.0, 0.0, until + 1)
+    assert g.check(done, away, -math.pi / 2, buoy).state == 'pass' and g._held is None
+
+
+def test_a_held_maneuver_that_turns_unsafe_is_dropped_for_a_new_choice():
+    g = guard(hold_s=30.0)
+    first = g.check(ME, STRAIGHT, 0.0, [Motion(0.0, 40.0, 0.0, 0.0, 0.0)])
+    psi = g._held[0]
+    # A vessel now coming down the held heading: the held maneuver is unsafe.
+    ahead = (60.0 * math.cos(psi), 60.0 * math.sin(psi))
+    threat = [Motion(0.0, 40.0, 0.0, 0.0, 0.0),
+              Motion(ahead[0], ahead[1], -6.0 * math.cos(psi), -6.0 * math.sin(psi), 0.0)]
+    soon = UsvState(0.0, 0.0, NORTH, 5.0, 0.0, ME.stamp_ns + 10 ** 9)
+    again = g.check(soon, STRAIGHT, 0.0, threat)
+    assert again.state in ('safe', 'emergency')
+    assert g._held is None or g._held[0] != pytest.approx(psi)
+    assert first.state == 'safe'

@@ -48,6 +48,7 @@ from typing import Callable, Optional, Sequence, Tuple
 import numpy as np
 from usv_guidance.prediction import arc_points, Motion
 from usv_msgs_py.domain import Command, UsvLimits, UsvState
+from usv_msgs_py.geometry import wrap_to_pi
 
 GUARD_STATES = ('off', 'pass', 'safe', 'emergency')
 """What the guard did in a tick: not asked, let the command pass, replaced it by a safe one,
@@ -85,6 +86,13 @@ class GuardParams:
         within d, what the field sees. A hull that turns slowly needs warning from farther
         than the paper's d (docs/VESSELS.md: the 25 m CyberShip II meets an 8 m/s obstacle
         13 s after it enters d = 130 m); ``usv-sea`` sets its radar's range on a ship.
+    :ivar hold_s: once the guard has replaced the command, it keeps steering for the heading
+        (in the map frame) and speed of the maneuver it chose for this long [s] while that
+        maneuver stays safe, instead of judging the field's next target afresh; 0 (the
+        default): judged afresh every tick. A slow hull never executes the field's target
+        heading of the moment (it takes t_r / 10 to turn one radian, and the target swings
+        meanwhile), so a nominal maneuver judged safe is not the one sailed; ``usv-sea``
+        sets t_r / 10 on a hull.
     """
 
     radius_m: float = 30.0
@@ -100,6 +108,7 @@ class GuardParams:
     team_radius_m: float = 0.0
     team_horizon_tr: float = 1.0
     lookout_m: float = 0.0
+    hold_s: float = 0.0
 
     def __post_init__(self) -> None:
         """Refuse values out of range, naming the field."""
@@ -115,7 +124,7 @@ class GuardParams:
         if int(self.speed_levels) != self.speed_levels or self.speed_levels < 2:
             raise ValueError(f'speed_levels must be an integer >= 2, got {self.speed_levels}')
         for name in ('port_penalty', 'land_margin_m', 'cpa_extension_tr', 'team_radius_m',
-                     'lookout_m'):
+                     'lookout_m', 'hold_s'):
             if getattr(self, name) < 0.0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         if not 0.0 < self.inside_ratio <= 1.0:
@@ -163,6 +172,9 @@ class SafetyGuard:
         self.speeds = v.ravel()
         steps = max(1, int(math.ceil(params.horizon_tr * limits.t_r_s / params.step_s)))
         self.times = params.step_s * np.arange(1, steps + 1)
+        # The maneuver held (hold_s > 0): its heading in the map frame [rad], its speed
+        # [m/s] and the stamp it is held until [ns].
+        self._held: Optional[Tuple[float, float, int]] = None
 
     def rollout(self, me: UsvState, dpsi: np.ndarray, speed: np.ndarray,
                 drift: Tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
@@ -287,6 +299,15 @@ class SafetyGuard:
         v_nom = min(max(nominal.speed, 0.0), lim.v_max_mps)
         dpsi_nom = float(nominal_dpsi) if math.isfinite(nominal_dpsi) else 0.0
         nom_margin, nom_min, _ = margins(np.array([dpsi_nom]), np.array([v_nom]))
+        held = self._held
+        if held is not None and me.stamp_ns <= held[2]:
+            # The maneuver chosen last, kept while it is safe and clear of land.
+            dpsi_held = np.array([wrap_to_pi(held[0] - me.yaw)])
+            h_margin, _, h_path = margins(dpsi_held, np.array([held[1]]))
+            if h_margin[0] >= 0.0 and self._clear_of_land(h_path[0]):
+                return GuardResult(self._steer(me, float(dpsi_held[0]), held[1]), 'safe',
+                                   float(nom_min[0]))
+        self._held = None
         if nom_margin[0] >= 0.0:
             return GuardResult(nominal, 'pass', float(nom_min[0]))
         margin, _, paths = margins(self.dpsi, self.speeds)
@@ -296,11 +317,17 @@ class SafetyGuard:
             if margin[k] < 0.0:
                 continue
             if self._clear_of_land(paths[k]):
+                if p.hold_s > 0.0:
+                    self._held = (me.yaw + float(self.dpsi[k]), float(self.speeds[k]),
+                                  me.stamp_ns + int(round(p.hold_s * 1e9)))
                 return GuardResult(self._command(me, k), 'safe', float(nom_min[0]))
         return GuardResult(self._command(me, int(np.argmax(margin))), 'emergency',
                            float(nom_min[0]))
 
     def _command(self, me: UsvState, k: int) -> Command:
+        return self._steer(me, float(self.dpsi[k]), float(self.speeds[k]))
+
+    def _steer(self, me: UsvState, dpsi: float, speed: float) -> Command:
         lim = self.limits
-        yaw_rate = min(max(self.k_heading * float(self.dpsi[k]), -lim.w_max), lim.w_max)
-        return Command(speed=float(self.speeds[k]), yaw_rate=yaw_rate, stamp_ns=me.stamp_ns)
+        yaw_rate = min(max(self.k_heading * dpsi, -lim.w_max), lim.w_max)
+        return Command(speed=speed, yaw_rate=yaw_rate, stamp_ns=me.stamp_ns)

@@ -206,7 +206,8 @@ def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_
         assert ref.guard_params == base.guard_params and ref.guard_params.team_radius_m == 0
         off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, team_radius_m=0.0,
                                       radar_m=0.0)
-        assert off.guard_params == base.guard_params
+        assert off.guard_params == replace(base.guard_params,
+                                           hold_s=conditions.HOLD_TR * measured_t_r(ship))
         on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True, team_radius_m=2.5)
         assert on.guard_params.team_radius_m == 2.5
 
@@ -222,7 +223,9 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
         # The guard's team forecast over the same t_r / 10 (a hull's; off: the paper's guard).
         assert sc.guard_params == replace(base.guard_params, team_radius_m=5.0,
                                           team_horizon_tr=conditions.TEAM_HORIZON_TR,
-                                          lookout_m=conditions.radar_range_m(ship))
+                                          lookout_m=conditions.radar_range_m(ship),
+                                          hold_s=0.1 * measured_t_r(ship))
+        assert conditions.HOLD_TR == 0.1
         assert conditions.TEAM_HORIZON_TR == 0.1
         off = conditions.sea_scenario(base, ship, 0.5, 'cross', False, spacing_lookahead_tr=0,
                                       drift_window_s=0)

@@ -72,6 +72,14 @@ guard that reads it may judge a maneuver safe against an obstacle it believes st
 by that reasoning (exact detections keep the cubic, which is then exact on a straight line)
 before any run with it."""
 
+HOLD_TR = 0.1
+"""``GuardParams.hold_s`` on a hull, in t_r (0 on the unicycle, the guard as it was): a
+maneuver the guard chose is held for t_r / 10, the time the hull takes to turn one radian,
+while it stays safe. The field's target heading swings faster than a hull turns, so a
+nominal judged safe is not the one the hull sails (on the development seed the 25 m
+CyberShip II let the field through on a collision course, the guard passing it, then found
+no safe maneuver left). Fixed by that reasoning before any run with it."""
+
 SHIP_LENGTH_M = 20.0
 """A hull this long or longer carries a ship's radar (:data:`RADAR_RANGE_M`)."""
 RADAR_RANGE_M = 1852.0
@@ -268,6 +276,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         guard = replace(guard, lookout_m=radar)
     if vessel != UNICYCLE and team_radius_m > 0.0:
         guard = replace(guard, team_horizon_tr=TEAM_HORIZON_TR)
+    if vessel != UNICYCLE:
+        guard = replace(guard, hold_s=HOLD_TR * measured_t_r(vessel))
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
                    sensing=sensing, navigation=navigation, guidance=guidance,
                    guard_params=guard)
