@@ -275,18 +275,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         currents = [float(c) for c in args.currents.split(',')]
         if any(not 0.0 <= c <= 5.0 for c in currents):
             raise ValueError(f'--currents: each in [0, 5] m/s, got {args.currents}')
-        if args.team_radius is not None and not (math.isfinite(args.team_radius)
-                                                 and args.team_radius >= 0.0):
-            raise ValueError(f'--team-radius: a finite number >= 0, got {args.team_radius}')
-        if args.lookahead is not None and not (math.isfinite(args.lookahead)
-                                               and args.lookahead >= 0.0):
-            raise ValueError(f'--lookahead: a finite number >= 0, got {args.lookahead}')
-        if args.drift_window is not None and not (math.isfinite(args.drift_window)
-                                                  and args.drift_window >= 0.0):
-            raise ValueError(f'--drift-window: a finite number >= 0, got {args.drift_window}')
-        if args.radar_range is not None and not (math.isfinite(args.radar_range)
-                                                 and args.radar_range >= 0.0):
-            raise ValueError(f'--radar-range: a finite number >= 0, got {args.radar_range}')
+        for flag in ('--team-radius', '--lookahead', '--drift-window', '--radar-range'):
+            value = getattr(args, flag[2:].replace('-', '_'))
+            if value is not None and not (math.isfinite(value) and value >= 0.0):
+                raise ValueError(f'{flag}: a finite number >= 0, got {value}')
         if args.trials < 1:
             raise ValueError(f'--trials: at least 1, got {args.trials}')
         bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
