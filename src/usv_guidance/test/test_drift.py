@@ -231,3 +231,14 @@ def test_the_window_is_a_guidance_parameter_of_its_own_range():
     assert GuidanceParams(drift_window_s=0.0).drift_window_s == 0.0
     with pytest.raises(ValueError, match='drift_window_s must be >= 0'):
         GuidanceParams(drift_window_s=-1e-9)
+
+
+def test_an_empty_track_stays_none_in_the_water_s_frame():
+    g, _, _, _ = _drifting(GuidanceParams(drift_window_s=60.0, colregs=True))
+
+    class Empty:
+        def motion(self):
+            return None
+    g._tracks[5] = Empty()
+    assert g._water_motions((0.1, 0.2))[5] is None
+    assert g._water_motions((0.0, 0.0))[5] is None

@@ -444,7 +444,7 @@ class UsvGuidance:
                            s.speed * math.sin(s.yaw) + drift[1], s.yaw_rate))
                 for k, s in sorted(team.items()) if k != self.usv_id and s.is_finite()]
 
-    def _water_motions(self, drift: Tuple[float, float]) -> Dict[int, Motion]:
+    def _water_motions(self, drift: Tuple[float, float]) -> Dict[int, Optional[Motion]]:
         """
         Return the tracked obstacles' motions in the water's frame, by id.
 
@@ -456,7 +456,7 @@ class UsvGuidance:
         """
         if drift == (0.0, 0.0):
             return {k: tr.motion() for k, tr in self._tracks.items()}
-        return {k: m._replace(vx=m.vx - drift[0], vy=m.vy - drift[1])
+        return {k: None if m is None else m._replace(vx=m.vx - drift[0], vy=m.vy - drift[1])
                 for k, m in ((k, tr.motion()) for k, tr in self._tracks.items())}
 
     def _close_quarters(self, me: UsvState, terms: Sequence[ObstacleTerm],
