@@ -69,6 +69,7 @@ def test_the_summary_of_a_condition():
     (['--drift-window', 'nan'], '--drift-window'),
     (['--radar-range', '-5'], '--radar-range'),
     (['--radar-range', 'inf'], '--radar-range'),
+    (['--tracker', 'ukf'], 'unknown tracker ukf'),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, what, capsys, tmp_path):
     assert sea.main(argv + ['--out', str(tmp_path / 'out')]) == 2

@@ -257,7 +257,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                    help="the radar's range and the guard's look-out [m] (default: "
                         f'{RADAR_RANGE_M:g} on a hull of {SHIP_LENGTH_M:g} m or longer, the '
                         "scenario's d otherwise; 0: d)")
-    p.add_argument('--tracker', default=None, choices=('cubic',) + TRACKERS,
+    p.add_argument('--tracker', default=None, metavar='cubic|kf|imm',
                    help="the guidance's prediction model (default: "
                         f"{NOISY_TRACKER} with noise on, the scenario's cubic otherwise)")
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
@@ -279,6 +279,9 @@ def main(argv: Optional[List[str]] = None) -> int:
             value = getattr(args, flag[2:].replace('-', '_'))
             if value is not None and not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f'{flag}: a finite number >= 0, got {value}')
+        if args.tracker is not None and args.tracker not in ('cubic',) + TRACKERS:
+            raise ValueError(f'unknown tracker {args.tracker}; known: '
+                             + ', '.join(('cubic',) + TRACKERS))
         if args.trials < 1:
             raise ValueError(f'--trials: at least 1, got {args.trials}')
         bases = [load_scenario(s.strip()) for s in args.scenarios.split(',') if s.strip()]
