@@ -242,3 +242,17 @@ def test_an_empty_track_stays_none_in_the_water_s_frame():
     g._tracks[5] = Empty()
     assert g._water_motions((0.1, 0.2))[5] is None
     assert g._water_motions((0.0, 0.0))[5] is None
+
+
+def test_the_drift_counts_past_the_horizon_and_a_drift_of_one_east_too():
+    # Stopped, drifting south at 8 m/s beside a vessel running south at 8 m/s 5 m east and
+    # 120 m north: the two never close, over the horizon or past it.
+    g = SafetyGuard(GuardParams(radius_m=20.0), LIMITS, 1.0)
+    me = UsvState(0.0, 0.0, math.pi / 2, 0.0, 0.0, 0)
+    target = [Motion(5.0, 120.0, 0.0, -8.0, 0.0)]
+    stop = Command(speed=0.0, yaw_rate=0.0)
+    assert g.check(me, stop, 0.0, target).predicted_min_m == pytest.approx(5.0)
+    assert g.check(me, stop, 0.0, target, drift=(0.0, -8.0)).predicted_min_m == \
+        pytest.approx(math.hypot(5.0, 120.0))
+    east = g.rollout(me, [0.0], [0.0], (1.0, 0.0))
+    assert np.allclose(east[0, :, 0], g.times) and np.allclose(east[0, :, 1], 0.0)

@@ -146,3 +146,30 @@ def test_a_held_maneuver_that_turns_unsafe_is_dropped_for_a_new_choice():
     assert again.state in ('safe', 'emergency')
     assert g._held is None or g._held[0] != pytest.approx(psi)
     assert first.state == 'safe'
+
+
+def test_the_hold_ends_after_its_stamp_is_set_by_any_positive_hold_and_reports_the_nominal():
+    buoy = [Motion(0.0, 40.0, 0.0, 0.0, 0.0)]
+    away = Command(speed=5.0, yaw_rate=-1.0)
+    g = guard(hold_s=0.5)  # under a second still holds
+    assert g.check(ME, STRAIGHT, 0.0, buoy).state == 'safe' and g._held is not None
+    until = g._held[2]
+    at_end = UsvState(0.0, 0.0, NORTH, 5.0, 0.0, until)
+    kept = g.check(at_end, away, -math.pi / 2, buoy)
+    assert kept.state == 'safe' and g._held is not None  # the last stamp of the hold
+    # What it reports is the nominal's closest approach, as when it passes.
+    assert kept.predicted_min_m == guard().check(at_end, away, -math.pi / 2,
+                                                 buoy).predicted_min_m
+
+
+def test_a_held_maneuver_that_runs_onto_land_is_dropped():
+    coast = [math.inf]  # land east of x = coast[0]
+    g = SafetyGuard(GuardParams(hold_s=30.0), LIMITS, 1.0,
+                    land_distance=lambda x, y: coast[0] - x)
+    g.check(ME, STRAIGHT, 0.0, [Motion(0.0, 40.0, 0.0, 0.0, 0.0)])
+    psi = g._held[0]
+    assert psi < NORTH  # to starboard, toward the east
+    coast[0] = 15.0  # now land 15 m east: the held turn runs onto it
+    soon = UsvState(0.0, 0.0, NORTH, 5.0, 0.0, ME.stamp_ns + 10 ** 9)
+    again = g.check(soon, STRAIGHT, 0.0, [Motion(0.0, 40.0, 0.0, 0.0, 0.0)])
+    assert again.state == 'safe' and g._held[0] >= NORTH  # to port, clear of the land
