@@ -277,7 +277,7 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
     if vessel != UNICYCLE and team_radius_m > 0.0:
         guard = replace(guard, team_horizon_tr=TEAM_HORIZON_TR)
     if vessel != UNICYCLE:
-        guard = replace(guard, hold_s=HOLD_TR * measured_t_r(vessel))
+        guard = replace(guard, hold_s=HOLD_TR * t_r)  # the t_r set above
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
                    sensing=sensing, navigation=navigation, guidance=guidance,
                    guard_params=guard)
