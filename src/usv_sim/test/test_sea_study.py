@@ -321,3 +321,36 @@ def test_equilibrium_spacing_keeps_one_hull_length_between_the_nearest_at_rest()
     three = conditions.sea_scenario(load_scenario('s1_n3'), ship, 0.5, 'cross', True,
                                     'equilibrium')
     assert three == conditions.sea_scenario(load_scenario('s1_n3'), ship, 0.5, 'cross', True)
+
+
+def test_a_hull_s_run_lasts_for_its_path_over_ground_in_the_current():
+    square = [(0.0, 0.0), (300.0, 0.0), (300.0, 400.0)]  # 300 m east, then 400 m north
+    assert conditions.sail_time_s(square, 2.0, (0.0, 0.0)) == pytest.approx(350.0)
+    # 0.5 m/s toward the east: with it along the first leg, across the second (crabbing at
+    # sqrt(v^2 - c^2)): 120 + 207 s over ground, and never less than in still water.
+    crab = 400.0 / math.sqrt(2.0 ** 2 - 0.5 ** 2)
+    assert 300.0 / 2.5 + crab < 350.0
+    assert conditions.sail_time_s(square, 2.0, (0.5, 0.0)) == pytest.approx(350.0)
+    # Toward the west: against the first leg (v - c), across the second.
+    west = conditions.sail_time_s(square, 2.0, (-0.5, 0.0))
+    assert west == pytest.approx(300.0 / 1.5 + crab)
+    # At an angle, the speed along the line is what a crabbing vessel makes over ground.
+    c = (0.3, -0.4)
+    u = conditions.over_ground_speed_mps(1.0, c, (0.0, 1.0))
+    assert math.hypot(0.0 - c[0], u - c[1]) == pytest.approx(1.0)  # through the water: v
+    assert conditions.over_ground_speed_mps(1.0, (0.0, -1.0), (0.0, 1.0)) == 0.0
+    assert conditions.over_ground_speed_mps(1.0, (1.5, 0.0), (0.0, 1.0)) == 0.0
+    # A current that leaves the vessel no way, or little, stretches the run at most twofold.
+    assert conditions.sail_time_s(square, 0.4, (-0.5, 0.0)) == pytest.approx(
+        conditions.MAX_STRETCH * 700.0 / 0.4)
+    assert conditions.sail_time_s(square, 2.0, (-1.5, 0.0)) == pytest.approx(
+        conditions.MAX_STRETCH * 350.0)
+    # usv-sea: the 25 m ship stemming 1 m/s from ahead gets the time it needs over ground.
+    base = load_scenario('s1_n3')
+    still = conditions.sea_scenario(base, 'cybership2_25m', 0.0, 'head', False)
+    head = conditions.sea_scenario(base, 'cybership2_25m', 1.0, 'head', False)
+    v = head.usvs[0].limits.v_max_mps
+    assert head.duration_s / still.duration_s == pytest.approx(v / (v - 1.0), rel=0.02)
+    follow = conditions.sea_scenario(base, 'cybership2_25m', 1.0, 'follow', False)
+    assert follow.duration_s == pytest.approx(still.duration_s)
+

@@ -20,8 +20,10 @@ a paper scenario becomes a scenario of a vessel
   autopilot keeps some thrust to steer with), and a hull circle of half its length
   (distances to obstacles count between the circles; the paper's obstacle stays a point);
   the unicycle keeps the paper's t_r, v_max and points, as the reference;
-- a hull's run lasts the paper's duration, or :data:`DURATION_FACTOR` times the path's
-  length over that speed if longer (a slow hull needs longer to arrive);
+- a hull's run lasts the paper's duration, or :data:`DURATION_FACTOR` times the time its
+  path takes at that speed if longer (a slow hull needs longer to arrive), over ground in
+  the current (:func:`sail_time_s`: crabbing across it, slower against it, never shorter
+  than in still water nor more than :data:`MAX_STRETCH` times longer);
 - the current's direction is taken from the route's bearing, start to goal: ``cross``
   flows toward its starboard side (bearing + 90 deg), ``head`` against it, ``follow``
   along it;

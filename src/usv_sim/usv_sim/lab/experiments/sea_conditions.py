@@ -3,7 +3,7 @@
 from dataclasses import replace
 import functools
 import math
-from typing import Optional, Tuple
+from typing import Optional, Sequence, Tuple
 
 import numpy as np
 from usv_guidance.metrics import nearest_distances
@@ -21,7 +21,8 @@ from usv_sim.sim.vessels.vessel import UNICYCLE
 CRUISE_SHARE = 0.9
 """A hull's top speed in the guidance (v_max): this share of its calm-water top speed."""
 DURATION_FACTOR = 2.5
-"""A run lasts at least this many times the path's length over v_max."""
+"""A hull's run lasts at least this many times the time its path takes at v_max, over
+ground in the run's current (:func:`sail_time_s`)."""
 SIDES = {'cross': 90.0, 'head': 180.0, 'follow': 0.0}
 """The current's direction from the route's bearing [deg, clockwise]."""
 NOISE = {'navigation': NavigationConfig(position_noise_std_m=1.5, heading_noise_std_rad=0.02,
@@ -196,6 +197,50 @@ def _widened(scenario: Scenario, k: float) -> Tuple[UsvSpec, ...]:
     return scenario.usvs
 
 
+def over_ground_speed_mps(v_mps: float, current: Tuple[float, float],
+                          direction: Tuple[float, float]) -> float:
+    """
+    Return the speed over ground [m/s] along a unit ``direction`` (east, north).
+
+    The vessel makes ``v_mps`` through the water and crabs so that its velocity over ground,
+    its own plus the ``current`` [m/s] (east, north), lies along the direction:
+    u = c.e + sqrt(v^2 - (c x e)^2). 0 when it cannot hold the line or makes no way along
+    it (a current across stronger than v, or one from ahead at least v).
+    """
+    along = current[0] * direction[0] + current[1] * direction[1]
+    across = current[0] * direction[1] - current[1] * direction[0]
+    if v_mps * v_mps <= across * across:
+        return 0.0
+    return max(along + math.sqrt(v_mps * v_mps - across * across), 0.0)
+
+
+MAX_STRETCH = 2.0
+"""A current lengthens a hull's run at most this many times (:func:`sail_time_s`): a hull
+that makes less than half its speed over ground, or none (the 1:70 model CyberShip II at
+0.52 m/s in a 0.5 m/s current), is outside what the conditions are meant to show, and its
+run would last hours; the 25 m CyberShip II stemming 1 m/s needs 1.76."""
+
+
+def sail_time_s(points: Sequence[Tuple[float, float]], v_mps: float,
+                current: Tuple[float, float]) -> float:
+    """
+    Return the time [s] a vessel at ``v_mps`` through the water takes along ``points``.
+
+    Segment by segment over ground in the ``current`` [m/s] (east, north;
+    :func:`over_ground_speed_mps`), never less than the time through still water (a current
+    from astern does not shorten a run) nor more than :data:`MAX_STRETCH` times it.
+    """
+    water = ground = 0.0
+    for (ax, ay), (bx, by) in zip(points, points[1:]):
+        length = math.hypot(bx - ax, by - ay)
+        if length == 0.0:
+            continue
+        u = over_ground_speed_mps(v_mps, current, ((bx - ax) / length, (by - ay) / length))
+        water += length / v_mps
+        ground += length / u if u > 0.0 else math.inf
+    return max(water, min(ground, MAX_STRETCH * water))
+
+
 def route_bearing_deg(scenario: Scenario) -> float:
     """Return the bearing of goal from start [deg, clockwise from north]."""
     (x0, y0), (x1, y1) = scenario.start, scenario.goal
@@ -246,11 +291,11 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         radius = hull_radius_m(vessel)
         usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max),
                              hull_radius_m=max(u.hull_radius_m, radius)) for u in usvs)
-        points = scenario_path(base).points
-        length = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(points, points[1:]))
-        duration = max(duration, DURATION_FACTOR * length / v_max)
     direction = math.radians(route_bearing_deg(base) + SIDES[side])
     current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
+    if vessel != UNICYCLE:
+        sail = sail_time_s(scenario_path(base).points, v_max, current)
+        duration = max(duration, DURATION_FACTOR * sail)
     sensing, navigation = base.sensing, base.navigation
     if tracker is None and noise:
         tracker = NOISY_TRACKER
