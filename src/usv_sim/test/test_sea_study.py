@@ -207,8 +207,9 @@ def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_
         assert ref.guard_params == base.guard_params and ref.guard_params.team_radius_m == 0
         off = conditions.sea_scenario(base, ship, 0.5, 'cross', True, team_radius_m=0.0,
                                       radar_m=0.0)
-        assert off.guard_params == replace(base.guard_params,
-                                           hold_s=conditions.HOLD_TR * measured_t_r(ship))
+        assert off.guard_params == replace(
+            base.guard_params, hold_s=conditions.HOLD_TR * measured_t_r(ship),
+            radius_m=conditions.guard_radius_m(ship, base.guard_params.radius_m))
         on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True, team_radius_m=2.5)
         assert on.guard_params.team_radius_m == 2.5
 
@@ -225,7 +226,8 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
         assert sc.guard_params == replace(base.guard_params, team_radius_m=5.0,
                                           team_horizon_tr=conditions.TEAM_HORIZON_TR,
                                           lookout_m=conditions.radar_range_m(ship),
-                                          hold_s=0.1 * measured_t_r(ship))
+                                          hold_s=0.1 * measured_t_r(ship),
+                                          radius_m=conditions.guard_radius_m(ship, 30.0))
         assert conditions.HOLD_TR == 0.1
         assert conditions.TEAM_HORIZON_TR == 0.1
         off = conditions.sea_scenario(base, ship, 0.5, 'cross', False, spacing_lookahead_tr=0,
@@ -354,3 +356,18 @@ def test_a_hull_s_run_lasts_for_its_path_over_ground_in_the_current():
     follow = conditions.sea_scenario(base, 'cybership2_25m', 1.0, 'follow', False)
     assert follow.duration_s == pytest.approx(still.duration_s)
 
+
+def test_a_ship_s_guard_keeps_the_open_water_ship_domain_abeam():
+    base = load_scenario('s1_n3')
+    assert base.guard_params.radius_m == 30.0
+    # 3.2 ship lengths from the centre (Fujii and Tanaka's domain abeam), as a gap between
+    # hull circles: 3.2 x 25 - 12.5 = 67.5 m on the 25 m ship.
+    ship = conditions.sea_scenario(base, 'cybership2_25m', 0.5, 'cross', True)
+    assert conditions.DOMAIN_ABEAM_L == 3.2
+    assert ship.guard_params.radius_m == pytest.approx(3.2 * 25.0 - 12.5)
+    # The Otter's domain (5.4 m) is under the paper's 30 m: its guard is the paper's; so is
+    # the unicycle's.
+    for small in ('otter', 'unicycle'):
+        sc = conditions.sea_scenario(base, small, 0.5, 'cross', True)
+        assert sc.guard_params.radius_m == 30.0
+    assert conditions.guard_radius_m('cybership2_25m', 100.0) == 100.0  # never smaller

@@ -48,6 +48,10 @@ a paper scenario becomes a scenario of a vessel
 - a ship-sized hull (:data:`SHIP_LENGTH_M` m or longer) detects with a ship's radar of
   :data:`RADAR_RANGE_M` m (``--radar-range``), and its guard looks out as far; the field
   keeps the paper's d;
+- a hull's guard keeps obstacles out of an open-water ship domain abeam
+  (:data:`DOMAIN_ABEAM_L` hull lengths from its centre, :func:`guard_radius_m`) where that
+  is wider than the scenario's radius: 67.5 m between the hull circles on the 25 m ship,
+  the paper's 30 m on the Otter and the unicycle;
 - noise on, the guidance tracks with :data:`NOISY_TRACKER` (``--tracker``; the paper's cubic
   fit with exact detections);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error

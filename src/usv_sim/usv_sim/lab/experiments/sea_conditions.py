@@ -43,7 +43,9 @@ TEAM_HORIZON_TR = 0.1
 for as long as the hull takes to turn one radian (t_r / 10, :data:`SPACING_LOOKAHEAD_TR`);
 over GuardParams' one t_r (274 s on the 25 m CyberShip II) it foresaw contacts the field was
 already steering away from, and the guard acted in a third of the ticks. Chosen from the
-development seed's runs (918), then measured on fresh ones (docs/VESSELS.md)."""
+development seed's runs (918), then measured on fresh ones (docs/VESSELS.md). Twice that
+(0.2 t_r) was tried and not kept: fewer contacts on the development seed, none fewer on a
+fresh one (docs/VESSELS.md, "A ship's domain")."""
 
 SPACING_LOOKAHEAD_TR = 0.1
 """``GuidanceParams.spacing_lookahead_tr`` on a hull (0 on the unicycle, the paper's field).
@@ -92,6 +94,33 @@ and a lower antenna. The detection (``sensing.radar_range_m``) and the guard's l
 Otter) keep the paper's d for both. Fixed by that standard before any run with it; why a
 ship needs it: docs/VESSELS.md (the 25 m CyberShip II meets an 8 m/s obstacle 13 s after it
 enters d)."""
+
+
+DOMAIN_ABEAM_L = 3.2
+"""The guard's radius on a hull, in hull lengths from its centre: the half-width (abeam) of
+Fujii and Tanaka's (1971) open-water ship domain, an ellipse of semi-axes 8 L and 3.2 L (as
+Liu et al., J. Navigation 69(3), 2016, quote it; 6 L and 1.6 L in narrow waters). The guard
+counts gaps between hull circles, so its ``radius_m`` is this less the own half length
+(:func:`guard_radius_m`). The open-water figure, not the narrow one, because the obstacle
+is an erratic fast craft that keeps no harbour's discipline, and a hull that takes t_r / 10
+to turn one radian cannot answer its turn once it comes (docs/VESSELS.md); the narrow
+figure (1.6 L) is under the paper's 30 m for every hull here and would change nothing.
+Taken from that source after development runs at 80 m and 219 m (docs/VESSELS.md, "A ship's
+domain"), not fitted to them; then measured on two fresh seeds."""
+
+
+def guard_radius_m(vessel: str, radius_m: float) -> float:
+    """
+    Return the guard's ``radius_m`` [m] on ``vessel``: the scenario's, or the ship domain's.
+
+    The larger of the scenario's ``radius_m`` and :data:`DOMAIN_ABEAM_L` hull lengths less
+    the own half length: 67.5 m on the 25 m CyberShip II; the Otter (2 m) and the unicycle
+    keep the scenario's (the paper's 30 m).
+    """
+    if vessel == UNICYCLE:
+        return radius_m
+    length = spec_of(vessel).length_m
+    return max(radius_m, DOMAIN_ABEAM_L * length - 0.5 * length)
 
 
 def radar_range_m(vessel: str) -> float:
@@ -322,7 +351,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
     if vessel != UNICYCLE and team_radius_m > 0.0:
         guard = replace(guard, team_horizon_tr=TEAM_HORIZON_TR)
     if vessel != UNICYCLE:
-        guard = replace(guard, hold_s=HOLD_TR * t_r)  # the t_r set above
+        guard = replace(guard, hold_s=HOLD_TR * t_r,  # the t_r set above
+                        radius_m=guard_radius_m(vessel, guard.radius_m))
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
                    sensing=sensing, navigation=navigation, guidance=guidance,
                    guard_params=guard)
