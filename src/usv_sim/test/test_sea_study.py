@@ -342,6 +342,15 @@ def test_a_hull_s_run_lasts_for_its_path_over_ground_in_the_current():
     assert math.hypot(0.0 - c[0], u - c[1]) == pytest.approx(1.0)  # through the water: v
     assert conditions.over_ground_speed_mps(1.0, (0.0, -1.0), (0.0, 1.0)) == 0.0
     assert conditions.over_ground_speed_mps(1.0, (1.5, 0.0), (0.0, 1.0)) == 0.0
+    # Across exactly v: heading straight into it, the vessel makes the current's share along.
+    assert conditions.over_ground_speed_mps(1.0, (1.0, 0.5), (0.0, 1.0)) == pytest.approx(0.5)
+    # A repeated point adds nothing and does not end the path; a 1 m leg counts.
+    assert conditions.sail_time_s([(0.0, 0.0), (0.0, 0.0)] + square[1:], 2.0, (0.0, 0.0)) == \
+        pytest.approx(350.0)
+    assert conditions.sail_time_s([(0.0, 0.0), (1.0, 0.0)], 2.0, (0.0, 0.0)) == 0.5
+    # Under 1 m/s over ground is still a speed (0.6 m/s: 5/3 of the still-water time).
+    assert conditions.sail_time_s(square, 1.0, (-0.4, 0.0)) == pytest.approx(
+        300.0 / 0.6 + 400.0 / math.sqrt(1.0 - 0.16))
     # A current that leaves the vessel no way, or little, stretches the run at most twofold.
     assert conditions.sail_time_s(square, 0.4, (-0.5, 0.0)) == pytest.approx(
         conditions.MAX_STRETCH * 700.0 / 0.4)

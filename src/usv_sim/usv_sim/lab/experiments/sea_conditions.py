@@ -234,11 +234,12 @@ def over_ground_speed_mps(v_mps: float, current: Tuple[float, float],
     The vessel makes ``v_mps`` through the water and crabs so that its velocity over ground,
     its own plus the ``current`` [m/s] (east, north), lies along the direction:
     u = c.e + sqrt(v^2 - (c x e)^2). 0 when it cannot hold the line or makes no way along
-    it (a current across stronger than v, or one from ahead at least v).
+    it (a current across stronger than v, or one from ahead at least v); with the current
+    across exactly v it heads straight into it and makes c.e.
     """
     along = current[0] * direction[0] + current[1] * direction[1]
     across = current[0] * direction[1] - current[1] * direction[0]
-    if v_mps * v_mps <= across * across:
+    if v_mps * v_mps < across * across:
         return 0.0
     return max(along + math.sqrt(v_mps * v_mps - across * across), 0.0)
 
