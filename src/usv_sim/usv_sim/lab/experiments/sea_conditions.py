@@ -105,8 +105,8 @@ counts gaps between hull circles, so its ``radius_m`` is this less the own half 
 is an erratic fast craft that keeps no harbour's discipline, and a hull that takes t_r / 10
 to turn one radian cannot answer its turn once it comes (docs/VESSELS.md); the narrow
 figure (1.6 L) is under the paper's 30 m for every hull here and would change nothing.
-Taken from that source after development runs at 80 m and 219 m (docs/VESSELS.md, "A ship's
-domain"), not fitted to them; then measured on two fresh seeds."""
+Taken from that source after development runs at 80, 100 and 219 m (docs/VESSELS.md, "A
+ship's domain"), not fitted to them; then measured on two fresh seeds."""
 
 
 def guard_radius_m(vessel: str, radius_m: float) -> float:
