@@ -119,8 +119,7 @@ def guard_radius_m(vessel: str, radius_m: float) -> float:
     """
     if vessel == UNICYCLE:
         return radius_m
-    length = spec_of(vessel).length_m
-    return max(radius_m, DOMAIN_ABEAM_L * length - 0.5 * length)
+    return max(radius_m, DOMAIN_ABEAM_L * spec_of(vessel).length_m - hull_radius_m(vessel))
 
 
 def radar_range_m(vessel: str) -> float:
@@ -314,6 +313,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         drift_window_s = DRIFT_WINDOW_S
     if drift_window_s is not None:
         guidance = replace(guidance, drift_window_s=float(drift_window_s))
+    direction = math.radians(route_bearing_deg(base) + SIDES[side])
+    current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
     if vessel != UNICYCLE:
         v_max = min(max(u.limits.v_max_mps for u in usvs),
                     CRUISE_SHARE * spec_of(vessel).v_max_mps)
@@ -321,9 +322,6 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         radius = hull_radius_m(vessel)
         usvs = tuple(replace(u, vessel=vessel, limits=UsvLimits(t_r, v_max),
                              hull_radius_m=max(u.hull_radius_m, radius)) for u in usvs)
-    direction = math.radians(route_bearing_deg(base) + SIDES[side])
-    current = (current_mps * math.sin(direction), current_mps * math.cos(direction))
-    if vessel != UNICYCLE:
         sail = sail_time_s(scenario_path(base).points, v_max, current)
         duration = max(duration, DURATION_FACTOR * sail)
     sensing, navigation = base.sensing, base.navigation
