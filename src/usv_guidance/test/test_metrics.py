@@ -189,3 +189,21 @@ def test_swings_past_90_degrees_are_counted_over_the_usvs_and_not_at_90():
     m = run_metrics(t, pos, yaw, np.zeros((6, 0, 2)), PATH, goal_time_s=None)
     assert [u['swing_over_90_ticks'] for u in m['per_usv']] == [2, 1]
     assert m['swing_over_90_ticks'] == 3
+
+
+def test_goal_distance_is_the_farthest_usv_from_the_paths_end_at_the_last_sample():
+    # The path ends at (100, 0). The leader arrives; a follower lost behind it is 300 m
+    # off at the last sample; what they were earlier does not count.
+    path = np.array([[0.0, 0.0], [100.0, 0.0]])
+    t = np.array([0.0, 1.0, 2.0])
+    pos = np.array([[[0.0, 0.0], [0.0, 10.0]],
+                    [[50.0, 0.0], [-100.0, 10.0]],
+                    [[97.0, 4.0], [-200.0, 0.0]]])
+    m = run_metrics(t, pos, np.zeros((3, 2)), np.zeros((3, 0, 2)), path, goal_time_s=2.0)
+    assert [u['goal_distance_m'] for u in m['per_usv']] == [5.0, 300.0]
+    assert m['max_goal_distance_m'] == 300.0 and m['reached_goal']
+    # The team at the goal: the farthest is the one a little farther.
+    pos[-1, 1] = (100.0, 30.0)
+    m = run_metrics(t, pos, np.zeros((3, 2)), np.zeros((3, 0, 2)), path, goal_time_s=2.0)
+    assert m['max_goal_distance_m'] == 30.0
+    assert 'max_goal_distance_m' in ROW_FIELDS

@@ -14,13 +14,18 @@ Per USV i over the samples t_0 .. t_T of a run:
   heading go only with land within d_io or a target at close quarters: this counts them);
 * minimum distance to every moving obstacle [m] and a collision flag (d_m < 10 m, Section 4.1);
 * distance travelled [m];
+* the distance from the goal (the path's last point) at the run's last sample [m]: the
+  leader's arrival (a run ends there) or the end of its time;
 * how often the safety guard replaced a command (USV-ticks), when it ran.
 
 ``swing_over_90_ticks`` is summed over the USVs (USV-samples).
 
 Team values (the row fields): ``max_*`` and ``min_*`` are the extreme over the USVs; the mean
 cross-track error and the total heading change are means over the USVs; the minimum inter-USV
-distance is over all pairs; time to goal is the leader's (NaN when it never arrived).
+distance is over all pairs; time to goal is the leader's (NaN when it never arrived), and
+``reached_goal`` too; ``max_goal_distance_m``, the farthest any USV then is from the goal,
+says whether the team arrived with it (a follower that lost the formation behind land, while
+the leader reached the goal, is hundreds of metres off).
 """
 
 import math
@@ -33,8 +38,9 @@ ROW_FIELDS = (
     'max_cross_track_m', 'mean_cross_track_m', 'max_centroid_cross_track_m',
     'mean_centroid_cross_track_m', 'max_heading_change_rad',
     'total_heading_change_rad', 'min_obstacle_distance_m', 'collided',
-    'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'distance_travelled_m',
-    'guard_acted_ticks', 'guard_emergency_ticks', 'swing_over_90_ticks',
+    'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'max_goal_distance_m',
+    'distance_travelled_m', 'guard_acted_ticks', 'guard_emergency_ticks',
+    'swing_over_90_ticks',
 )
 GUARD_ACTED = 2
 """Guard state indices >= this replaced the command (``safe`` 2, ``emergency`` 3)."""
@@ -76,6 +82,7 @@ def usv_metrics(positions: np.ndarray, yaws: np.ndarray, obstacles: np.ndarray,
         'swing_over_90_ticks': int(np.count_nonzero(swing > SWING_LIMIT_RAD)),
         'min_obstacle_distance_m': d_min,
         'distance_travelled_m': float(steps.sum()),
+        'goal_distance_m': float(np.hypot(*(positions[-1] - path[-1]))),
     }
 
 
@@ -155,6 +162,7 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
         'min_inter_usv_distance_m': min_gap,
         'time_to_goal_s': (float(goal_time_s) - t0) if goal_time_s is not None else math.nan,
         'reached_goal': goal_time_s is not None,
+        'max_goal_distance_m': max(u['goal_distance_m'] for u in per),
         'distance_travelled_m': float(np.mean([u['distance_travelled_m'] for u in per])),
         'guard_acted_ticks': int(np.count_nonzero(g >= GUARD_ACTED)),
         'guard_emergency_ticks': int(np.count_nonzero(g >= GUARD_ACTED + 1)),

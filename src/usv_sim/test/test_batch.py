@@ -38,6 +38,8 @@ def test_outputs(tmp_path, capsys):
                  '--json']) == 0
     rows = json.loads(capsys.readouterr().out)
     assert rows[0]['scenario'] == 's1_n3' and rows[0]['reached_goal'] is True
+    # The team arrived with its leader: no USV farther from the goal than the spacing allows.
+    assert 0.0 < rows[0]['max_goal_distance_m'] < 40.0 + 2 * 50.0
     assert (tmp_path / 'runs.csv').exists() and (tmp_path / 'summary.md').exists()
     assert json.load(open(tmp_path / 'runs.json')) == rows
     figures = sorted(p.name for p in (tmp_path / 's1_n3').iterdir())
@@ -45,6 +47,18 @@ def test_outputs(tmp_path, capsys):
                               'obstacle_force.png', 'orientation.png',
                               'obstacle_distance.png', 'timelapse.png'])
     assert all((tmp_path / 's1_n3' / f).stat().st_size > 10_000 for f in figures)
+
+
+def test_the_summary_of_rows_from_before_a_field_existed_leaves_it_blank():
+    from usv_guidance.metrics import ROW_FIELDS
+    from usv_sim.record.rows import summary_markdown
+
+    row = dict.fromkeys(ROW_FIELDS, 1.0)
+    row.update(scenario='s1_n3', method='aw', trial=0, collided=False, reached_goal=True)
+    old = {k: v for k, v in row.items() if k != 'max_goal_distance_m'}
+    text = summary_markdown([row, old])
+    assert '1.00 [1.00, 1.00]' in text and 'max_goal_distance_m' in text
+    assert 'nan [nan, nan]' in summary_markdown([old])
 
 
 def test_bad_input_is_one_line_and_exit_2(tmp_path):

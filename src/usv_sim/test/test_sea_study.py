@@ -51,8 +51,13 @@ def test_the_summary_of_a_condition():
     assert (s['runs'], s['collisions'], s['closest_m'], s['reached']) == (3, 1, 5.0, 2)
     assert s['team_gap_m'] == pytest.approx(-0.5) and s['team_contacts'] == 1
     assert s['effort_rad'] == pytest.approx(4.0 / 3.0) and s['time_to_goal_s'] == 600.0
-    assert '1 collisions' in sea.line_of(s) and '| 2/3 |' in sea.markdown([s])
+    assert '1 collisions' in sea.line_of(s) and '| 2/3 (nan) |' in sea.markdown([s])
     assert 'hulls touching in 1' in sea.line_of(s)
+    # The farthest any USV of any run ended from the goal (a follower lost behind land).
+    rows = [dict(r, max_goal_distance_m=d) for r, d in zip(rows, (35.0, 812.0, 60.0))]
+    (s,) = sea.summarize(rows)
+    assert s['farthest_m'] == 812.0 and '| 2/3 (812) |' in sea.markdown([s])
+    assert sea.line_of(s).endswith('goal 2/3 (farthest USV from it at the end 812 m)')
 
 
 @pytest.mark.parametrize('argv, what', [

@@ -51,7 +51,8 @@ def summary_markdown(rows: List[Dict[str, object]]) -> str:
             mr = [r for r in sc_rows if r['method'] == method]
             cells = []
             for f in metric_cols:
-                s = summarize([float(r[f]) for r in mr])
+                # (A row of a journal written before a field existed lacks it.)
+                s = summarize([float(r.get(f, math.nan)) for r in mr])
                 cells.append(f'{s["mean"]:.2f} [{s["min"]:.2f}, {s["max"]:.2f}]')
             if method != 'unweighted' and base:
                 red = summarize([effort_reduction_percent(float(r['max_heading_change_rad']),

@@ -65,7 +65,9 @@ a paper scenario becomes a scenario of a vessel
 Prints one line per condition (runs, collisions, closest approach to an obstacle, the team's
 closest gap between hull circles and the runs in which two touched, mean cross-track error,
 effort as docs/RESULTS.md has it: the largest heading swing off the path's course, the
-heading turned in all, time to goal, goals reached) and writes
+heading turned in all, time to goal, goals reached, and the farthest any USV of the
+condition's runs ended from the goal: a leader at the goal with a follower lost behind land
+counts as reached, this says otherwise) and writes
 ``rows.jsonl`` and ``summary.md`` to ``--out``, and ``claims.md``, the paper's claims per
 vessel (:func:`claims`) where the runs include the paper's setting. Unknown names or values
 are one line and exit 2.
@@ -148,7 +150,9 @@ def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
                         turned_rad=sum(float(r['total_heading_change_rad']) for r in rs)
                         / len(rs),
                         time_to_goal_s=sum(finite) / len(finite) if finite else math.nan,
-                        reached=sum(bool(r['reached_goal']) for r in rs)))
+                        reached=sum(bool(r['reached_goal']) for r in rs),
+                        farthest_m=max(float(r.get('max_goal_distance_m', math.nan))
+                                       for r in rs)))
     return out
 
 
@@ -162,14 +166,15 @@ def line_of(s: Dict[str, object]) -> str:
             f"{s['mean_xte_m']:.1f} m, effort "
             f"{s['effort_rad']:.2f} rad (turned {s['turned_rad']:.0f} rad), time to goal "
             f"{s['time_to_goal_s']:.0f} s, "
-            f"goal {s['reached']}/{s['runs']}")
+            f"goal {s['reached']}/{s['runs']} (farthest USV from it at the end "
+            f"{s['farthest_m']:.0f} m)")
 
 
 def markdown(summary: Sequence[Dict[str, object]]) -> str:
     """Return the summary as a markdown table."""
     head = ('| scenario | vessel | current | noise | method | runs | collisions | closest [m] '
             '| team: closest gap [m], runs touching | mean XTE [m] | effort [rad] | turned [rad] '
-            '| time to goal [s] | goal |\n'
+            '| time to goal [s] | goal (farthest USV from it at the end [m]) |\n'
             '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n')
     body = ''
     for s in summary:
@@ -180,7 +185,7 @@ def markdown(summary: Sequence[Dict[str, object]]) -> str:
                  f"{s['closest_m']:.1f} | {s['team_gap_m']:.1f}, {s['team_contacts']} | "
                  f"{s['mean_xte_m']:.1f} | "
                  f"{s['effort_rad']:.2f} | {s['turned_rad']:.0f} | {s['time_to_goal_s']:.0f} | "
-                 f"{s['reached']}/{s['runs']} |\n")
+                 f"{s['reached']}/{s['runs']} ({s['farthest_m']:.0f}) |\n")
     return head + body
 
 
