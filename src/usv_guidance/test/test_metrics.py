@@ -194,7 +194,7 @@ def test_swings_past_90_degrees_are_counted_over_the_usvs_and_not_at_90():
 def test_goal_distance_is_the_farthest_usv_from_the_paths_end_at_the_last_sample():
     # The path ends at (100, 0). The leader arrives; a follower lost behind it is 300 m
     # off at the last sample; what they were earlier does not count.
-    path = np.array([[0.0, 0.0], [100.0, 0.0]])
+    path = np.array([[0.0, 0.0], [50.0, 0.0], [100.0, 0.0]])
     t = np.array([0.0, 1.0, 2.0])
     pos = np.array([[[0.0, 0.0], [0.0, 10.0]],
                     [[50.0, 0.0], [-100.0, 10.0]],
