@@ -58,6 +58,11 @@ def test_the_summary_of_a_condition():
     (s,) = sea.summarize(rows)
     assert s['farthest_m'] == 812.0 and '| 2/3 (812) |' in sea.markdown([s])
     assert sea.line_of(s).endswith('goal 2/3 (farthest USV from it at the end 812 m)')
+    # A row without it (an older rows.jsonl) does not count, first or last.
+    older = {k: v for k, v in rows[0].items() if k != 'max_goal_distance_m'}
+    for mixed in ([older, rows[1]], [rows[1], older]):
+        assert sea.summarize(mixed)[0]['farthest_m'] == 812.0
+    assert math.isnan(sea.summarize([older])[0]['farthest_m'])
 
 
 @pytest.mark.parametrize('argv, what', [

@@ -151,8 +151,10 @@ def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
                         / len(rs),
                         time_to_goal_s=sum(finite) / len(finite) if finite else math.nan,
                         reached=sum(bool(r['reached_goal']) for r in rs),
-                        farthest_m=max(float(r.get('max_goal_distance_m', math.nan))
-                                       for r in rs)))
+                        farthest_m=max((float(r['max_goal_distance_m']) for r in rs
+                                        if math.isfinite(float(r.get('max_goal_distance_m',
+                                                                     math.nan)))),
+                                       default=math.nan)))
     return out
 
 
