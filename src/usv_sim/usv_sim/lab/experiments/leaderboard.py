@@ -54,7 +54,9 @@ OTTER = ('s1_n3', 'otter', 0.5, 'cross', True)
 SHIP = ('s1_n3', 'cybership2_25m', 0.5, 'cross', True)
 """The cybership2_25m set's condition: the otter set's, sailed by the 25 m CyberShip II."""
 SEED = 918
-"""Held-out: no tuning or calibration of this project used it."""
+"""No tuning or calibration of the paper's methods used it (the harbor and dnv sets' trials
+are held out). The otter and cybership2_25m sets' are not: 918 is the development seed of
+``usv-sea``'s hull settings (:data:`usv_sim.lab.experiments.sea.SEED`)."""
 
 
 def dnv_folder() -> str:

@@ -96,7 +96,11 @@ from usv_sim.sim.vessels.catalog import CATALOG
 from usv_sim.sim.vessels.vessel import UNICYCLE
 
 SEED = 918
-"""The held-out trials' seed (used by no tuning or calibration of this project)."""
+"""The default seed. No tuning or calibration of the paper's methods used it, but since
+2026-12-22 it is the development seed of the hull settings here (the guard's team check,
+the formation law, the ship's domain, the guard's horizon and team gap: docs/VESSELS.md), so
+on a hull its trials are development runs: a held-out test takes ``--seed`` of one never run
+(docs/VESSELS.md names the fresh seeds its tests used)."""
 
 
 def _same_as(scenario: Scenario, seen: Sequence[Tuple[Scenario, int]]) -> Optional[int]:
