@@ -81,15 +81,16 @@ import os
 import sys
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from usv_guidance.metrics import summarize as summarize_values
 from usv_guidance.params import METHODS, PAPER_METHODS
 from usv_guidance.tracking import TRACKERS
 from usv_sim.lab.cluster.executors import make_executor
 from usv_sim.lab.cluster.runs import make_payload, RunSpec
-from usv_sim.lab.experiments.sea_conditions import (DRIFT_WINDOW_S, hull_radius_m,
-                                                    NOISY_TRACKER, RADAR_RANGE_M, sea_scenario,
+from usv_sim.lab.experiments.sea_conditions import (DRIFT_WINDOW_S, NOISY_TRACKER,
+                                                    RADAR_RANGE_M, sea_scenario,
                                                     SHIP_LENGTH_M, SIDES,
                                                     SPACING_LOOKAHEAD_TR, SPACINGS)
-from usv_sim.lab.experiments.sea_guard import TEAM_RADIUS_M
+from usv_sim.lab.experiments.sea_guard import hull_radius_m, TEAM_RADIUS_M
 from usv_sim.lab.progress import Progress
 from usv_sim.sim.scenario import load_scenario, Scenario, ScenarioError
 from usv_sim.sim.vessels.catalog import CATALOG
@@ -155,10 +156,10 @@ def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
                         / len(rs),
                         time_to_goal_s=sum(finite) / len(finite) if finite else math.nan,
                         reached=sum(bool(r['reached_goal']) for r in rs),
-                        farthest_m=max((float(r['max_goal_distance_m']) for r in rs
-                                        if math.isfinite(float(r.get('max_goal_distance_m',
-                                                                     math.nan)))),
-                                       default=math.nan)))
+                        # (A row of an older rows.jsonl lacks it: not counted.)
+                        farthest_m=summarize_values([float(r.get('max_goal_distance_m',
+                                                                 math.nan))
+                                                     for r in rs])['max']))
     return out
 
 
