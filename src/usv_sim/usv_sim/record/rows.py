@@ -19,16 +19,24 @@ def json_value(v: object) -> object:
     return v
 
 
+def _fields_of(row: Dict[str, object]) -> Dict[str, object]:
+    """Return a row's key fields and metrics; a metric it lacks (an older journal's) is NaN."""
+    out = {k: row[k] for k in KEY_FIELDS}
+    out.update({k: row.get(k, math.nan) for k in ROW_FIELDS})
+    return out
+
+
 def write_rows(out_dir: str, rows: List[Dict[str, object]]) -> None:
-    """Write runs.csv and runs.json."""
+    """Write runs.csv and runs.json (a metric a row lacks: nan in the CSV, null in JSON)."""
     fields = list(KEY_FIELDS) + list(ROW_FIELDS)
     with open(os.path.join(out_dir, 'runs.csv'), 'w', newline='', encoding='utf-8') as f:
         w = csv.DictWriter(f, fieldnames=fields)
         w.writeheader()
         for r in rows:
-            w.writerow({k: r[k] for k in fields})
+            w.writerow(_fields_of(r))
     with open(os.path.join(out_dir, 'runs.json'), 'w', encoding='utf-8') as f:
-        json.dump([{k: json_value(r[k]) for k in fields} for r in rows], f, indent=1)
+        json.dump([{k: json_value(v) for k, v in _fields_of(r).items()} for r in rows], f,
+                  indent=1)
 
 
 def summary_markdown(rows: List[Dict[str, object]]) -> str:
