@@ -52,8 +52,9 @@ def test_the_summary_counts_and_pairs_the_effort_reduction_by_trial():
             _row('aw', 0, 2.0, scenario='s2_n3')]
     text = summary_markdown(rows)
     lines = text.splitlines()
-    assert lines[0] == '# usv-batch summary'
+    assert lines[0] == '# usv-batch summary' and lines[1] == ''
     assert lines.index('## s1_n3') < lines.index('## s2_n3')
+    assert lines[lines.index('## s1_n3') + 1] == ''
     metrics = [f for f in ROW_FIELDS if f not in ('collided', 'reached_goal')]
     header = next(x for x in lines if x.startswith('| method |'))
     assert header == ('| method | trials | collisions | at goal | ' + ' | '.join(metrics)
@@ -61,6 +62,7 @@ def test_the_summary_counts_and_pairs_the_effort_reduction_by_trial():
     assert lines[lines.index(header) + 1] == '|---' * (len(metrics) + 5) + '|'
     eaw = next(x for x in lines if x.startswith('| eaw |'))
     assert eaw.startswith('| eaw | 2 | 1 | 1 | ')
+    assert len(eaw.split(' | ')) == len(metrics) + 5  # a cell per metric, then the reduction
     # Per trial against the unweighted run of the same trial: 50 % and 75 %.
     assert eaw.endswith(' | 62.5 [50.0, 75.0] |')
     assert '1.00 [1.00, 1.00]' in eaw
@@ -70,3 +72,10 @@ def test_the_summary_counts_and_pairs_the_effort_reduction_by_trial():
     # S2 has no unweighted run: no reduction.
     aw = next(x for x in lines if x.startswith('| aw |'))
     assert aw.endswith(' | - |') and text.endswith(' | - |\n')  # each section ends blank
+
+
+def test_the_summary_of_an_older_journal_s_row_leaves_the_metric_it_lacks_blank():
+    old = {k: v for k, v in _row('aw', 0, 1.0).items() if k != 'max_goal_distance_m'}
+    row = next(x for x in summary_markdown([old]).splitlines() if x.startswith('| aw |'))
+    # Four cells before the metrics; collided and reached_goal, before it, are no columns.
+    assert row.split(' | ')[4 + ROW_FIELDS.index('max_goal_distance_m') - 2] == 'nan [nan, nan]'
