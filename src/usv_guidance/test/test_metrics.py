@@ -207,3 +207,40 @@ def test_goal_distance_is_the_farthest_usv_from_the_paths_end_at_the_last_sample
     m = run_metrics(t, pos, np.zeros((3, 2)), np.zeros((3, 0, 2)), path, goal_time_s=2.0)
     assert m['max_goal_distance_m'] == 30.0
     assert 'max_goal_distance_m' in ROW_FIELDS
+
+
+def _half_plane(points):
+    """Water south of y = 10 m, land north of it: the signed distance from land [m]."""
+    return 10.0 - np.asarray(points, dtype=float).reshape(-1, 2)[:, 1]
+
+
+def test_land_clearance_and_time_aground():
+    # USV 0 sails north at 2 m/s across the shore at y = 10 m; USV 1 keeps 40 m south of it.
+    t = np.arange(0.0, 11.0)
+    pos = np.zeros((11, 2, 2))
+    pos[:, 0, 1] = 2.0 * t - 4.0   # -4 .. 16 m: on land from t = 7 s (y = 10 exactly: 0)
+    pos[:, 1, 1] = -30.0
+    m = run_metrics(t, pos, np.full((11, 2), math.pi / 2), np.zeros((11, 0, 2)), PATH, None,
+                    land=_half_plane, hull_radii=[2.5, 1.0])
+    u0, u1 = m['per_usv']
+    # Samples at y = 12, 14 (t = 8, 9) count 1 s each; the last (t = 10, y = 16) does not.
+    assert u0['aground_s'] == pytest.approx(2.0)
+    assert u0['min_land_clearance_m'] == pytest.approx(10.0 - 16.0 - 2.5)
+    assert u1['aground_s'] == 0.0
+    assert u1['min_land_clearance_m'] == pytest.approx(40.0 - 1.0)
+    assert m['aground_s'] == pytest.approx(2.0)
+    assert m['min_land_clearance_m'] == pytest.approx(-8.5)
+
+
+def test_land_fields_unmeasured_without_a_map_and_clear_in_open_water():
+    from usv_guidance.metrics import open_water
+    t = np.arange(0.0, 3.0)
+    pos = np.zeros((3, 1, 2))
+    yaw = np.zeros((3, 1))
+    m = run_metrics(t, pos, yaw, np.zeros((3, 0, 2)), PATH, None)
+    assert math.isnan(m['min_land_clearance_m']) and math.isnan(m['aground_s'])
+    m = run_metrics(t, pos, yaw, np.zeros((3, 0, 2)), PATH, None, land=open_water)
+    assert m['min_land_clearance_m'] == math.inf and m['aground_s'] == 0.0
+    # Hull radii default to points.
+    m = run_metrics(t, pos, yaw, np.zeros((3, 0, 2)), PATH, None, land=_half_plane)
+    assert m['min_land_clearance_m'] == pytest.approx(10.0)

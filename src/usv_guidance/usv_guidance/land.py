@@ -12,7 +12,8 @@ the map there is no land term.
 import math
 from typing import Optional, Tuple
 
-from usv_planner.distance import nearest_indices
+import numpy as np
+from usv_planner.distance import distances, nearest_indices
 from usv_planner.map_io import HarborMap
 
 
@@ -26,6 +27,7 @@ class LandField:
         self._has_land = not bool(water.all())
         if self._has_land:
             self._rows, self._cols = nearest_indices(water)
+        self._depth: Optional[np.ndarray] = None  # on land: cells to the nearest water
 
     def nearest_land(self, x: float, y: float) -> Optional[Tuple[float, float]]:
         """Return the centre (x, y) [m] of the land cell nearest to (x, y), or None."""
@@ -40,3 +42,38 @@ class LandField:
         """Return the distance [m] from (x, y) to the nearest land cell centre (inf: none)."""
         o = self.nearest_land(x, y)
         return math.inf if o is None else math.hypot(x - o[0], y - o[1])
+
+    def clearance(self, points: np.ndarray) -> np.ndarray:
+        """
+        Return the signed distance [m] of each point (K, 2) from land, (K,).
+
+        In water: the distance to the nearest land cell centre (:meth:`distance`; at least
+        half a cell). On a land cell (aground): minus the distance from that cell's centre
+        to the nearest water cell centre, so 0 is never returned and deeper is more
+        negative. inf off the map or on a map without land, as :meth:`distance`. For the
+        metrics (``usv_guidance.metrics``: a hull aground, its clearance from land), not
+        for the field.
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 2)
+        out = np.full(len(pts), math.inf)
+        if not self._has_land or not len(pts):
+            return out
+        m = self._map
+        ox, oy, yaw = m.origin
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = pts[:, 0] - ox, pts[:, 1] - oy
+        col = np.floor((c * dx + s * dy) / m.resolution)
+        row = np.floor((-s * dx + c * dy) / m.resolution)
+        rows, cols = m.shape
+        inside = np.isfinite(col) & np.isfinite(row) & (row >= 0) & (row < rows) \
+            & (col >= 0) & (col < cols)
+        r, k = row[inside].astype(int), col[inside].astype(int)
+        water = m.water[r, k]
+        lr, lc = self._rows[r, k].astype(float), self._cols[r, k].astype(float)
+        gx, gy = (lc + 0.5) * m.resolution, (lr + 0.5) * m.resolution
+        near = np.hypot(dx[inside] - (c * gx - s * gy), dy[inside] - (s * gx + c * gy))
+        if self._depth is None and not water.all():
+            self._depth = distances(~m.water)
+        depth = -self._depth[r, k] * m.resolution if self._depth is not None else near
+        out[inside] = np.where(water, near, depth)
+        return out

@@ -16,9 +16,16 @@ Per USV i over the samples t_0 .. t_T of a run:
 * distance travelled [m];
 * the distance from the goal (the path's last point) at the run's last sample [m]: the
   leader's arrival (a run ends there) or the end of its time;
-* how often the safety guard replaced a command (USV-ticks), when it ran.
+* how often the safety guard replaced a command (USV-ticks), when it ran;
+* land, where the run's map is given: the closest the hull circle came to land
+  (``min_land_clearance_m``: the centre's signed distance from land, ``LandField.clearance``,
+  less the hull radius; negative where the circle overlaps land) and the time the centre was
+  on a land cell (``aground_s``, each sample counting until the next). The simulator does not
+  stop a hull on land (the paper's model has no grounding, and Eq. (8)'s nearest land point
+  is the hull's own cell there): these say where a run sailed through it. NaN without a map.
 
-``swing_over_90_ticks`` is summed over the USVs (USV-samples).
+``swing_over_90_ticks`` is summed over the USVs (USV-samples), and ``aground_s`` too
+(USV-seconds).
 
 Team values (the row fields): ``max_*`` and ``min_*`` are the extreme over the USVs; the mean
 cross-track error and the total heading change are means over the USVs; the minimum inter-USV
@@ -29,7 +36,7 @@ the leader reached the goal, is hundreds of metres off).
 """
 
 import math
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from usv_guidance.path_geometry import project_to_polyline
@@ -40,7 +47,7 @@ ROW_FIELDS = (
     'total_heading_change_rad', 'min_obstacle_distance_m', 'collided',
     'min_inter_usv_distance_m', 'time_to_goal_s', 'reached_goal', 'max_goal_distance_m',
     'distance_travelled_m', 'guard_acted_ticks', 'guard_emergency_ticks',
-    'swing_over_90_ticks',
+    'swing_over_90_ticks', 'min_land_clearance_m', 'aground_s',
 )
 GUARD_ACTED = 2
 """Guard state indices >= this replaced the command (``safe`` 2, ``emergency`` 3)."""
@@ -110,11 +117,18 @@ def nearest_distances(positions: np.ndarray,
     return d_obstacle, gaps.min(axis=1, initial=np.inf)
 
 
+def open_water(points: np.ndarray) -> np.ndarray:
+    """Return the signed distance from land of points (K, 2) where there is none: inf, (K,)."""
+    return np.full(len(np.asarray(points).reshape(-1, 2)), math.inf)
+
+
 def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
                 obstacles: np.ndarray, path: np.ndarray, goal_time_s: Optional[float],
                 collision_distance_m: float = 10.0,
                 guard: Optional[np.ndarray] = None,
-                clearance: Optional[np.ndarray] = None) -> Dict[str, object]:
+                clearance: Optional[np.ndarray] = None,
+                land: Optional[Callable[[np.ndarray], np.ndarray]] = None,
+                hull_radii: Optional[Sequence[float]] = None) -> Dict[str, object]:
     """
     Return the team metrics of a run (the fields of :data:`ROW_FIELDS`) and ``per_usv``.
 
@@ -127,6 +141,10 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
     :param clearance: (n, m) the sum of USV i's and obstacle k's hull radii [m], or None
         (points): ``min_obstacle_distance_m`` and ``collided`` then count between the hulls,
         a collision being hulls closer than ``collision_distance_m`` (the safety margin).
+    :param land: the signed distance [m] of points (K, 2) from land (``LandField.clearance``),
+        or None: ``min_land_clearance_m`` and ``aground_s`` are then NaN.
+    :param hull_radii: (n,) each USV's hull radius [m] for ``min_land_clearance_m`` (None:
+        points).
     """
     positions = np.asarray(positions, dtype=float)
     yaws = np.asarray(yaws, dtype=float)
@@ -144,6 +162,16 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
         min_gap = float(gaps.min())
     else:
         min_gap = math.inf
+    # Each sample counts until the next (the last, the run's end, not at all).
+    held = np.append(np.diff(np.asarray(times_s, dtype=float)), 0.0)
+    radii = np.zeros(n) if hull_radii is None else np.asarray(hull_radii, dtype=float)
+    for i, u in enumerate(per):
+        if land is None:
+            u['min_land_clearance_m'], u['aground_s'] = math.nan, math.nan
+            continue
+        sd = np.asarray(land(positions[:, i]), dtype=float)
+        u['min_land_clearance_m'] = float(sd.min() - radii[i]) if sd.size else math.inf
+        u['aground_s'] = float(held[sd < 0.0].sum())
     d_obs = min(u['min_obstacle_distance_m'] for u in per)
     centroid_xte, _ = project_to_polyline(positions.mean(axis=1), path)
     t0 = float(times_s[0])
@@ -167,6 +195,8 @@ def run_metrics(times_s: np.ndarray, positions: np.ndarray, yaws: np.ndarray,
         'guard_acted_ticks': int(np.count_nonzero(g >= GUARD_ACTED)),
         'guard_emergency_ticks': int(np.count_nonzero(g >= GUARD_ACTED + 1)),
         'swing_over_90_ticks': sum(u['swing_over_90_ticks'] for u in per),
+        'min_land_clearance_m': min(u['min_land_clearance_m'] for u in per),
+        'aground_s': float(sum(u['aground_s'] for u in per)),
         'per_usv': per,
     }
 

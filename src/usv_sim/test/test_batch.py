@@ -40,6 +40,8 @@ def test_outputs(tmp_path, capsys):
     assert rows[0]['scenario'] == 's1_n3' and rows[0]['reached_goal'] is True
     # The team arrived with its leader: no USV farther from the goal than the spacing allows.
     assert 0.0 < rows[0]['max_goal_distance_m'] < 40.0 + 2 * 50.0
+    # The paper's team keeps off the harbor's land (measured: 97.8 m at the closest).
+    assert rows[0]['aground_s'] == 0.0 and 50.0 < rows[0]['min_land_clearance_m'] < 500.0
     assert (tmp_path / 'runs.csv').exists() and (tmp_path / 'summary.md').exists()
     assert json.load(open(tmp_path / 'runs.json')) == rows
     figures = sorted(p.name for p in (tmp_path / 's1_n3').iterdir())

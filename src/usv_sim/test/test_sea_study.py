@@ -63,6 +63,19 @@ def test_the_summary_of_a_condition():
     for mixed in ([older, rows[1]], [rows[1], older]):
         assert sea.summarize(mixed)[0]['farthest_m'] == 812.0
     assert math.isnan(sea.summarize([older])[0]['farthest_m'])
+    # Runs aground (a USV's centre over land) and the closest any hull came to land.
+    rows = [dict(r, aground_s=a, min_land_clearance_m=c)
+            for r, a, c in zip(rows, (0.0, 36.5, 0.0), (41.0, -10.6, 7.25))]
+    (s,) = sea.summarize(rows)
+    assert s['aground'] == 1 and s['land_m'] == -10.6
+    assert 'touching in 1), aground in 1 (closest to land -10.6 m), XTE' in sea.line_of(s)
+    assert '| -0.5, 1 | 1 (-10.6) |' in sea.markdown([s])
+    # A grazing hull (clearance < 0, centre in water) is not aground; older rows lack both.
+    (s,) = sea.summarize([dict(rows[2], min_land_clearance_m=-0.4), older])
+    assert s['aground'] == 0 and s['land_m'] == -0.4
+    (s,) = sea.summarize([older])
+    assert s['aground'] == 0 and math.isnan(s['land_m'])
+    assert all(len(line.split('|')) == 17 for line in sea.markdown([s]).splitlines())
 
 
 @pytest.mark.parametrize('argv, what', [

@@ -254,7 +254,8 @@ def test_the_status_document_holds_every_key_of_the_run():
         'dt_s': 0.1, 'goal_reached': False, 'usv_ids': [1, 2, 3],
         'obstacle_ids': [o.obstacle_id for o in w.obstacles], 'trial': 7, 'seed': w.seed,
         'family': True, 'collision_distance_m': sc.guidance.collision_distance_m,
-        'clearance_m': None, 'loop_wall_s': 0.0, 'lockstep': True, 'on_missing_node': 'failsafe',
+        'clearance_m': None, 'hull_radius_m': [0.0, 0.0, 0.0], 'map_yaml': sc.map_yaml,
+        'loop_wall_s': 0.0, 'lockstep': True, 'on_missing_node': 'failsafe',
         'failsafe_ticks': {'1': 0, '2': 0, '3': 0}, 'held_ticks': {'1': 0, '2': 0, '3': 0},
         'answered_ns': {}, 'resends': 0}
     assert w.obstacles and w.seed == sc.seed
@@ -262,6 +263,9 @@ def test_the_status_document_holds_every_key_of_the_run():
     from dataclasses import replace
     hulls = replace(sc, usvs=tuple(replace(u, hull_radius_m=1.5) for u in sc.usvs))
     assert sup.status(hulls, 'aw', 7, True)['clearance_m'] == [[1.5]] * 3
+    # ... and the hull radii and the map its land metrics count with.
+    assert sup.status(hulls, 'aw', 7, True)['hull_radius_m'] == [1.5] * 3
+    assert sc.map_yaml.endswith('la_harbor.yaml')
 
 
 def test_times_count_from_the_start_and_from_tick_0_not_from_zero():

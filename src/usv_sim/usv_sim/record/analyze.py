@@ -20,10 +20,10 @@ import json
 import math
 import os
 import sys
-from typing import Dict, List, Optional
+from typing import Callable, Dict, List, Optional
 
 import numpy as np
-from usv_guidance.metrics import ROW_FIELDS, run_metrics
+from usv_guidance.metrics import open_water, ROW_FIELDS, run_metrics
 from usv_msgs_py.display import eaw_share
 from usv_msgs_py.geometry import quaternion_to_yaw
 from usv_sim.record.rows import json_value, KEY_FIELDS
@@ -70,13 +70,37 @@ class Run:
         m = run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
                         goal, float(self.status.get('collision_distance_m', 10.0)),
                         a['guard'], None if clearance is None else np.asarray(clearance,
-                                                                              dtype=float))
+                                                                              dtype=float),
+                        land_of(self.status), self.status.get('hull_radius_m'))
         row = {'scenario': self.scenario, 'method': self.method,
                'trial': self.status.get('trial', 0), 'seed': self.status.get('seed', 0),
                'family': bool(self.status.get('family', False)),
                'guard': bool(np.nanmax(a['guard'], initial=0.0) > 0.0)}
         row.update({k: m[k] for k in ROW_FIELDS})
         return row
+
+
+def land_of(status: dict) -> Optional[Callable[[np.ndarray], np.ndarray]]:
+    """
+    Return the signed distance from land of the run's map (``LandField.clearance``), or None.
+
+    The map is the status's ``map_yaml`` (None there: open water), or, where that file is
+    not on this machine or a bag recorded before the status named it, the shipped
+    scenario's of that name; None (the land metrics NaN) when neither loads.
+    """
+    from usv_sim.sim.runner import cached_map
+    from usv_sim.sim.scenario import load_scenario, ScenarioError
+
+    def named() -> Optional[str]:
+        return load_scenario(str(status.get('scenario', ''))).map_yaml
+
+    for where in ((lambda: status['map_yaml']),) * ('map_yaml' in status) + (named,):
+        try:
+            _, land = cached_map(where())
+        except (ScenarioError, OSError, ValueError):  # (MapError is a ValueError)
+            continue
+        return open_water if land is None else land.clearance
+    return None
 
 
 def load_run(path: str) -> Run:

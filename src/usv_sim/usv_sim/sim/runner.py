@@ -9,13 +9,13 @@ DDS, so the trace of a batch run and that of a recorded bag agree tick by tick.
 from dataclasses import dataclass, field
 from functools import lru_cache
 import math
-from typing import Callable, Dict, List, Optional, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 from usv_guidance.guard import GUARD_STATES
 from usv_guidance.guidance import GuidanceOutput, UsvGuidance
 from usv_guidance.land import LandField
-from usv_guidance.metrics import run_metrics
+from usv_guidance.metrics import open_water, run_metrics
 from usv_msgs_py.domain import WaypointPath
 from usv_planner.map_io import HarborMap, load_map, MapError
 from usv_planner.planner import plan_path, PlannerConfig, PlanningError
@@ -177,12 +177,21 @@ class RunTrace:
         return out
 
     def metrics(self, collision_distance_m: float,
-                clearance: Optional[List[List[float]]] = None) -> Dict[str, object]:
-        """Return the metrics of the shared metrics module (between hulls with ``clearance``)."""
+                clearance: Optional[List[List[float]]] = None,
+                land: Optional[Callable[[np.ndarray], np.ndarray]] = None,
+                hull_radii: Optional[Sequence[float]] = None) -> Dict[str, object]:
+        """
+        Return the metrics of the shared metrics module (between hulls with ``clearance``).
+
+        With ``land`` (points' signed distance from land: ``LandField.clearance``, or
+        :func:`usv_guidance.metrics.open_water`) the land fields too, for hull circles of
+        ``hull_radii`` [m].
+        """
         a = self.arrays()
         return run_metrics(a['times_s'], a['positions'], a['yaws'], a['obstacles'], self.path,
                            self.goal_time_s, collision_distance_m, a['guard'],
-                           None if clearance is None else np.asarray(clearance, dtype=float))
+                           None if clearance is None else np.asarray(clearance, dtype=float),
+                           land, hull_radii)
 
 
 @dataclass(frozen=True)
@@ -240,5 +249,7 @@ def run(scenario: Scenario, method: str, trial: int = 0, seed: Optional[int] = N
             on_tick(world)
     trace.goal_time_s = world.goal_time_s
     metrics = trace.metrics(scenario.guidance.collision_distance_m,
-                            scenario.clearance_matrix())
+                            scenario.clearance_matrix(),
+                            open_water if land is None else land.clearance,
+                            [u.hull_radius_m for u in scenario.usvs])
     return RunResult(scenario.name, method, trial, world.seed, trace, metrics)

@@ -232,6 +232,8 @@ class Supervisor:
             'trial': trial, 'seed': w.seed, 'family': family,
             'collision_distance_m': scenario.guidance.collision_distance_m,
             'clearance_m': scenario.clearance_matrix(),
+            'hull_radius_m': [u.hull_radius_m for u in scenario.usvs],
+            'map_yaml': scenario.map_yaml,
             'loop_wall_s': self.loop_wall_s, 'lockstep': self.lockstep,
             'on_missing_node': s.on_missing,
             'failsafe_ticks': {str(k): v for k, v in s.failsafe_ticks.items()},

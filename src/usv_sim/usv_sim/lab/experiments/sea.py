@@ -63,7 +63,10 @@ a paper scenario becomes a scenario of a vessel
   detections with 2 m of noise, 5 % dropped and 0.3 s late.
 
 Prints one line per condition (runs, collisions, closest approach to an obstacle, the team's
-closest gap between hull circles and the runs in which two touched, mean cross-track error,
+closest gap between hull circles and the runs in which two touched, the runs in which a
+USV's centre sailed over land and the closest any hull circle came to it (negative: over
+land; the simulator has no grounding, so a run that crosses land goes on), mean cross-track
+error,
 effort as docs/RESULTS.md has it: the largest heading swing off the path's course, the
 heading turned in all, time to goal, goals reached, and the farthest any USV of the
 condition's runs ended from the goal: a leader at the goal with a follower lost behind land
@@ -150,6 +153,11 @@ def summarize(rows: Sequence[Dict[str, object]]) -> List[Dict[str, object]]:
                         closest_m=min(float(r['min_obstacle_distance_m']) for r in rs),
                         team_gap_m=min(_team_gap(r) for r in rs),
                         team_contacts=sum(_team_gap(r) < 0.0 for r in rs),
+                        # (A row of an older rows.jsonl lacks them: not counted.)
+                        aground=sum(float(r.get('aground_s', 0.0)) > 0.0 for r in rs),
+                        land_m=summarize_values([float(r.get('min_land_clearance_m',
+                                                             math.nan))
+                                                 for r in rs])['min'],
                         mean_xte_m=sum(float(r['mean_cross_track_m']) for r in rs) / len(rs),
                         effort_rad=sum(float(r['max_heading_change_rad']) for r in rs) / len(rs),
                         turned_rad=sum(float(r['total_heading_change_rad']) for r in rs)
@@ -169,7 +177,8 @@ def line_of(s: Dict[str, object]) -> str:
     return (f"{s['base']} {s['vessel']} {current} noise {'on' if s['noise'] else 'off'} "
             f"{s['method']}{'+guard' if s['guard'] else ''}: {s['runs']} runs, "
             f"{s['collisions']} collisions, closest {s['closest_m']:.1f} m (team gap "
-            f"{s['team_gap_m']:.1f} m, hulls touching in {s['team_contacts']}), XTE "
+            f"{s['team_gap_m']:.1f} m, hulls touching in {s['team_contacts']}), aground in "
+            f"{s['aground']} (closest to land {s['land_m']:.1f} m), XTE "
             f"{s['mean_xte_m']:.1f} m, effort "
             f"{s['effort_rad']:.2f} rad (turned {s['turned_rad']:.0f} rad), time to goal "
             f"{s['time_to_goal_s']:.0f} s, "
@@ -180,9 +189,10 @@ def line_of(s: Dict[str, object]) -> str:
 def markdown(summary: Sequence[Dict[str, object]]) -> str:
     """Return the summary as a markdown table."""
     head = ('| scenario | vessel | current | noise | method | runs | collisions | closest [m] '
-            '| team: closest gap [m], runs touching | mean XTE [m] | effort [rad] | turned [rad] '
+            '| team: closest gap [m], runs touching | runs aground (closest to land [m]) '
+            '| mean XTE [m] | effort [rad] | turned [rad] '
             '| time to goal [s] | goal (farthest USV from it at the end [m]) |\n'
-            '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n')
+            '|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n')
     body = ''
     for s in summary:
         current = f"{s['current_mps']:g} m/s {s['side']}" if s['current_mps'] else '0'
@@ -190,6 +200,7 @@ def markdown(summary: Sequence[Dict[str, object]]) -> str:
                  f"{'on' if s['noise'] else 'off'} | {s['method']}"
                  f"{' + guard' if s['guard'] else ''} | {s['runs']} | {s['collisions']} | "
                  f"{s['closest_m']:.1f} | {s['team_gap_m']:.1f}, {s['team_contacts']} | "
+                 f"{s['aground']} ({s['land_m']:.1f}) | "
                  f"{s['mean_xte_m']:.1f} | "
                  f"{s['effort_rad']:.2f} | {s['turned_rad']:.0f} | {s['time_to_goal_s']:.0f} | "
                  f"{s['reached']}/{s['runs']} ({s['farthest_m']:.0f}) |\n")

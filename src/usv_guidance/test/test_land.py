@@ -1,0 +1,56 @@
+"""The land field's signed distance (``LandField.clearance``) on maps drawn by hand."""
+
+import math
+
+import numpy as np
+import pytest
+from usv_guidance.land import LandField
+from usv_planner.map_io import HarborMap
+
+
+def _map(occ, resolution=2.0, origin=(-10.0, -20.0, 0.0)):
+    return LandField(HarborMap(np.asarray(occ, dtype=np.int8), resolution, origin))
+
+
+def test_clearance_in_water_is_the_distance_to_the_nearest_land_cell_centre():
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100                                # land from col 6: x >= 2 m
+    land = _map(occ)
+    pts = np.array([[-9.0, -19.0], [0.3, -11.0], [-3.5, 0.5]])
+    assert land.clearance(pts) == pytest.approx([land.distance(x, y) for x, y in pts])
+    # Next to the shore, half a cell and more: never 0 in water.
+    assert land.clearance(np.array([[1.99, -15.0]]))[0] == pytest.approx(1.01)
+
+
+def test_clearance_on_land_is_minus_the_depth_to_the_nearest_water_cell_centre():
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100                                # col 5 the last water (centre x = 1 m)
+    land = _map(occ)
+    # Cells 6, 7, 9 hold x = 2.5, 5.9, 9.9 m: 1, 2 and 4 cells (of 2 m) from col 5.
+    got = land.clearance(np.array([[2.5, -15.0], [5.9, -3.0], [9.9, -1.0]]))
+    assert got == pytest.approx([-2.0, -4.0, -8.0])
+    # Unknown cells count as land, as everywhere in the field.
+    occ[0, 0] = -1
+    assert _map(occ).clearance(np.array([[-9.0, -19.0]]))[0] == pytest.approx(-2.0)
+
+
+def test_clearance_is_inf_off_the_map_and_without_land():
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100
+    land = _map(occ)
+    off = land.clearance(np.array([[-10.5, -5.0], [0.0, -0.01], [math.nan, -5.0], [0.0, 0.01]]))
+    assert off[0] == off[2] == off[3] == math.inf
+    assert math.isfinite(off[1])
+    assert np.all(_map(np.zeros((5, 5))).clearance(np.array([[0.0, -15.0], [1.0, 1.0]]))
+                  == math.inf)
+    assert land.clearance(np.empty((0, 2))).shape == (0,)
+
+
+def test_clearance_follows_a_rotated_map():
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100                                # land from grid x = 12 m
+    land = _map(occ, 2.0, (0.0, 0.0, math.pi / 2))  # grid x runs north
+    assert land.clearance(np.array([[-5.0, 13.0]]))[0] == pytest.approx(-2.0)
+    assert land.clearance(np.array([[-5.0, 9.0]]))[0] == pytest.approx(
+        land.distance(-5.0, 9.0))
+    assert land.clearance(np.array([[-5.0, 9.0]]))[0] > 0.0
