@@ -21,7 +21,8 @@ omega_max = 10 / t_r) and the obstacle may be turning. Every tick, when an obsta
 3. A maneuver is safe when, over H, it keeps every obstacle (each hypothesis) at least
    ``radius_m`` away, or, for an obstacle already closer than that, at least
    ``inside_ratio`` of the present distance (it must not close in further), and keeps
-   ``land_margin_m`` from land. Past H, both are extrapolated at their final velocities for
+   ``land_margin_m`` from land (with ``land_horizon_s`` > 0, over that time only, and the
+   nominal maneuver too: below). Past H, both are extrapolated at their final velocities for
    another ``cpa_extension_tr`` t_r and the closest point of approach counts too: without
    it, slowing down would look safe merely because it pushes the encounter past the horizon.
    Team mates count too when ``team_radius_m`` > 0 (beyond the paper's field, whose spacing
@@ -35,6 +36,20 @@ omega_max = 10 / t_r) and the obstacle may be turning. Every tick, when an obsta
    where both sides are safe it gives way to starboard (COLREGs Rules 14 and 15: alter course
    to starboard in head-on and crossing situations). If no maneuver is safe it takes the one
    that keeps the largest distance (an emergency, reported as such).
+
+Land (``land_horizon_s`` > 0, beyond the guard as it was, for hulls that turn slowly): the
+field's Eq. (8) repels land only within d_io, and a hull that needs more water than that to
+turn away from a shore sails onto it (the simulator has no grounding; once the hull is on a
+land cell Eq. (8)'s nearest land point is its own cell and the field no longer pushes it
+off). Then every maneuver, the nominal and the held one included, is also judged against the
+map over its first ``land_horizon_s``: safe when its centre keeps ``land_margin_m`` from land
+(the signed distance of ``LandField.clearance``) or, already closer, comes no closer than it
+is now. Where no maneuver is safe, the emergency maneuver is, of those clear of land, the
+one of the largest margin to the obstacles and mates, or, where none is clear of land, the
+one that comes least close to it: land first, because a hull on land is aground for
+certain, while the obstacles' margins are a domain around a prediction (on the 25 m ship,
+emergencies that weighed both alike sailed onto land for lack of a mate's gap). With land
+only near and nothing tracked, the guard runs for land alone.
 
 The command of a maneuver is its first step: yaw rate sat(k_heading dpsi, omega_max) and the
 target speed v (the dynamics limit the acceleration). Angles are counter-clockwise (REP 103),
@@ -71,7 +86,18 @@ class GuardParams:
     :ivar port_penalty: extra cost of a turn to port (a preference for starboard).
     :ivar inside_ratio: inside the radius, a safe maneuver keeps this share of the present
         distance.
-    :ivar land_margin_m: a maneuver must keep this far from land over the horizon [m].
+    :ivar land_margin_m: a maneuver must keep this far from land over the horizon [m]
+        (centre distance; a hull's radius is the caller's to add).
+    :ivar land_horizon_s: with > 0, land is judged over this long [s] only, for every
+        maneuver including the nominal one (module docstring); 0 (the default): the guard as
+        it was, land checked over the whole horizon for the replacing maneuvers only. A hull
+        that cannot clear a shore within its quarter turn is too late; ``usv-sea`` sets
+        that time on a hull.
+    :ivar land_drift_window_s: with > 0 (and ``land_horizon_s`` > 0), the land check's
+        rollouts drift with the guidance's second own-drift estimate over this window [s]
+        (``check``'s ``land_drift``) instead of the rollouts' ``drift``: a hull that slowed in
+        a hard turn slides sideways for tens of seconds (the 25 m CyberShip II at 1.3 m/s),
+        which an estimate over a minute averages away; 0 (the default): the same drift.
     :ivar team_radius_m: the gap kept between this USV's hull circle and a team mate's [m];
         0 (the default) leaves team mates to the field, as the paper does. Off by default
         because on the paper's agile point teams it does harm (docs/VESSELS.md, "A guard that
@@ -110,6 +136,8 @@ class GuardParams:
     team_horizon_tr: float = 1.0
     lookout_m: float = 0.0
     hold_s: float = 0.0
+    land_horizon_s: float = 0.0
+    land_drift_window_s: float = 0.0
 
     def __post_init__(self) -> None:
         """Refuse values out of range, naming the field."""
@@ -125,7 +153,7 @@ class GuardParams:
         if int(self.speed_levels) != self.speed_levels or self.speed_levels < 2:
             raise ValueError(f'speed_levels must be an integer >= 2, got {self.speed_levels}')
         for name in ('port_penalty', 'land_margin_m', 'cpa_extension_tr', 'team_radius_m',
-                     'lookout_m', 'hold_s'):
+                     'lookout_m', 'hold_s', 'land_horizon_s', 'land_drift_window_s'):
             if getattr(self, name) < 0.0:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
         if not 0.0 < self.inside_ratio <= 1.0:
@@ -153,17 +181,21 @@ class SafetyGuard:
     """The guard of one USV; see the module docstring."""
 
     def __init__(self, params: GuardParams, limits: UsvLimits, k_heading: float,
-                 land_distance: Optional[Callable[[float, float], float]] = None) -> None:
+                 land_distance: Optional[Callable[[float, float], float]] = None,
+                 land_clearance: Optional[Callable[[np.ndarray], np.ndarray]] = None) -> None:
         """
         Set up the maneuver grid for one USV.
 
         :param k_heading: the guidance's heading gain [1/s] (yaw rate = k_heading * error).
         :param land_distance: distance [m] from a point to the nearest land, or None.
+        :param land_clearance: the signed distance [m] of points (K, 2) from land
+            (``LandField.clearance``), for ``land_horizon_s`` > 0; None: no land check there.
         """
         self.params = params
         self.limits = limits
         self.k_heading = float(k_heading)
         self.land_distance = land_distance
+        self.land_clearance = land_clearance if params.land_horizon_s > 0.0 else None
         span = math.radians(params.heading_span_deg)
         n_h = int(math.floor(span / math.radians(params.heading_step_deg) + 1e-9))
         headings = math.radians(params.heading_step_deg) * np.arange(-n_h, n_h + 1)
@@ -173,6 +205,10 @@ class SafetyGuard:
         self.speeds = v.ravel()
         steps = max(1, int(math.ceil(params.horizon_tr * limits.t_r_s / params.step_s)))
         self.times = params.step_s * np.arange(1, steps + 1)
+        # The rollout's samples judged against land (land_horizon_s > 0): every other one
+        # within it, as _clear_of_land's, and at least the first.
+        n_land = int(np.count_nonzero(self.times <= params.land_horizon_s + 1e-9))
+        self._land_steps = np.arange(0, max(n_land, 1), 2)
         # The maneuver held (hold_s > 0): its heading in the map frame [rad], its speed
         # [m/s] and the stamp it is held until [ns].
         self._held: Optional[Tuple[float, float, int]] = None
@@ -234,6 +270,25 @@ class SafetyGuard:
         return (np.asarray(paths).reshape(-1, len(t), 2), np.asarray(final).reshape(-1, 2),
                 np.asarray(owner, dtype=int))
 
+    def land_slack(self, me: UsvState, paths: np.ndarray,
+                   shift: Tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+        """
+        Return each rollout's (K, T, 2) margin to land [m] (>= 0: clear), (K,).
+
+        Its centre's least signed distance from land over the first ``land_horizon_s``,
+        less ``land_margin_m``, or, where the USV is already closer than that, less its
+        present distance (it must come no closer). ``shift`` [m/s] is added to the paths'
+        drift (the land check's own, less the rollouts'). inf without a land check.
+        """
+        if self.land_clearance is None:
+            return np.full(len(paths), math.inf)
+        t = self.times[self._land_steps][None, :, None]
+        pts = paths[:, self._land_steps, :] + np.asarray(shift, dtype=float) * t
+        ahead = np.asarray(self.land_clearance(pts.reshape(-1, 2)), float).reshape(
+            pts.shape[:2]).min(axis=1)
+        now = float(np.asarray(self.land_clearance(np.array([[me.x, me.y]])))[0])
+        return ahead - min(self.params.land_margin_m, now)
+
     def _clear_of_land(self, path: np.ndarray) -> bool:
         if self.land_distance is None:
             return True
@@ -245,7 +300,8 @@ class SafetyGuard:
               clearance: Optional[Sequence[float]] = None,
               team: Sequence[Motion] = (),
               team_clearance: Optional[Sequence[float]] = None,
-              drift: Tuple[float, float] = (0.0, 0.0)) -> GuardResult:
+              drift: Tuple[float, float] = (0.0, 0.0),
+              land_drift: Optional[Tuple[float, float]] = None) -> GuardResult:
         """
         Return the command to apply instead of ``nominal`` (or ``nominal`` itself).
 
@@ -260,11 +316,13 @@ class SafetyGuard:
             added to every maneuver's rollout: ``motions`` are over ground, as the radar
             tracks them, and ``team`` is given over ground too (the mates' heading and speed
             plus the same drift). (0, 0): predictions along heading at the log's speed.
+        :param land_drift: the own drift [m/s] the land check's rollouts take instead
+            (``land_drift_window_s``); None: ``drift``.
         """
         p, lim = self.params, self.limits
         if p.team_radius_m <= 0.0:
             team = ()
-        if not motions and not team:
+        if not motions and not team and self.land_clearance is None:
             return GuardResult(nominal, 'pass', math.inf)
         c = np.concatenate([
             np.zeros(len(motions)) if clearance is None else np.asarray(clearance, float),
@@ -285,6 +343,9 @@ class SafetyGuard:
                     speed: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
             # (K, T, 2) vs (H, T, 2): the worst (distance - need) over hypotheses and times.
             paths = self.rollout(me, dpsi, speed, drift)
+            if not len(obstacles):  # land alone (land_horizon_s > 0)
+                inf = np.full(len(paths), math.inf)
+                return inf, inf, paths
             d = np.hypot(paths[:, None, :, 0] - obstacles[None, :, :, 0],
                          paths[:, None, :, 1] - obstacles[None, :, :, 1])
             d = (np.where(late[None], math.inf, d) if mate.any() else d).min(axis=2)
@@ -299,31 +360,43 @@ class SafetyGuard:
 
         v_nom = min(max(nominal.speed, 0.0), lim.v_max_mps)
         dpsi_nom = float(nominal_dpsi) if math.isfinite(nominal_dpsi) else 0.0
-        nom_margin, nom_min, _ = margins(np.array([dpsi_nom]), np.array([v_nom]))
+        nom_margin, nom_min, nom_path = margins(np.array([dpsi_nom]), np.array([v_nom]))
+        by_horizon = self.land_clearance is not None  # land over land_horizon_s, for all
+        shift = (0.0, 0.0) if land_drift is None else (land_drift[0] - drift[0],
+                                                       land_drift[1] - drift[1])
         held = self._held
         if held is not None and me.stamp_ns <= held[2]:
             # The maneuver chosen last, kept while it is safe and clear of land.
             dpsi_held = np.array([wrap_to_pi(held[0] - me.yaw)])
             h_margin, _, h_path = margins(dpsi_held, np.array([held[1]]))
-            if h_margin[0] >= 0.0 and self._clear_of_land(h_path[0]):
+            clear = self.land_slack(me, h_path, shift)[0] >= 0.0 if by_horizon \
+                else self._clear_of_land(h_path[0])
+            if h_margin[0] >= 0.0 and clear:
                 return GuardResult(self._steer(me, float(dpsi_held[0]), held[1]), 'safe',
                                    float(nom_min[0]))
         self._held = None
-        if nom_margin[0] >= 0.0:
+        if nom_margin[0] >= 0.0 and (not by_horizon
+                                     or self.land_slack(me, nom_path, shift)[0] >= 0.0):
             return GuardResult(nominal, 'pass', float(nom_min[0]))
         margin, _, paths = margins(self.dpsi, self.speeds)
         cost = (np.abs(self.dpsi - dpsi_nom) / math.pi + np.abs(self.speeds - v_nom)
                 / lim.v_max_mps + p.port_penalty * (self.dpsi > 1e-9))
+        slack = self.land_slack(me, paths, shift) if by_horizon else None
         for k in np.argsort(cost, kind='stable'):
             if margin[k] < 0.0:
                 continue
-            if self._clear_of_land(paths[k]):
+            if slack[k] >= 0.0 if by_horizon else self._clear_of_land(paths[k]):
                 if p.hold_s > 0.0:
                     self._held = (me.yaw + float(self.dpsi[k]), float(self.speeds[k]),
                                   me.stamp_ns + int(round(p.hold_s * 1e9)))
                 return GuardResult(self._command(me, k), 'safe', float(nom_min[0]))
-        return GuardResult(self._command(me, int(np.argmax(margin))), 'emergency',
-                           float(nom_min[0]))
+        if slack is None:
+            k = int(np.argmax(margin))
+        elif (slack >= 0.0).any():  # land first: of the maneuvers clear of it, the safest
+            k = int(np.argmax(np.where(slack >= 0.0, margin, -math.inf)))
+        else:  # none clear of land: the one that comes least close (or least deep)
+            k = int(np.argmax(slack))
+        return GuardResult(self._command(me, k), 'emergency', float(nom_min[0]))
 
     def _command(self, me: UsvState, k: int) -> Command:
         return self._steer(me, float(self.dpsi[k]), float(self.speeds[k]))

@@ -199,9 +199,14 @@ class UsvGuidance:
         self._drift = DriftEstimator(params.drift_window_s) if params.drift_window_s > 0.0 \
             else None
         self.guard: Optional[SafetyGuard] = None
+        # The guard's land check drifts with an estimate of its own (land_drift_window_s).
+        self._land_drift = DriftEstimator(guard.land_drift_window_s) \
+            if guard is not None and guard.land_horizon_s > 0.0 \
+            and guard.land_drift_window_s > 0.0 else None
         if guard is not None:
             self.guard = SafetyGuard(guard, limits, params.k_heading,
-                                     land.distance if land is not None else None)
+                                     land.distance if land is not None else None,
+                                     land.clearance if land is not None else None)
         self.rules: Optional[RuleMode] = None
         if params.colregs:
             # The cruise speed is the leader's: only the leader has a rule supervisor.
@@ -302,6 +307,8 @@ class UsvGuidance:
         now_s = self._seconds(me.stamp_ns)
         drift = (0.0, 0.0) if self._drift is None else self._drift.update(
             now_s, me.x, me.y, me.yaw, me.speed)
+        land_drift = None if self._land_drift is None else self._land_drift.update(
+            now_s, me.x, me.y, me.yaw, me.speed)
         latest = self._update_tracks(detections, now_s)
         terms = self._obstacle_terms(x, y, latest)
         course = decision = None
@@ -387,7 +394,7 @@ class UsvGuidance:
                                        [self._clearance.get(oid, 0.0) for oid in watched],
                                        [m for _, m in mates],
                                        [self._team_clearance.get(k, 0.0) for k, _ in mates],
-                                       drift)
+                                       drift, land_drift)
             command, state = verdict.command, verdict.state
         return GuidanceOutput(
             command=command, w_s=float(w_s), force_inter=f_inter,

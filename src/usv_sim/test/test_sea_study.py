@@ -237,7 +237,14 @@ def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_
             base.guard_params, hold_s=sea_guard.HOLD_TR * measured_t_r(ship),
             radius_m=sea_guard.guard_radius_m(ship, base.guard_params.radius_m),
             horizon_tr=150.0 / measured_t_r(ship),
-            cpa_extension_tr=150.0 / (2.0 * measured_t_r(ship)))
+            cpa_extension_tr=150.0 / (2.0 * measured_t_r(ship)),
+            land_horizon_s=sea_guard.LAND_HORIZON_TR * measured_t_r(ship),
+            land_drift_window_s=sea_guard.LAND_DRIFT_WINDOW_S,
+            land_margin_m=sea_guard.guard_land_margin_m(ship, base.guard_params.land_margin_m))
+        assert sea_guard.guard_land_margin_m(ship, 10.0) == 10.0 + 0.5 * length
+        assert sea_guard.guard_land_margin_m('otter', 10.0) == 11.0
+        assert sea_guard.guard_land_margin_m('unicycle', 10.0) == 10.0
+        assert sea_guard.LAND_DRIFT_WINDOW_S == 10.0
         on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', True, team_radius_m=2.5)
         assert on.guard_params.team_radius_m == 2.5
 
@@ -261,6 +268,9 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
                                           lookout_m=conditions.radar_range_m(ship),
                                           hold_s=0.1 * measured_t_r(ship),
                                           radius_m=sea_guard.guard_radius_m(ship, 30.0),
+                                          land_horizon_s=math.pi / 20.0 * measured_t_r(ship),
+                                          land_drift_window_s=10.0,
+                                          land_margin_m=10.0 + 0.5 * spec_of(ship).length_m,
                                           **horizons[ship])
         assert sea_guard.HOLD_TR == 0.1
         assert sea_guard.TEAM_HORIZON_TR == 0.1
@@ -269,6 +279,12 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
         assert off.guidance == base.guidance
     assert conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', False).guidance == \
         base.guidance
+    # The unicycle's guard keeps the land check it had (land over the whole horizon, for the
+    # replacing maneuvers only), in a current too.
+    for c in (0.0, 0.5):
+        uni = conditions.sea_scenario(base, 'unicycle', c, 'cross', True).guard_params
+        assert (uni.land_horizon_s, uni.land_drift_window_s, uni.land_margin_m) == \
+            (0.0, 0.0, base.guard_params.land_margin_m)
     on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', False,
                                  spacing_lookahead_tr=0.3)
     assert on.guidance.spacing_lookahead_tr == 0.3
@@ -286,6 +302,12 @@ def test_on_a_hull_or_in_a_current_the_guidance_estimates_its_drift():
     # The unicycle in still water keeps the scenario's guidance to the bit (RESULTS.md's).
     assert conditions.sea_scenario(base, 'unicycle', 0.0, 'cross', False).guidance == \
         base.guidance
+    # The unicycle's guard keeps the land check it had (land over the whole horizon, for the
+    # replacing maneuvers only), in a current too.
+    for c in (0.0, 0.5):
+        uni = conditions.sea_scenario(base, 'unicycle', c, 'cross', True).guard_params
+        assert (uni.land_horizon_s, uni.land_drift_window_s, uni.land_margin_m) == \
+            (0.0, 0.0, base.guard_params.land_margin_m)
     for vessel in ('unicycle', 'otter'):
         sc = conditions.sea_scenario(base, vessel, 0.5, 'cross', True, drift_window_s=20.0)
         assert sc.guidance.drift_window_s == 20.0

@@ -11,8 +11,10 @@ from usv_guidance.params import GuidanceParams
 from usv_guidance.potentials import team_equilibrium
 from usv_guidance.tracking import TRACKERS
 from usv_msgs_py.domain import UsvLimits
-from usv_sim.lab.experiments.sea_guard import (guard_horizon_tr, guard_radius_m, HOLD_TR,
-                                               hull_radius_m, TEAM_HORIZON_TR,
+from usv_sim.lab.experiments.sea_guard import (guard_horizon_tr, guard_land_margin_m,
+                                               guard_radius_m, HOLD_TR, hull_radius_m,
+                                               LAND_DRIFT_WINDOW_S, LAND_HORIZON_TR,
+                                               TEAM_HORIZON_TR,
                                                team_radius_on_m)
 from usv_sim.sim.runner import check_scenario, scenario_path
 from usv_sim.sim.scenario import Scenario, ScenarioError, UsvSpec
@@ -306,7 +308,10 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                                                     guard.cpa_extension_tr)
         guard = replace(guard, hold_s=HOLD_TR * t_r, horizon_tr=horizon_tr,
                         cpa_extension_tr=extension_tr,
-                        radius_m=guard_radius_m(vessel, guard.radius_m))
+                        radius_m=guard_radius_m(vessel, guard.radius_m),
+                        land_horizon_s=LAND_HORIZON_TR * t_r,
+                        land_drift_window_s=LAND_DRIFT_WINDOW_S,
+                        land_margin_m=guard_land_margin_m(vessel, guard.land_margin_m))
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
                    sensing=sensing, navigation=navigation, guidance=guidance,
                    guard_params=guard)

@@ -1,5 +1,6 @@
 """The guard's settings on a hull in usv-sea (domain, horizon, team gap, hold) and its circle."""
 
+import math
 from typing import Tuple
 
 from usv_sim.sim.vessels.catalog import spec_of
@@ -104,3 +105,36 @@ def guard_horizon_tr(t_r_s: float, horizon_tr: float,
         return horizon_tr, cpa_extension_tr
     k = GUARD_HORIZON_S / (horizon_tr * t_r_s)
     return GUARD_HORIZON_S / t_r_s, cpa_extension_tr * k
+
+
+LAND_HORIZON_TR = math.pi / 20.0
+"""``GuardParams.land_horizon_s`` on a hull, in t_r (0 on the unicycle, the guard as it
+was): the time the hull takes to turn a quarter circle at the paper's omega_max = 10 / t_r,
+(pi / 2) / (10 / t_r) = 0.157 t_r (43 s on the 25 m CyberShip II, 9.0 s on the Otter). A hull
+that heads for a shore clears it only by turning away from it; a command whose rollout meets
+land within that turn is one the hull can no longer take back. Fixed by that reasoning
+before any run with it, after the 25 m ship's followers were found sailing across the
+harbor's land (docs/VESSELS.md, "Aground")."""
+
+
+def guard_land_margin_m(vessel: str, land_margin_m: float) -> float:
+    """
+    Return the guard's ``land_margin_m`` [m] on ``vessel``: the scenario's, from the hull.
+
+    The guard measures land from the centre, so on a hull the scenario's margin (10 m)
+    plus the hull's radius keeps it between the hull circle and land: 22.5 m on the 25 m
+    CyberShip II, 11 m on the Otter; the unicycle keeps the scenario's.
+    """
+    return land_margin_m + hull_radius_m(vessel)
+
+
+LAND_DRIFT_WINDOW_S = 10.0
+"""``GuardParams.land_drift_window_s`` on a hull [s] (0 on the unicycle): the land check's
+rollouts drift with the own drift over the last 10 s, not the guidance's minute
+(``sea_conditions``' ``DRIFT_WINDOW_S``). On the development seed a 25 m ship that had slowed
+in a hard turn slid toward a shore at 0.8-1.3 m/s across its heading for half a minute
+(beside the 0.5 m/s current) while the guard judged its turn away clear, and went aground.
+10 s, because under ``--noise on``'s GNSS-like error (1.5 m, 20 s) the estimate's error is
+then 0.13 m/s per axis (``usv_guidance.drift``), 5.7 m over the ship's 43 s land horizon, a
+quarter of its 22.5 m margin. Chosen from that one development run's slide, then measured
+on fresh seeds (docs/VESSELS.md, "Aground")."""
