@@ -91,8 +91,10 @@ class GuardParams:
     :ivar land_horizon_s: with > 0, land is judged over this long [s] only, for every
         maneuver including the nominal one (module docstring); 0 (the default): the guard as
         it was, land checked over the whole horizon for the replacing maneuvers only. A hull
-        that cannot clear a shore within its quarter turn is too late; ``usv-sea`` sets
-        that time on a hull.
+        that cannot clear a shore within its quarter turn is too late; ``usv-sea
+        --land-check on`` sets that time on a hull (off by default there too: it kept the
+        25 m ships off land, and their hulls touched more often; docs/VESSELS.md,
+        "Aground").
     :ivar land_drift_window_s: with > 0 (and ``land_horizon_s`` > 0), the land check's
         rollouts drift with the guidance's second own-drift estimate over this window [s]
         (``check``'s ``land_drift``) instead of the rollouts' ``drift``: a hull that slowed in

@@ -85,6 +85,8 @@ def test_the_summary_of_a_condition():
     (['--noise', 'maybe'], 'unknown --noise maybe'),
     (['--currents', '9'], '--currents'),
     (['--trials', '0'], '--trials'),
+    (['--land-check', 'maybe'], 'unknown --land-check maybe'),
+    (['--land-check', 'off,on'], '--land-check: off or on'),
     (['--scenarios', 'nowhere'], 'nowhere'),
     (['--team-radius', '-1'], '--team-radius'),
     (['--team-radius', 'nan'], '--team-radius'),
@@ -237,8 +239,11 @@ def test_hulls_spacing_keeps_d_ij_between_the_hull_circles_and_the_guard_counts_
             base.guard_params, hold_s=sea_guard.HOLD_TR * measured_t_r(ship),
             radius_m=sea_guard.guard_radius_m(ship, base.guard_params.radius_m),
             horizon_tr=150.0 / measured_t_r(ship),
-            cpa_extension_tr=150.0 / (2.0 * measured_t_r(ship)),
-            land_horizon_s=sea_guard.LAND_HORIZON_TR * measured_t_r(ship),
+            cpa_extension_tr=150.0 / (2.0 * measured_t_r(ship)))
+        landed = conditions.sea_scenario(base, ship, 0.5, 'cross', True, team_radius_m=0.0,
+                                         radar_m=0.0, land_check=True)
+        assert landed.guard_params == replace(
+            off.guard_params, land_horizon_s=sea_guard.LAND_HORIZON_TR * measured_t_r(ship),
             land_drift_window_s=sea_guard.LAND_DRIFT_WINDOW_S,
             land_margin_m=sea_guard.guard_land_margin_m(ship, base.guard_params.land_margin_m))
         assert sea_guard.guard_land_margin_m(ship, 10.0) == 10.0 + 0.5 * length
@@ -268,10 +273,13 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
                                           lookout_m=conditions.radar_range_m(ship),
                                           hold_s=0.1 * measured_t_r(ship),
                                           radius_m=sea_guard.guard_radius_m(ship, 30.0),
-                                          land_horizon_s=math.pi / 20.0 * measured_t_r(ship),
-                                          land_drift_window_s=10.0,
-                                          land_margin_m=10.0 + 0.5 * spec_of(ship).length_m,
                                           **horizons[ship])
+        # The land check over a quarter turn, asked for (--land-check on).
+        land = conditions.sea_scenario(base, ship, 0.5, 'cross', False, land_check=True)
+        assert land.guard_params == replace(
+            sc.guard_params, land_horizon_s=math.pi / 20.0 * measured_t_r(ship),
+            land_drift_window_s=10.0, land_margin_m=10.0 + 0.5 * spec_of(ship).length_m)
+        assert land.name == sc.name + '-land' and land.guidance == sc.guidance
         assert sea_guard.HOLD_TR == 0.1
         assert sea_guard.TEAM_HORIZON_TR == 0.1
         off = conditions.sea_scenario(base, ship, 0.5, 'cross', False, spacing_lookahead_tr=0,
@@ -282,7 +290,8 @@ def test_on_a_hull_the_followers_spacing_looks_ahead():
     # The unicycle's guard keeps the land check it had (land over the whole horizon, for the
     # replacing maneuvers only), in a current too.
     for c in (0.0, 0.5):
-        uni = conditions.sea_scenario(base, 'unicycle', c, 'cross', True).guard_params
+        uni = conditions.sea_scenario(base, 'unicycle', c, 'cross', True,
+                                      land_check=True).guard_params
         assert (uni.land_horizon_s, uni.land_drift_window_s, uni.land_margin_m) == \
             (0.0, 0.0, base.guard_params.land_margin_m)
     on = conditions.sea_scenario(base, 'unicycle', 0.5, 'cross', False,
@@ -305,7 +314,8 @@ def test_on_a_hull_or_in_a_current_the_guidance_estimates_its_drift():
     # The unicycle's guard keeps the land check it had (land over the whole horizon, for the
     # replacing maneuvers only), in a current too.
     for c in (0.0, 0.5):
-        uni = conditions.sea_scenario(base, 'unicycle', c, 'cross', True).guard_params
+        uni = conditions.sea_scenario(base, 'unicycle', c, 'cross', True,
+                                      land_check=True).guard_params
         assert (uni.land_horizon_s, uni.land_drift_window_s, uni.land_margin_m) == \
             (0.0, 0.0, base.guard_params.land_margin_m)
     for vessel in ('unicycle', 'otter'):

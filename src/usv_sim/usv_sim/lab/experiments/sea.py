@@ -4,7 +4,7 @@
     usv-sea [--vessels otter,cybership2,cybership2_25m] [--scenarios s1_n3,s2_n3]
             [--currents 0.5] [--sides cross] [--noise on] [--methods eaw] [--guard on]
             [--spacing paper] [--team-radius M] [--lookahead TR] [--drift-window S]
-            [--radar-range M] [--tracker cubic|kf|imm]
+            [--radar-range M] [--tracker cubic|kf|imm] [--land-check off|on]
             [--trials 8] [--nominal] [--seed 918] [--jobs N]
             [--out out/sea] [--json]
 
@@ -56,6 +56,12 @@ a paper scenario becomes a scenario of a vessel
   (:data:`DOMAIN_ABEAM_L` hull lengths from its centre, :func:`guard_radius_m`) where that
   is wider than the scenario's radius: 67.5 m between the hull circles on the 25 m ship,
   the paper's 30 m on the Otter and the unicycle;
+- ``--land-check on`` (off by default): a hull's guard also judges every command, the
+  field's own included, against land over a quarter turn at omega_max, keeping 10 m plus
+  the hull's radius, its land rollouts drifting with the own drift of the last 10 s
+  (``GuardParams.land_horizon_s``, ``land_drift_window_s``; docs/VESSELS.md, "Aground": it
+  kept the 25 m ships from crossing land, 389 against 7,554 USV-seconds over land in 28
+  paired runs, but their hulls touched in 17 runs against 9);
 - noise on, the guidance tracks with :data:`NOISY_TRACKER` (``--tracker``; the paper's cubic
   fit with exact detections);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
@@ -294,6 +300,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     p.add_argument('--tracker', default=None, metavar='cubic|kf|imm',
                    help="the guidance's prediction model (default: "
                         f"{NOISY_TRACKER} with noise on, the scenario's cubic otherwise)")
+    p.add_argument('--land-check', default='off', metavar='off|on',
+                   help='on a hull, the guard judges every command against land over a '
+                        'quarter turn (default off)')
     p.add_argument('--trials', type=int, default=8, help='held-out trials (1, 2, ...)')
     p.add_argument('--nominal', action='store_true', help='also the nominal trial 0')
     p.add_argument('--seed', type=int, default=SEED, help="the trials' seed S")
@@ -306,6 +315,9 @@ def main(argv: Optional[List[str]] = None) -> int:
         methods = _names(args.methods, METHODS, 'method')
         sides = _names(args.sides, tuple(SIDES), 'side')
         noises, guards = _switch(args.noise, '--noise'), _switch(args.guard, '--guard')
+        land_checks = _switch(args.land_check, '--land-check')
+        if len(land_checks) != 1:
+            raise ValueError(f'--land-check: off or on, got {args.land_check}')
         currents = [float(c) for c in args.currents.split(',')]
         if any(not 0.0 <= c <= 5.0 for c in currents):
             raise ValueError(f'--currents: each in [0, 5] m/s, got {args.currents}')
@@ -331,7 +343,7 @@ def main(argv: Optional[List[str]] = None) -> int:
                         sc = sea_scenario(base, vessel, c, side, noise, args.spacing,
                                           args.team_radius, args.lookahead,
                                           args.drift_window, args.radar_range,
-                                          args.tracker)
+                                          args.tracker, land_checks[0])
                         j = _same_as(sc, seen)
                         if j is None:
                             j = len(payloads)

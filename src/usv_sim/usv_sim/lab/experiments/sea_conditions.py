@@ -235,7 +235,7 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                  spacing_lookahead_tr: Optional[float] = None,
                  drift_window_s: Optional[float] = None,
                  radar_m: Optional[float] = None,
-                 tracker: Optional[str] = None) -> Scenario:
+                 tracker: Optional[str] = None, land_check: bool = False) -> Scenario:
     """
     Return the paper scenario ``base`` sailed by ``vessel`` in a current, with noise.
 
@@ -252,6 +252,10 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
         :func:`radar_range_m`; 0: the scenario's d).
     :param tracker: the guidance's ``prediction_model`` (None: :data:`NOISY_TRACKER` with
         noise on, the scenario's otherwise).
+    :param land_check: on a hull, the guard also judges every command against land over a
+        quarter turn (``sea_guard.LAND_HORIZON_TR``, ``LAND_DRIFT_WINDOW_S``,
+        :func:`~usv_sim.lab.experiments.sea_guard.guard_land_margin_m`); off by default
+        (measured: less time on land, more hull contacts; docs/VESSELS.md, "Aground").
     """
     usvs, duration, guidance = base.usvs, base.duration_s, base.guidance
     d_ij = team_spacing_m(guidance.d_ij_m, vessel, spacing, len(base.usvs),
@@ -294,6 +298,8 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
            f'-{"noise" if noise else "exact"}'
     if d_ij != base.guidance.d_ij_m:
         name += f'-dij{d_ij:.0f}'
+    if land_check and vessel != UNICYCLE:
+        name += '-land'
     if team_radius_m is None:
         team_radius_m = team_radius_on_m(vessel)
     guard = replace(base.guard_params, team_radius_m=float(team_radius_m))
@@ -308,10 +314,11 @@ def sea_scenario(base: Scenario, vessel: str, current_mps: float, side: str,
                                                     guard.cpa_extension_tr)
         guard = replace(guard, hold_s=HOLD_TR * t_r, horizon_tr=horizon_tr,
                         cpa_extension_tr=extension_tr,
-                        radius_m=guard_radius_m(vessel, guard.radius_m),
-                        land_horizon_s=LAND_HORIZON_TR * t_r,
-                        land_drift_window_s=LAND_DRIFT_WINDOW_S,
-                        land_margin_m=guard_land_margin_m(vessel, guard.land_margin_m))
+                        radius_m=guard_radius_m(vessel, guard.radius_m))
+        if land_check:
+            guard = replace(guard, land_horizon_s=LAND_HORIZON_TR * t_r,
+                            land_drift_window_s=LAND_DRIFT_WINDOW_S,
+                            land_margin_m=guard_land_margin_m(vessel, guard.land_margin_m))
     return replace(base, name=name, usvs=usvs, duration_s=duration, current_mps=current,
                    sensing=sensing, navigation=navigation, guidance=guidance,
                    guard_params=guard)

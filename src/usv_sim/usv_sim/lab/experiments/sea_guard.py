@@ -108,8 +108,8 @@ def guard_horizon_tr(t_r_s: float, horizon_tr: float,
 
 
 LAND_HORIZON_TR = math.pi / 20.0
-"""``GuardParams.land_horizon_s`` on a hull, in t_r (0 on the unicycle, the guard as it
-was): the time the hull takes to turn a quarter circle at the paper's omega_max = 10 / t_r,
+"""``GuardParams.land_horizon_s`` on a hull with ``usv-sea --land-check on``, in t_r (0 on
+the unicycle, and by default: the guard as it was): the time the hull takes to turn a quarter circle at the paper's omega_max = 10 / t_r,
 (pi / 2) / (10 / t_r) = 0.157 t_r (43 s on the 25 m CyberShip II, 9.0 s on the Otter). A hull
 that heads for a shore clears it only by turning away from it; a command whose rollout meets
 land within that turn is one the hull can no longer take back. Fixed by that reasoning
@@ -129,7 +129,7 @@ def guard_land_margin_m(vessel: str, land_margin_m: float) -> float:
 
 
 LAND_DRIFT_WINDOW_S = 10.0
-"""``GuardParams.land_drift_window_s`` on a hull [s] (0 on the unicycle): the land check's
+"""``GuardParams.land_drift_window_s`` on a hull with ``--land-check on`` [s]: the land check's
 rollouts drift with the own drift over the last 10 s, not the guidance's minute
 (``sea_conditions``' ``DRIFT_WINDOW_S``). On the development seed a 25 m ship that had slowed
 in a hard turn slid toward a shore at 0.8-1.3 m/s across its heading for half a minute
