@@ -150,3 +150,75 @@ def test_the_guidance_drifts_the_land_check_with_its_short_window_estimate():
     assert set(slid[:100]) == {'pass'}              # the estimate needs its 10 s
     assert 'pass' not in slid[110:]                 # then the shore comes by the drift
     assert set(states(0.0)) == {'pass'}             # along heading: it never comes
+
+
+def test_the_land_samples_every_other_one_within_the_horizon():
+    # Times 0.5, 1.0, 1.5 s within 1.5 s (exactly): samples 0 and 2; a short horizon
+    # still checks (any land_horizon_s > 0 turns the check on).
+    g = SafetyGuard(GuardParams(land_horizon_s=1.5, step_s=0.5), LIMITS, 1.0, None, shore(9.0))
+    assert list(g._land_steps) == [0, 2]
+    g = SafetyGuard(GuardParams(land_horizon_s=0.5, land_margin_m=0.0), LIMITS, 1.0, None,
+                    shore(1.0))
+    assert list(g._land_steps) == [0] and g.land_clearance is not None
+    # 0.5 s at 2.5 m/s: 1.25 m, past the shore at 1 m.
+    assert g.check(me(), ahead(), 0.0, []).state != 'pass'
+
+
+def test_the_land_check_drifts_with_the_land_drift_not_the_rollouts():
+    g = guard(30.0)
+    north = me(0.0, 0.0, math.pi / 2)               # along the shore, 30 m off
+    assert g.check(north, ahead(), 0.0, []).state == 'pass'
+    # Sliding east at 3 m/s (the short estimate): 25.5 m east in 8.5 s, too close.
+    r = g.check(north, ahead(), 0.0, [], land_drift=(3.0, 0.0))
+    assert r.state == 'safe' and r.command.yaw_rate > 0.0  # to port, away from the shore
+    # The rollouts' drift is replaced, not added to: judged with the land drift alone.
+    assert g.check(north, ahead(), 0.0, [], drift=(3.0, 0.0),
+                   land_drift=(0.0, 0.0)).state == 'pass'
+    assert g.check(north, ahead(), 0.0, [], drift=(0.0, 3.0),
+                   land_drift=(3.0, 3.0)).state != 'pass'
+    # ... in both axes: a shore to the north, sailing east along it.
+    h = SafetyGuard(GuardParams(land_horizon_s=HORIZON_S, land_margin_m=10.0), LIMITS, 1.0,
+                    None, lambda p: 30.0 - np.asarray(p, float).reshape(-1, 2)[:, 1])
+    east = me(0.0, 15.0, 0.0)                       # 15 m off
+    assert h.check(east, ahead(), 0.0, []).state == 'pass'
+    assert h.check(east, ahead(), 0.0, [], drift=(0.0, 3.0),
+                   land_drift=(0.0, 0.0)).state == 'pass'
+    assert h.check(east, ahead(), 0.0, [], drift=(3.0, 0.0),
+                   land_drift=(0.0, 3.0)).state != 'pass'
+
+
+def test_a_held_maneuver_clear_of_land_is_kept_after_the_obstacle_is_gone():
+    g = guard(1000.0, hold_s=30.0)
+    here = me(0.0, 0.0, math.pi / 2)
+    first = g.check(here, ahead(), 0.0, [Motion(0.0, 150.0, 0.0, -3.0, 0.0)])
+    assert first.state == 'safe'
+    # Nothing tracked now: without the hold the field's command would pass.
+    again = g.check(here, ahead(), 0.0, [], land_drift=(0.0, 0.0))
+    assert again.state == 'safe' and again.command == first.command
+
+
+def test_the_emergency_choices_off_the_first_maneuver_of_the_grid():
+    # The mirror image of the emergency above (the shore to port) and an aground hull
+    # heading 17 degrees off the shore's normal: neither answer is the grid's first.
+    kw = {'horizon_tr': 0.5, 'cpa_extension_tr': 0.0}
+    here = me(-15.0, 0.0, math.pi / 2)
+    obstacle = Motion(-10.0, 25.0, 0.5, -3.0, 0.0)
+    g = SafetyGuard(GuardParams(land_horizon_s=HORIZON_S, land_margin_m=10.0, **kw), LIMITS,
+                    1.0, None, lambda p: np.asarray(p, float).reshape(-1, 2)[:, 0] + 30.0)
+    paths = g.rollout(here, g.dpsi, g.speeds)
+    slack = g.land_slack(here, paths)
+    ob, _, _ = g.obstacle_paths([obstacle])
+    closest = np.hypot(paths[:, None, :, 0] - ob[None, :, :, 0],
+                       paths[:, None, :, 1] - ob[None, :, :, 1]).min(axis=(1, 2))
+    clear = np.nonzero(slack >= 0.0)[0]
+    k = int(clear[np.argmax(closest[clear])])
+    assert k != 0 and slack[int(np.argmax(closest))] < 0.0
+    r = g.check(here, ahead(), 0.0, [obstacle])
+    assert r.state == 'emergency' and r.command == g._command(here, k)
+    g = guard(30.0)
+    aground = me(35.0, yaw=0.3)
+    slack = g.land_slack(aground, g.rollout(aground, g.dpsi, g.speeds))
+    k = int(np.argmax(slack))
+    assert k != 0 and g.dpsi[k] > 0.0 and g.speeds[k] == 0.0
+    r = g.check(aground, ahead(), 0.0, [])
+    assert r.state == 'emergency' and r.command == g._command(aground, k)
