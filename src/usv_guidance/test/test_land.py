@@ -54,3 +54,25 @@ def test_clearance_follows_a_rotated_map():
     assert land.clearance(np.array([[-5.0, 9.0]]))[0] == pytest.approx(
         land.distance(-5.0, 9.0))
     assert land.clearance(np.array([[-5.0, 9.0]]))[0] > 0.0
+
+
+def test_eq8_point_in_water_is_the_nearest_land_cell_and_on_land_pushes_to_water():
+    from usv_guidance.potentials import static_terms
+
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100                                # land from x = 2 m; last water col 5
+    land = _map(occ)
+    assert land.static_point(-3.0, -15.0) == land.nearest_land(-3.0, -15.0)
+    # 3.9 m onto land (cell 7, centre x = 5): the nearest water cell's centre is x = 1 m,
+    # due west; o_l half a cell (1 m) east of the USV, so Eq. (8) pushes it west.
+    ox, oy = land.static_point(5.9, -15.0)
+    assert (ox, oy) == pytest.approx((6.9, -15.0))
+    _, gx, gy = static_terms(5.9, -15.0, [(ox, oy)], 1.0, 60.0)
+    assert -gx < 0.0 and gy == pytest.approx(0.0)    # the force (-grad) points west
+    # ... as hard as half a cell off the shore in water.
+    _, wx, _ = static_terms(0.0, -15.0, [(1.0, -15.0)], 1.0, 60.0)
+    assert gx == pytest.approx(wx)
+    assert land.static_point(-10.5, -15.0) is None   # off the map
+    assert _map(np.zeros((5, 5))).static_point(0.0, -15.0) is None  # no land
+    full = _map(np.full((5, 5), 100))               # no water: the own cell, as before
+    assert full.static_point(-9.0, -19.0) == full.nearest_land(-9.0, -19.0)

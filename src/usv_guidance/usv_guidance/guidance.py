@@ -357,7 +357,7 @@ class UsvGuidance:
             gmy += ty
         gs = (0.0, 0.0)
         if self.land is not None:
-            o = self.land.nearest_land(x, y)
+            o = self.land.static_point(x, y)  # (on land: toward the nearest water)
             if o is not None:
                 _, gsx, gsy = potentials.static_terms(x, y, (o,), p.eta_4, p.d_io_m)
                 gs = (gsx, gsy)

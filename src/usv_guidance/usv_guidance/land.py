@@ -7,6 +7,13 @@ cached on disk by :mod:`usv_planner.distance`, so the look-up is O(1) per step);
 sums over every detected static obstacle, which on a raster would make the force grow with the
 map's resolution. Unknown cells count as land. Off
 the map there is no land term.
+
+On land (beyond the paper, whose USVs never get there) the nearest land cell is the USV's
+own, and Eq. (8) would push it nowhere in particular (toward the cell's centre's far side)
+or not at all: :meth:`LandField.static_point` then puts o_l half a cell behind the USV on
+the line from the nearest water cell, so that Eq. (8) pushes it, as hard as at the shore,
+toward that water. A hull that cannot turn away from a shore in time (the 25 m CyberShip II)
+is thus pushed back off the land instead of crossing it (docs/VESSELS.md, "Aground").
 """
 
 import math
@@ -23,11 +30,14 @@ class LandField:
     def __init__(self, harbor: HarborMap) -> None:
         """Precompute the nearest land cell of every cell (one distance transform)."""
         self._map = harbor
-        water = harbor.water
+        self._water = water = harbor.water
         self._has_land = not bool(water.all())
+        self._has_water = bool(water.any())
         if self._has_land:
             self._rows, self._cols = nearest_indices(water)
         self._depth: Optional[np.ndarray] = None  # on land: cells to the nearest water
+        self._water_rows: Optional[np.ndarray] = None  # on land: the nearest water cell
+        self._water_cols: Optional[np.ndarray] = None
 
     def nearest_land(self, x: float, y: float) -> Optional[Tuple[float, float]]:
         """Return the centre (x, y) [m] of the land cell nearest to (x, y), or None."""
@@ -37,6 +47,28 @@ class LandField:
         if cell is None:
             return None
         return self._map.cell_to_world(int(self._rows[cell]), int(self._cols[cell]))
+
+    def static_point(self, x: float, y: float) -> Optional[Tuple[float, float]]:
+        """
+        Return the point o_l [m] Eq. (8) repels (x, y) from, or None (no land term).
+
+        In water the nearest land cell's centre (:meth:`nearest_land`); on a land cell, the
+        point half a cell from (x, y) on the far side from the nearest water cell's centre
+        (module docstring).
+        """
+        o = self.nearest_land(x, y)
+        if o is None:
+            return None
+        m = self._map
+        cell = m.world_to_cell(x, y)
+        if bool(self._water[cell]) or not self._has_water:
+            return o  # in water, or a map without water (nothing to push toward)
+        if self._water_rows is None:
+            self._water_rows, self._water_cols = nearest_indices(~self._water)
+        wx, wy = m.cell_to_world(int(self._water_rows[cell]), int(self._water_cols[cell]))
+        d = math.hypot(wx - x, wy - y)
+        half = 0.5 * m.resolution
+        return (x - half * (wx - x) / d, y - half * (wy - y) / d)
 
     def distance(self, x: float, y: float) -> float:
         """Return the distance [m] from (x, y) to the nearest land cell centre (inf: none)."""
@@ -68,12 +100,12 @@ class LandField:
         inside = np.isfinite(col) & np.isfinite(row) & (row >= 0) & (row < rows) \
             & (col >= 0) & (col < cols)
         r, k = row[inside].astype(int), col[inside].astype(int)
-        water = m.water[r, k]
+        water = self._water[r, k]
         lr, lc = self._rows[r, k].astype(float), self._cols[r, k].astype(float)
         gx, gy = (lc + 0.5) * m.resolution, (lr + 0.5) * m.resolution
         near = np.hypot(dx[inside] - (c * gx - s * gy), dy[inside] - (s * gx + c * gy))
         if self._depth is None and not water.all():
-            self._depth = distances(~m.water)
+            self._depth = distances(~self._water)
         depth = -self._depth[r, k] * m.resolution if self._depth is not None else near
         out[inside] = np.where(water, near, depth)
         return out
