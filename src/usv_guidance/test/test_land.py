@@ -76,3 +76,34 @@ def test_eq8_point_in_water_is_the_nearest_land_cell_and_on_land_pushes_to_water
     assert _map(np.zeros((5, 5))).static_point(0.0, -15.0) is None  # no land
     full = _map(np.full((5, 5), 100))               # no water: the own cell, as before
     assert full.static_point(-9.0, -19.0) == full.nearest_land(-9.0, -19.0)
+
+
+def test_eq8_point_on_land_looks_for_water_not_the_own_cell_in_either_axis():
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100                                # water west of x = 2 m
+    land = _map(occ)
+    # West of its cell's centre (x = 5): the push is still west, toward the water.
+    assert land.static_point(4.5, -15.0) == pytest.approx((5.5, -15.0))
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[7:, :] = 100                                # land from y = -6 m; water south
+    land = _map(occ)
+    # On row 8 (centre y = -3); the nearest water is row 6 (y = -7), due south.
+    assert land.static_point(-3.0, -2.5) == pytest.approx((-3.0, -1.5))
+    # Diagonal: a corner of water to the south-west.
+    occ = np.full((10, 10), 100, dtype=np.int8)
+    occ[0, 0] = 0                                   # water only at (-9, -19)
+    land = _map(occ)
+    ox, oy = land.static_point(-5.0, -15.0)
+    assert (ox, oy) == pytest.approx((-5.0 + 1.0 / math.sqrt(2), -15.0 + 1.0 / math.sqrt(2)))
+
+
+def test_clearance_at_the_map_edges_and_of_a_map_without_land():
+    occ = np.zeros((10, 10), dtype=np.int8)
+    occ[:, 6:] = 100
+    land = _map(occ)
+    # The map spans x in [-10, 10), y in [-20, 0): its far edges are off it.
+    edges = land.clearance(np.array([[10.0, -15.0], [0.0, 0.0], [-10.0, -20.0]]))
+    assert edges[0] == math.inf and edges[1] == math.inf and math.isfinite(edges[2])
+    water = _map(np.zeros((10, 10), dtype=np.int8))
+    assert water.clearance(np.array([[0.0, -15.0]]))[0] == math.inf
+    assert water.distance(0.0, -15.0) == math.inf
