@@ -56,12 +56,9 @@ a paper scenario becomes a scenario of a vessel
   (:data:`DOMAIN_ABEAM_L` hull lengths from its centre, :func:`guard_radius_m`) where that
   is wider than the scenario's radius: 67.5 m between the hull circles on the 25 m ship,
   the paper's 30 m on the Otter and the unicycle;
-- ``--land-check on`` (off by default): a hull's guard also judges every command, the
-  field's own included, against land over a quarter turn at omega_max, keeping 10 m plus
-  the hull's radius, its land rollouts drifting with the own drift of the last 10 s
-  (``GuardParams.land_horizon_s``, ``land_drift_window_s``; docs/VESSELS.md, "Aground": it
-  kept the 25 m ships from crossing land, 389 against 7,554 USV-seconds over land in 28
-  paired runs, but their hulls touched in 17 runs against 9);
+- ``--land-check on`` (off by default): a hull's guard judges every command against land
+  over a quarter turn (:func:`sea_scenario`'s ``land_check``; docs/VESSELS.md, "Aground":
+  less time on land, more hull contacts);
 - noise on, the guidance tracks with :data:`NOISY_TRACKER` (``--tracker``; the paper's cubic
   fit with exact detections);
 - noise on (:data:`NOISE`): GNSS-like position error of 1.5 m per axis and a compass error
@@ -315,8 +312,7 @@ def main(argv: Optional[List[str]] = None) -> int:
         methods = _names(args.methods, METHODS, 'method')
         sides = _names(args.sides, tuple(SIDES), 'side')
         noises, guards = _switch(args.noise, '--noise'), _switch(args.guard, '--guard')
-        land_checks = _switch(args.land_check, '--land-check')
-        if len(land_checks) != 1:
+        if len(land_checks := _switch(args.land_check, '--land-check')) != 1:
             raise ValueError(f'--land-check: off or on, got {args.land_check}')
         currents = [float(c) for c in args.currents.split(',')]
         if any(not 0.0 <= c <= 5.0 for c in currents):

@@ -109,10 +109,11 @@ def guard_horizon_tr(t_r_s: float, horizon_tr: float,
 
 LAND_HORIZON_TR = math.pi / 20.0
 """``GuardParams.land_horizon_s`` on a hull with ``usv-sea --land-check on``, in t_r (0 on
-the unicycle, and by default: the guard as it was): the time the hull takes to turn a quarter circle at the paper's omega_max = 10 / t_r,
-(pi / 2) / (10 / t_r) = 0.157 t_r (43 s on the 25 m CyberShip II, 9.0 s on the Otter). A hull
-that heads for a shore clears it only by turning away from it; a command whose rollout meets
-land within that turn is one the hull can no longer take back. Fixed by that reasoning
+the unicycle, and by default: the guard as it was): the time the hull takes to turn a
+quarter circle at the paper's omega_max = 10 / t_r, (pi / 2) / (10 / t_r) = 0.157 t_r
+(43 s on the 25 m CyberShip II, 9.0 s on the Otter). A hull that heads for a shore clears
+it only by turning away from it; a command whose rollout meets land within that turn is
+one the hull can no longer take back. Fixed by that reasoning
 before any run with it, after the 25 m ship's followers were found sailing across the
 harbor's land (docs/VESSELS.md, "Aground")."""
 
