@@ -56,13 +56,13 @@ class LandField:
         point half a cell from (x, y) on the far side from the nearest water cell's centre
         (module docstring).
         """
-        o = self.nearest_land(x, y)
-        if o is None:
-            return None
         m = self._map
-        cell = m.world_to_cell(x, y)
+        cell = m.world_to_cell(x, y) if self._has_land else None
+        if cell is None:
+            return None
         if bool(self._water[cell]) or not self._has_water:
-            return o  # in water, or a map without water (nothing to push toward)
+            # In water (nearest_land's point), or a map without water (nothing to push to).
+            return m.cell_to_world(int(self._rows[cell]), int(self._cols[cell]))
         if self._water_rows is None:
             self._water_rows, self._water_cols = nearest_indices(~self._water)
         wx, wy = m.cell_to_world(int(self._water_rows[cell]), int(self._water_cols[cell]))
@@ -91,19 +91,16 @@ class LandField:
         if not self._has_land or not len(pts):
             return out
         m = self._map
-        ox, oy, yaw = m.origin
-        c, s = math.cos(yaw), math.sin(yaw)
-        dx, dy = pts[:, 0] - ox, pts[:, 1] - oy
-        col = np.floor((c * dx + s * dy) / m.resolution)
-        row = np.floor((-s * dx + c * dy) / m.resolution)
+        # The map's own transforms, on arrays (world_to_cell and distance, vectorized).
+        fx, fy = m.world_to_grid(pts[:, 0], pts[:, 1])
+        col, row = np.floor(fx), np.floor(fy)
         rows, cols = m.shape
         inside = np.isfinite(col) & np.isfinite(row) & (row >= 0) & (row < rows) \
             & (col >= 0) & (col < cols)
         r, k = row[inside].astype(int), col[inside].astype(int)
         water = self._water[r, k]
-        lr, lc = self._rows[r, k].astype(float), self._cols[r, k].astype(float)
-        gx, gy = (lc + 0.5) * m.resolution, (lr + 0.5) * m.resolution
-        near = np.hypot(dx[inside] - (c * gx - s * gy), dy[inside] - (s * gx + c * gy))
+        lx, ly = m.cell_to_world(self._rows[r, k].astype(float), self._cols[r, k].astype(float))
+        near = np.hypot(pts[inside, 0] - lx, pts[inside, 1] - ly)
         if self._depth is None and not water.all():
             self._depth = distances(~self._water)
         depth = -self._depth[r, k] * m.resolution if self._depth is not None else near

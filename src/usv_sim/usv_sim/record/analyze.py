@@ -94,9 +94,10 @@ def land_of(status: dict) -> Optional[Callable[[np.ndarray], np.ndarray]]:
     def named() -> Optional[str]:
         return load_scenario(str(status.get('scenario', ''))).map_yaml
 
-    for where in ((lambda: status['map_yaml']),) * ('map_yaml' in status) + (named,):
+    sources = [lambda: status['map_yaml']] if 'map_yaml' in status else []
+    for map_yaml in sources + [named]:
         try:
-            _, land = cached_map(where())
+            _, land = cached_map(map_yaml())
         except (ScenarioError, OSError, ValueError):  # (MapError is a ValueError)
             continue
         return open_water if land is None else land.clearance
