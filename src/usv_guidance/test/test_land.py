@@ -73,7 +73,7 @@ def test_eq8_point_in_water_is_the_nearest_land_cell_and_on_land_pushes_to_water
     _, wx, _ = static_terms(0.0, -15.0, [(1.0, -15.0)], 1.0, 60.0)
     assert gx == pytest.approx(wx)
     assert land.static_point(-10.5, -15.0) is None   # off the map
-    assert _map(np.zeros((5, 5))).static_point(0.0, -15.0) is None  # no land
+    assert _map(np.zeros((5, 5))).static_point(-5.0, -15.0) is None  # no land
     full = _map(np.full((5, 5), 100))               # no water: the own cell, as before
     assert full.static_point(-9.0, -19.0) == full.nearest_land(-9.0, -19.0)
 

@@ -99,7 +99,7 @@ class LandField:
             & (col >= 0) & (col < cols)
         r, k = row[inside].astype(int), col[inside].astype(int)
         water = self._water[r, k]
-        lx, ly = m.cell_to_world(self._rows[r, k].astype(float), self._cols[r, k].astype(float))
+        lx, ly = m.cell_to_world(self._rows[r, k], self._cols[r, k])
         near = np.hypot(pts[inside, 0] - lx, pts[inside, 1] - ly)
         if self._depth is None and not water.all():
             self._depth = distances(~self._water)
