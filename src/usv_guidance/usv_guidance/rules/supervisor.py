@@ -46,6 +46,7 @@ from typing import Dict, Optional, Sequence, Tuple
 
 from usv_guidance.rules.encounter import (classify, EncounterTracker, relative_bearings,
                                           STAND_ON)
+from usv_guidance.rules.joint import candidates, Check, choose, Order
 
 STARBOARD_ONLY = ('head-on', 'crossing-give-way', 'crossing-stand-on')
 """Encounters in which no turn to port is made, for them or for another target at the time
@@ -189,6 +190,7 @@ class RuleSupervisor:
     extent_m: float = 0.0
     _tracker: EncounterTracker = field(default=None)  # type: ignore[assignment]
     _active: Dict[int, _Encounter] = field(default_factory=dict)
+    _joint: Optional[Order] = None
 
     def __post_init__(self) -> None:
         """Start with no encounter."""
@@ -224,13 +226,15 @@ class RuleSupervisor:
         miss, t = self._approach(x, y, course, speed, tg)
         if miss < margin * self.params.domain_m + self.extent_m:
             return False
-        if astern:
-            # At the closest approach, the own ship abaft the target's beam.
-            ux, uy = speed * math.cos(course), speed * math.sin(course)
-            ox, oy = x + ux * t, y + uy * t
-            qx, qy = tg.x + tg.vx * t, tg.y + tg.vy * t
-            return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
-        return True
+        return not astern or self._abaft(x, y, course, speed, tg, t)
+
+    @staticmethod
+    def _abaft(x: float, y: float, course: float, speed: float, tg: Target, t: float) -> bool:
+        """Return True if, ``t`` [s] on, sailing ``course`` puts the vessel abaft tg's beam."""
+        ux, uy = speed * math.cos(course), speed * math.sin(course)
+        ox, oy = x + ux * t, y + uy * t
+        qx, qy = tg.x + tg.vx * t, tg.y + tg.vy * t
+        return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
 
     def _alteration(self, x: float, y: float, course: float, tg: Target, kind: str,
                     held: float = 0.0, port_ok: bool = True) -> Tuple[float, float]:
@@ -242,7 +246,9 @@ class RuleSupervisor:
         overtaking vessel is on first, seen from the path's course); starboard only otherwise.
         A held alteration ``held`` (signed) is only made larger, and on its own side: a
         readable manoeuvre does not swap sides. ``port_ok`` False (another target met head-on
-        or crossing): being overtaken, starboard only.
+        or crossing): overtaking or being overtaken, starboard only (the overtaking vessel
+        too: a turn to port for it is a turn to port at the time for the other target, which
+        STARBOARD_ONLY rules out).
 
         The speeds tried: cruise, then ``slow_factor`` of it, then all way off (Rule 8(e):
         "slacken her speed or take all way off by stopping"; neither when being overtaken).
@@ -254,8 +260,9 @@ class RuleSupervisor:
         that turns onto the altered course (the paper's erratic obstacle) stopping may pass
         farthest.
         """
-        either = kind == 'overtaking-give-way' or (kind == 'overtaking-stand-on' and port_ok)
-        if kind == 'overtaking-stand-on' and not port_ok:
+        overtaking = kind in ('overtaking-give-way', 'overtaking-stand-on')
+        either = overtaking and port_ok
+        if overtaking and not port_ok:
             sides: Tuple[float, ...] = (-1.0,)
         elif held != 0.0 and either:
             sides = (math.copysign(1.0, held),)
@@ -301,21 +308,23 @@ class RuleSupervisor:
         roles: Dict[int, str] = {}
         types: Dict[int, str] = {}
         # A turn to port, which being overtaken allows, is not made while another target is
-        # met head-on or crossing (Rules 14, 15, 17(c)): one in an encounter of such a type, or
+        # met head-on or crossing (Rules 14, 15, 17(c)): one in an encounter of such a type
+        # (judged this tick once it has been, else held), or
         # one of such a type (judged this tick, else held, else from its bearings now) whose
         # closest approach on the planned course is under the domain within twice the horizon
-        # (a risk soon: a turn to port now would have to be undone for it).
+        # (a risk soon: a turn to port now would have to be undone for it). An overtaking
+        # vessel, which chooses its side freely (Rule 13), looks at any time ahead: it does not
+        # pass to port of the vessel it overtakes while a ship it will meet head-on or crossing
+        # is tracked, which would see that turn as one to port for itself.
         held = {tg.target_id: self._tracker.held(tg.target_id) for tg in targets}
         ux, uy = self.cruise_mps * math.cos(path_course), self.cruise_mps * math.sin(path_course)
 
-        def constrains(tg: Target) -> bool:
+        def constrains(tg: Target, within_s: float = 2 * horizon) -> bool:
             if tg.target_id in self._active:
-                return held[tg.target_id] in STARBOARD_ONLY
-            if not self._risk(x, y, ux, uy, tg, 2 * horizon):
+                return (types.get(tg.target_id) or held[tg.target_id]) in STARBOARD_ONLY
+            if not self._risk(x, y, ux, uy, tg, within_s):
                 return False
-            kind = (types.get(tg.target_id) or held[tg.target_id]
-                    or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, _course_of(tg, yaw))))
-            return kind in STARBOARD_ONLY
+            return self._kind(tg, types, held, x, y, yaw) in STARBOARD_ONLY
 
         for tg in sorted(targets, key=lambda t: t.target_id):
             tid = tg.target_id
@@ -347,7 +356,8 @@ class RuleSupervisor:
                 if plainly_not:
                     enc.role = 'stand-on-acting'
             if enc.role in ('give-way', 'stand-on-acting'):
-                port_ok = not any(constrains(o) for o in targets if o.target_id != tid)
+                within = math.inf if kind == 'overtaking-give-way' else 2 * horizon
+                port_ok = not any(constrains(o, within) for o in targets if o.target_id != tid)
                 # A stand-on vessel acting in a crossing, and a risk in a geometry the rules
                 # name no role for, alter as in a head-on encounter: _steer and _alteration
                 # treat every type but crossing-give-way and the two overtaking ones so.
@@ -356,7 +366,58 @@ class RuleSupervisor:
         acting = [e for e in self._active.values() if e.role != 'stand-on']
         offset = combined_offset([e.steer_rad for e in acting])
         factor = min((e.speed_factor for e in acting), default=1.0)
+        if acting and len(targets) >= 2:
+            offset, factor = self._jointly(x, y, path_course, (offset, factor), targets, types,
+                                           not any(constrains(o) for o in targets))
+        else:
+            self._joint = None
         return RuleDecision(offset, factor, roles, types, bool(acting))
+
+    @staticmethod
+    def _kind(tg: Target, types: Dict[int, str], held: Dict[int, Optional[str]], x: float,
+              y: float, yaw: float) -> str:
+        """Return a target's type: judged this tick, else held, else from its bearings now."""
+        return (types.get(tg.target_id) or held[tg.target_id]
+                or classify(*relative_bearings(x, y, yaw, tg.x, tg.y, _course_of(tg, yaw))))
+
+    def _jointly(self, x: float, y: float, path_course: float, combined: Order,
+                 targets: Sequence[Target], types: Dict[int, str], port_ok: bool) -> Order:
+        """
+        Return the order that clears every target (:mod:`usv_guidance.rules.joint`).
+
+        ``port_ok`` False (a target met head-on or crossing, in an encounter or at risk soon,
+        as :meth:`decide` judges it for being overtaken): starboard only. No departure to port
+        then, not even when no alteration to starboard clears (Rule 17(c) forbids it outright
+        for a vessel crossing from port; for the others the rule layer's choice is kept).
+        """
+        p = self.params
+        horizon = p.horizon_tr * self.t_r_s
+        astern = {tid for tid, e in self._active.items()
+                  if e.role == 'give-way' and types.get(tid) == 'crossing-give-way'}
+
+        def check(order: Order) -> Tuple[Check, ...]:
+            course = path_course + order[0]
+            speed = order[1] * self.cruise_mps
+            out = []
+            for tg in targets:
+                miss, t = self._approach(x, y, course, speed, tg)
+                if not 0.0 < t <= (math.inf if tg.target_id in self._active else horizon):
+                    out.append(Check(math.inf))
+                    continue
+                out.append(Check(miss, tg.target_id not in astern
+                                 or self._abaft(x, y, course, speed, tg, t)))
+            return tuple(out)
+
+        sides = (-1.0, 1.0) if port_ok else (-1.0,)
+        if self._joint is not None and self._joint[0] > 0.0 and not port_ok:
+            self._joint = None  # held to port, and a turn to port is not allowed any more
+        factors = (1.0, p.slow_factor, 0.0)
+        allowed = candidates(p.offsets_deg, sides, factors, self._joint) + candidates(
+            p.offsets_deg, sides, factors)
+        order = choose(combined, check, p.domain_m + self.extent_m, allowed, self._joint,
+                       p.resume_margin * p.domain_m + self.extent_m)
+        self._joint = None if order == combined else order
+        return order
 
     def _steer(self, enc: _Encounter, x: float, y: float, path_course: float, tg: Target,
                kind: str, port_ok: bool) -> None:
