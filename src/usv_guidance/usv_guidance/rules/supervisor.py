@@ -230,14 +230,25 @@ class RuleSupervisor:
 
     @staticmethod
     def _abaft(x: float, y: float, course: float, speed: float, tg: Target, t: float) -> bool:
-        """Return True if, ``t`` [s] on, sailing ``course`` puts the vessel abaft tg's beam."""
+        """
+        Return True if, ``t`` [s] on, sailing ``course`` puts the vessel abaft tg's beam.
+
+        ``t`` is the closest approach, where the relative position is square to the relative
+        velocity, so the test is the sign of the own velocity along the relative position:
+        stopped (``speed`` 0) it is 0, and rounding decided it tick by tick (an order taking
+        turns with its neighbour). A vessel stopped does not cross ahead of the target, which
+        passes ahead of it: Rule 15 kept, True.
+        """
+        if speed <= 0.0:
+            return True
         ux, uy = speed * math.cos(course), speed * math.sin(course)
         ox, oy = x + ux * t, y + uy * t
         qx, qy = tg.x + tg.vx * t, tg.y + tg.vy * t
         return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
 
     def _alteration(self, x: float, y: float, course: float, tg: Target, kind: str,
-                    held: float = 0.0, port_ok: bool = True) -> Tuple[float, float]:
+                    held: float = 0.0, port_ok: bool = True,
+                    held_factor: Optional[float] = None) -> Tuple[float, float]:
         """
         Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``.
 
@@ -258,7 +269,9 @@ class RuleSupervisor:
         readable, held one; the speed is not a fixed last resort, since against a target close
         ahead a turn at cruise speed passes farther than one at half speed, and against one
         that turns onto the altered course (the paper's erratic obstacle) stopping may pass
-        farthest.
+        farthest. The speed held, ``held_factor``, is kept unless another passes farther by
+        (``resume_margin`` - 1) x ``domain_m`` (the resume hysteresis: closest approaches that
+        differ by a metre do not swap cruise for all way off tick by tick).
         """
         overtaking = kind in ('overtaking-give-way', 'overtaking-stand-on')
         either = overtaking and port_ok
@@ -286,7 +299,11 @@ class RuleSupervisor:
                         return off, factor
         off = sides[0] * math.radians(self.params.offsets_deg[-1])
         misses = [self._miss(x, y, course + off, f * self.cruise_mps, tg) for f in factors]
-        return off, factors[misses.index(max(misses))]
+        best = misses.index(max(misses))
+        if held_factor in factors and misses[best] - misses[factors.index(held_factor)] < (
+                self.params.resume_margin - 1.0) * self.params.domain_m:
+            return off, held_factor
+        return off, factors[best]
 
     def decide(self, x: float, y: float, yaw: float, speed: float, path_course: float,
                targets: Sequence[Target],
@@ -424,16 +441,21 @@ class RuleSupervisor:
         """Hold, grow, pause (parallel to the path) or take up again one alteration."""
         astern = kind == 'crossing-give-way'
         speed = enc.speed_factor * self.cruise_mps
+        # Stopped, the path's course is not sailed at all: the pause parallel to the path is
+        # judged, and made, at cruise speed (else a stopped vessel "clears" on any course,
+        # pauses, is not clear, stops again: the order taking turns tick by tick).
+        resume = enc.speed_factor if enc.speed_factor > 0.0 else 1.0
         parallel = enc.offset_rad != 0.0 and self._clears(
-            x, y, path_course, speed, tg, astern,
+            x, y, path_course, resume * self.cruise_mps, tg, astern,
             self.params.resume_margin if enc.steer_rad != 0.0 else 1.0)
         if parallel:
-            enc.steer_rad = 0.0
+            enc.steer_rad, enc.speed_factor = 0.0, resume
             return
         if enc.offset_rad == 0.0 or not self._clears(
                 x, y, path_course + enc.offset_rad, speed, tg, astern):
             enc.offset_rad, enc.speed_factor = self._alteration(
-                x, y, path_course, tg, kind, enc.offset_rad, port_ok)
+                x, y, path_course, tg, kind, enc.offset_rad, port_ok,
+                enc.speed_factor if enc.offset_rad != 0.0 else None)
         enc.steer_rad = enc.offset_rad
 
     def _end(self, target_id: int) -> None:
