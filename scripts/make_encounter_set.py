@@ -20,8 +20,13 @@ draws a fresh set like DNV's instead, for development and for checks on situatio
 run before: the same 55 situations and encounter types, each encounter with only its type
 and a vector time drawn uniformly from 10-25 minutes (``FRESH_VECTOR_TIME_MIN``; DNV's:
 10-30, mostly 10-25), so that trafficgen draws the relative bearing, the relative speed and
-the target ship afresh within its settings. ``usv-encounters run OUT`` runs it. trafficgen
-(``pip install trafficgen==0.9.1``) is not a dependency of the packages.
+the target ship afresh within its settings. trafficgen may find no target ship for a drawn
+encounter (it prints the count, "N target ships of 140 asked"); a situation left with none at
+all, which ``usv-encounters`` refuses, is drawn again with new vector times from the same
+seeded stream, up to ``FRESH_REDRAWS`` times (the others are kept as trafficgen made them, so
+a set without such a situation is the one drawn before the redraw existed). ``usv-encounters
+run OUT`` runs it. trafficgen (``pip install trafficgen==0.9.1``) is not a dependency of the
+packages.
 """
 
 import argparse
@@ -35,6 +40,15 @@ import random
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FRESH_VECTOR_TIME_MIN = (10, 25)
 """The vector times of a fresh set are drawn from these whole minutes (both included)."""
+FRESH_REDRAWS = 10
+"""How many times a fresh situation without any target ship is drawn again."""
+
+
+def _draw(situation: dict, rng: random.Random) -> list:
+    """Return a situation's encounters with their type only and a vector time drawn."""
+    return [{'desiredEncounterType': e['desiredEncounterType'],
+             'vectorTime': float(rng.randint(*FRESH_VECTOR_TIME_MIN))}
+            for e in situation['encounters']]
 
 
 def fresh(doc: dict, seed: int) -> dict:
@@ -42,10 +56,7 @@ def fresh(doc: dict, seed: int) -> dict:
     rng = random.Random(seed + 1)
     out = dict(doc, situations=[])
     for s in doc['situations']:
-        encounters = [{'desiredEncounterType': e['desiredEncounterType'],
-                       'vectorTime': float(rng.randint(*FRESH_VECTOR_TIME_MIN))}
-                      for e in s['encounters']]
-        out['situations'].append(dict(s, encounters=encounters,
+        out['situations'].append(dict(s, encounters=_draw(s, rng),
                                       description=f"{s['title']} (fresh, seed {seed})"))
     return out
 
@@ -70,14 +81,29 @@ def main() -> None:
     doc = json.load(open(args.inputs, encoding='utf-8'))
     if args.fresh:
         doc = fresh(doc, args.seed)
-    situations = [SituationInput.model_validate({
-        'title': s['title'], 'description': s.get('description', f"{s['title']} ({s['file']})"),
-        'ownShip': doc['ownShip'], 'encounters': s['encounters']}) for s in doc['situations']]
+
+    def situation(s: dict, encounters: list) -> SituationInput:
+        return SituationInput.model_validate({
+            'title': s['title'],
+            'description': s.get('description', f"{s['title']} ({s['file']})"),
+            'ownShip': doc['ownShip'], 'encounters': encounters})
     own = ShipStatic.model_validate(doc['ownShipStatic'])
     targets = [ShipStatic.model_validate(t) for t in doc['targetShipsStatic']]
     settings = Path(str(resources.files('trafficgen') / 'settings' / 'encounter_settings.json'))
     random.seed(args.seed)
-    out = generate_traffic_situations(situations, own, targets, settings)
+    out = generate_traffic_situations(
+        [situation(s, s['encounters']) for s in doc['situations']], own, targets, settings)
+    rng = random.Random(args.seed + 2)
+    for i, s in enumerate(doc['situations'] if args.fresh else ()):
+        for _ in range(FRESH_REDRAWS):
+            if out[i].target_ships:
+                break
+            print(f'situation {i + 1:02d}: no target ship; drawn again')
+            out[i] = generate_traffic_situations(
+                [situation(s, _draw(s, rng))], own, targets, settings)[0]
+        if not out[i].target_ships:
+            raise SystemExit(f'situation {i + 1:02d}: no target ship in {FRESH_REDRAWS + 1} '
+                             'draws; try another --seed')
     Path(args.out).mkdir(parents=True, exist_ok=True)
     for f in Path(args.out).glob('traffic_situation_*.json'):
         f.unlink()
