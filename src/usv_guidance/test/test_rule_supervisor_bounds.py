@@ -236,16 +236,14 @@ def test_a_crossing_give_way_vessel_keeps_astern_when_it_pauses_and_when_it_hold
     d = north(sup, closing, yaw=NORTH - R35)
     assert (d.offset_rad, d.speed_factor) == (pytest.approx(-R35), 0.0)
     assert d.roles[1] == 'give-way'
-    # Stopped, it stays so, tick by tick, until the path's course clears by 1.2 domain at
-    # cruise speed (not at no speed, on which any course clears alike): then it resumes the
-    # path's course at cruise.
+    # Stopped, it waits, one order tick by tick: all way off, the path's course (clear, and
+    # astern, at no speed), until the target is past and clear and the encounter ends.
     orders = []
-    for k in range(0, 90, 10):
+    for k in range(0, 100, 10):
         tg = Target(1, 100.0 - 2.0 * k, 400.0 - 4.0 * k, -2.0, -4.0)
         d = north(sup, tg, yaw=NORTH - R35, speed=0.0)
-        orders.append((round(d.offset_rad, 9), d.speed_factor))
-    stop, pause = (round(-R35, 9), 0.0), (0.0, 1.0)
-    assert orders == [stop] * 7 + [pause] * 2
+        orders.append((d.offset_rad, d.speed_factor, d.active))
+    assert orders == [(0.0, 0.0, True)] * 9 + [(0.0, 1.0, False)]
 
 
 def test_a_stopped_vessel_lets_a_crossing_target_pass_ahead():
@@ -257,31 +255,8 @@ def test_a_stopped_vessel_lets_a_crossing_target_pass_ahead():
     for course in (0.0, NORTH, math.pi, -NORTH):
         assert sup._abaft(0.0, 0.0, course, 0.0, tg, 60.0)
         assert sup._clears(0.0, 0.0, course, 0.0, tg, True)
-    # Under way the sign decides: north at 5 m/s the vessel would cross 200 m ahead of it.
+    # Under way the sign decides: north at 5 m/s, 40 s on, it is 100 m ahead of it on its track.
     assert not sup._abaft(0.0, 0.0, NORTH, CRUISE, tg, 40.0)
-
-
-def test_the_last_resort_keeps_the_held_speed_unless_another_passes_10_m_farther():
-    # A head-on target 120 m ahead, closing at 8 m/s: no alteration clears the domain, and the
-    # last resort is 90 degrees at the speed that passes farthest, all way off, unless the
-    # held one passes within (resume_margin - 1) x domain = 10 m of it.
-    sup = supervisor()
-    r90 = math.radians(90.0)
-
-    def last_resort(x0, held_factor):
-        return sup._alteration(0.0, 0.0, NORTH, Target(1, x0, 120.0, 0.0, -8.0), 'head-on',
-                               -r90, True, held_factor)
-
-    def misses(x0):
-        tg = Target(1, x0, 120.0, 0.0, -8.0)
-        return [sup._miss(0.0, 0.0, NORTH - r90, f * CRUISE, tg) for f in (1.0, 0.5, 0.0)]
-    near, far = misses(36.0), misses(40.0)
-    assert near[2] - near[0] == pytest.approx(2.93, abs=0.01) and max(near) < 50.0
-    assert far[2] - far[0] == pytest.approx(10.32, abs=0.01) and max(far) < 50.0
-    assert last_resort(36.0, 1.0) == (-r90, 1.0)  # cruise held: stopping gains 2.9 m only
-    assert last_resort(36.0, None) == (-r90, 0.0)  # nothing held: the farthest
-    assert last_resort(36.0, 0.5) == (-r90, 0.0)  # half speed held: stopping gains 34.6 m
-    assert last_resort(40.0, 1.0) == (-r90, 0.0)  # stopping gains 10.3 m: it stops
 
 
 # The overtaking ship of test_rule_supervisor: on the starboard quarter, acting at once; alone

@@ -247,8 +247,7 @@ class RuleSupervisor:
         return (ox - qx) * tg.vx + (oy - qy) * tg.vy < 0.0
 
     def _alteration(self, x: float, y: float, course: float, tg: Target, kind: str,
-                    held: float = 0.0, port_ok: bool = True,
-                    held_factor: Optional[float] = None) -> Tuple[float, float]:
+                    held: float = 0.0, port_ok: bool = True) -> Tuple[float, float]:
         """
         Return (offset [rad], speed factor) of the smallest alteration that clears ``tg``.
 
@@ -269,9 +268,7 @@ class RuleSupervisor:
         readable, held one; the speed is not a fixed last resort, since against a target close
         ahead a turn at cruise speed passes farther than one at half speed, and against one
         that turns onto the altered course (the paper's erratic obstacle) stopping may pass
-        farthest. The speed held, ``held_factor``, is kept unless another passes farther by
-        (``resume_margin`` - 1) x ``domain_m`` (the resume hysteresis: closest approaches that
-        differ by a metre do not swap cruise for all way off tick by tick).
+        farthest.
         """
         overtaking = kind in ('overtaking-give-way', 'overtaking-stand-on')
         either = overtaking and port_ok
@@ -299,11 +296,7 @@ class RuleSupervisor:
                         return off, factor
         off = sides[0] * math.radians(self.params.offsets_deg[-1])
         misses = [self._miss(x, y, course + off, f * self.cruise_mps, tg) for f in factors]
-        best = misses.index(max(misses))
-        if held_factor in factors and misses[best] - misses[factors.index(held_factor)] < (
-                self.params.resume_margin - 1.0) * self.params.domain_m:
-            return off, held_factor
-        return off, factors[best]
+        return off, factors[misses.index(max(misses))]
 
     def decide(self, x: float, y: float, yaw: float, speed: float, path_course: float,
                targets: Sequence[Target],
@@ -441,21 +434,16 @@ class RuleSupervisor:
         """Hold, grow, pause (parallel to the path) or take up again one alteration."""
         astern = kind == 'crossing-give-way'
         speed = enc.speed_factor * self.cruise_mps
-        # Stopped, the path's course is not sailed at all: the pause parallel to the path is
-        # judged, and made, at cruise speed (else a stopped vessel "clears" on any course,
-        # pauses, is not clear, stops again: the order taking turns tick by tick).
-        resume = enc.speed_factor if enc.speed_factor > 0.0 else 1.0
         parallel = enc.offset_rad != 0.0 and self._clears(
-            x, y, path_course, resume * self.cruise_mps, tg, astern,
+            x, y, path_course, speed, tg, astern,
             self.params.resume_margin if enc.steer_rad != 0.0 else 1.0)
         if parallel:
-            enc.steer_rad, enc.speed_factor = 0.0, resume
+            enc.steer_rad = 0.0
             return
         if enc.offset_rad == 0.0 or not self._clears(
                 x, y, path_course + enc.offset_rad, speed, tg, astern):
             enc.offset_rad, enc.speed_factor = self._alteration(
-                x, y, path_course, tg, kind, enc.offset_rad, port_ok,
-                enc.speed_factor if enc.offset_rad != 0.0 else None)
+                x, y, path_course, tg, kind, enc.offset_rad, port_ok)
         enc.steer_rad = enc.offset_rad
 
     def _end(self, target_id: int) -> None:
