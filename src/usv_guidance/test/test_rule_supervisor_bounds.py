@@ -236,14 +236,15 @@ def test_a_crossing_give_way_vessel_keeps_astern_when_it_pauses_and_when_it_hold
     d = north(sup, closing, yaw=NORTH - R35)
     assert (d.offset_rad, d.speed_factor) == (pytest.approx(-R35), 0.0)
     assert d.roles[1] == 'give-way'
-    # Stopped, it waits, one order tick by tick: all way off, the path's course (clear, and
-    # astern, at no speed), until the target is past and clear and the encounter ends.
+    # Stopped, it waits, one order tick by tick: all way off, the 35 degrees held (no pause
+    # parallel to the path at no speed, which would hide the turn), until the target is past
+    # and clear and the encounter ends.
     orders = []
     for k in range(0, 100, 10):
         tg = Target(1, 100.0 - 2.0 * k, 400.0 - 4.0 * k, -2.0, -4.0)
         d = north(sup, tg, yaw=NORTH - R35, speed=0.0)
-        orders.append((d.offset_rad, d.speed_factor, d.active))
-    assert orders == [(0.0, 0.0, True)] * 9 + [(0.0, 1.0, False)]
+        orders.append((round(d.offset_rad, 12), d.speed_factor, d.active))
+    assert orders == [(round(-R35, 12), 0.0, True)] * 9 + [(0.0, 1.0, False)]
 
 
 def test_a_stopped_vessel_lets_a_crossing_target_pass_ahead():

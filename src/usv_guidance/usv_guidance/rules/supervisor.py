@@ -434,7 +434,10 @@ class RuleSupervisor:
         """Hold, grow, pause (parallel to the path) or take up again one alteration."""
         astern = kind == 'crossing-give-way'
         speed = enc.speed_factor * self.cruise_mps
-        parallel = enc.offset_rad != 0.0 and self._clears(
+        # Stopped, no pause: at no speed the path's course is not sailed, and the turn held is
+        # what shows the other vessel the action (Rule 8(b): readily apparent; a speed change
+        # alone is hard to see), kept until the encounter ends or it stops clearing.
+        parallel = enc.offset_rad != 0.0 and speed > 0.0 and self._clears(
             x, y, path_course, speed, tg, astern,
             self.params.resume_margin if enc.steer_rad != 0.0 else 1.0)
         if parallel:
