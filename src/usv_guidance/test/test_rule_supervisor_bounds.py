@@ -3,8 +3,8 @@
 import math
 
 import pytest
-from usv_guidance.rules.supervisor import (_course_of, combined_offset, cpa, RuleParams,
-                                           RuleSupervisor, Target)
+from usv_guidance.rules.supervisor import (_course_of, _Encounter, combined_offset, cpa,
+                                           RuleParams, RuleSupervisor, Target)
 
 NORTH = math.pi / 2
 CRUISE = 5.0
@@ -258,6 +258,19 @@ def test_a_stopped_vessel_lets_a_crossing_target_pass_ahead():
         assert sup._clears(0.0, 0.0, course, 0.0, tg, True)
     # Under way the sign decides: north at 5 m/s, 40 s on, it is 100 m ahead of it on its track.
     assert not sup._abaft(0.0, 0.0, NORTH, CRUISE, tg, 40.0)
+    assert not sup._abaft(0.0, 0.0, NORTH, 0.5, tg, 40.0)  # slow, but under way
+
+
+def test_a_slow_vessel_under_way_pauses_parallel_to_its_path():
+    # Cruising at 1 m/s, half speed is 0.5 m/s: under way, so the pause is taken once the
+    # path's course clears (only a vessel stopped holds its turn instead).
+    sup = RuleSupervisor(RuleParams(), 6.0, 1.0)
+    enc = _Encounter('give-way', -R35, 0.5, -R35)
+    sup._steer(enc, 0.0, 0.0, 0.0, Target(1, 1000.0, 1000.0, 0.0, 0.0), 'head-on', True)
+    assert (enc.steer_rad, enc.offset_rad, enc.speed_factor) == (0.0, -R35, 0.5)
+    enc = _Encounter('give-way', -R35, 0.0, -R35)
+    sup._steer(enc, 0.0, 0.0, 0.0, Target(1, 1000.0, 1000.0, 0.0, 0.0), 'head-on', True)
+    assert (enc.steer_rad, enc.speed_factor) == (-R35, 0.0)
 
 
 # The overtaking ship of test_rule_supervisor: on the starboard quarter, acting at once; alone
