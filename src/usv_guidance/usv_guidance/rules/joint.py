@@ -29,7 +29,7 @@ that is no worse (Rule 17(b): the action that best aids to avoid collision).
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Iterable, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 Order = Tuple[float, float]
 """An order: (course offset from the path's course [rad], < 0 starboard; speed factor)."""
@@ -84,12 +84,20 @@ def choose(combined: Order, check: Callable[[Order], Sequence[Check]], required_
     :param check: an order's :class:`Check` per target. :param required_m: the closest
         approach between the hulls every target must be passed at [m].
     """
+    checked: Dict[Order, Sequence[Check]] = {}
+
+    def of(order: Order) -> Sequence[Check]:
+        # Each order is checked once: clears and worst ask again, and the held order's
+        # candidates come twice in ``allowed``.
+        if order not in checked:
+            checked[order] = check(order)
+        return checked[order]
 
     def clears(order: Order, by: float = required_m) -> bool:
-        return all(c.miss >= by and c.astern_ok for c in check(order))
+        return all(c.miss >= by and c.astern_ok for c in of(order))
 
     def worst(order: Order) -> float:
-        return min(c.miss for c in check(order))  # called only for an order that fails one
+        return min(c.miss for c in of(order))  # called only for an order that fails one
 
     if held is not None and clears(held):
         return combined if clears(combined, max(release_m, required_m)) else held

@@ -286,14 +286,10 @@ class RuleSupervisor:
         # Being overtaken, slowing down only lets the overtaking vessel close the sooner.
         factors = (1.0,) if kind == 'overtaking-stand-on' else (
             1.0, self.params.slow_factor, 0.0)
-        for factor in factors:
-            for deg in self.params.offsets_deg:
-                if math.radians(deg) < abs(held) - 1e-12:
-                    continue
-                for side in sides:
-                    off = side * math.radians(deg)
-                    if self._clears(x, y, course + off, factor * self.cruise_mps, tg, astern):
-                        return off, factor
+        for off, factor in candidates(self.params.offsets_deg, sides, factors):
+            if abs(off) >= abs(held) - 1e-12 and self._clears(
+                    x, y, course + off, factor * self.cruise_mps, tg, astern):
+                return off, factor
         off = sides[0] * math.radians(self.params.offsets_deg[-1])
         misses = [self._miss(x, y, course + off, f * self.cruise_mps, tg) for f in factors]
         return off, factors[misses.index(max(misses))]
